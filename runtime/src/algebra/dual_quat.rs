@@ -418,21 +418,29 @@ impl<S: Real> UnitDualQuat<S> {
         let (r, d) = (self.0.r, self.0.d);
         let s = r.v.norm();
         let phi = s.atan2(r.w);
+        // For a unit quaternion sin(phi) = |r_v| = s and cos(phi) = r_w: only the atan2 is
+        // transcendental. sinc = sin(phi)/phi, and
+        // k = (cos phi - phi/sin phi)/phi^2 for b = d_v / sinc + k (a.d_v) a - d_w sinc a.
+        let p2 = phi * phi;
+        let (sinc, k) = if p2 < S::from_f64(1e-6) {
+            let (sinc, _) = sinc_terms(phi);
+            let k = -S::from_f64(2.0 / 3.0) + p2 / S::from_f64(45.0)
+                - S::from_f64(13.0 / 3780.0) * p2 * p2;
+            (sinc, k)
+        } else if s > S::epsilon() {
+            (s / phi, (r.w - phi / s) / p2)
+        } else {
+            // at a full turn |r_v| vanishes: the limit along the axis of zero
+            let sn = phi.sin();
+            (sn / phi, (phi.cos() - phi / sn) / p2)
+        };
         // a = phi * n with n = r.v / s; phi / s -> 1 at s = 0.
-        let (sinc, _) = sinc_terms(phi);
         let scale = if s > S::epsilon() {
             phi / s
         } else {
             S::one() / sinc
         };
         let a = r.v.scale(scale);
-        // b = d_v / sinc + k (a.d_v) a - d_w sinc a, k = (cos phi - phi/sin phi)/phi^2.
-        let p2 = phi * phi;
-        let k = if p2 < S::from_f64(1e-6) {
-            -S::from_f64(2.0 / 3.0) + p2 / S::from_f64(45.0) - S::from_f64(13.0 / 3780.0) * p2 * p2
-        } else {
-            (phi.cos() - phi / phi.sin()) / p2
-        };
         let ad = a.dot(d.v);
         let b = d.v.scale(S::one() / sinc) + a.scale(k * ad - d.w * sinc);
         PureDualQuat::new(a, b)
