@@ -39,6 +39,7 @@ fn main() -> ExitCode {
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("set by cargo"));
     let mut registry = String::new();
     let mut entries = String::new();
+    let mut arms = String::new();
     for entry in &manifest.robots {
         println!("cargo:rerun-if-changed={}", entry.urdf.display());
         let text = match std::fs::read_to_string(&entry.urdf) {
@@ -79,6 +80,7 @@ fn main() -> ExitCode {
             entry.base,
             entry.tip
         );
+        let _ = writeln!(arms, "        \"{name}\" => Ok(f.call({name}::Robot)),");
         let _ = writeln!(
             entries,
             "    RobotInfo {{ name: {name}::NAME, urdf: {name}::URDF, base: {name}::BASE, tip: {name}::TIP, dof: {name}::DOF, joint_names: &{name}::JOINT_NAMES, op_counts: &{name}::OP_COUNTS, make: || Box::new({name}::Robot) }},"
@@ -87,6 +89,13 @@ fn main() -> ExitCode {
     let _ = writeln!(
         registry,
         "/// Every generated robot, in manifest order.\npub static ROBOTS: &[RobotInfo] = &[\n{entries}];"
+    );
+    let _ = writeln!(
+        registry,
+        "/// Runs `f` on the generated robot `name` with its own type (no dynamic dispatch).\n\
+         pub fn with_robot<F: RobotFn>(name: &str, f: F) -> Result<F::Output, UnknownRobot> {{\n\
+         \x20   let _ = &f;\n\
+         \x20   match name {{\n{arms}        _ => Err(UnknownRobot {{ name: name.to_string(), known: names() }}),\n    }}\n}}"
     );
     let reg = out_dir.join("registry.rs");
     if let Err(e) = std::fs::write(&reg, registry) {

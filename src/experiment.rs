@@ -144,17 +144,10 @@ pub fn baxter_right_defaults() -> TrajectoryConfig {
 }
 
 fn smallest_singular_value(kd: &mut dyn Kinodynamics, q: &[f64]) -> f64 {
-    let n = kd.dof();
-    let mut j = vec![0.0; 6 * n];
-    if kd.jacobian(q, &mut j).is_err() {
-        return 0.0;
-    }
-    let m = nalgebra::DMatrix::from_column_slice(6, n, &j);
-    let s = m.singular_values();
-    if s.len() < 6 {
-        0.0
-    } else {
-        s.min()
+    let mut j = vec![0.0; 6 * kd.dof()];
+    match kd.jacobian(q, &mut j) {
+        Ok(()) => sigma_min_of(&j),
+        Err(_) => 0.0,
     }
 }
 
@@ -399,6 +392,9 @@ pub struct Summary {
     pub max_pos_m: f64,
     pub rms_torque_nm: f64,
     pub tick_us_median: f64,
+    /// 99th percentile and maximum of the controller tick's wall time (us).
+    pub tick_us_p99: f64,
+    pub tick_us_max: f64,
     /// Fraction of ticks in which at least one torque was clipped.
     pub clipped_fraction: f64,
 }
@@ -433,6 +429,10 @@ pub fn summarize(log: &RunLog, transient: f64) -> Summary {
     let rms_tau = (all_tau.iter().map(|t| t * t).sum::<f64>() / all_tau.len().max(1) as f64).sqrt();
     let mut ticks: Vec<u64> = log.rows.iter().map(|r| r.tick_ns).collect();
     ticks.sort_unstable();
+    let quantile = |p: f64| {
+        let i = ((ticks.len() as f64 - 1.0) * p).round() as usize;
+        ticks.get(i).copied().unwrap_or(0) as f64 / 1e3
+    };
     let median = ticks.get(ticks.len() / 2).copied().unwrap_or(0) as f64 / 1e3;
     let clipped =
         log.rows.iter().filter(|r| r.clipped > 0).count() as f64 / log.rows.len().max(1) as f64;
@@ -445,6 +445,8 @@ pub fn summarize(log: &RunLog, transient: f64) -> Summary {
         max_pos_m: ep.iter().copied().fold(0.0, f64::max),
         rms_torque_nm: rms_tau,
         tick_us_median: median,
+        tick_us_p99: quantile(0.99),
+        tick_us_max: quantile(1.0),
         clipped_fraction: clipped,
     }
 }
@@ -464,11 +466,52 @@ pub fn kinodynamics(setup: &Setup, path: Path) -> Result<Box<dyn Kinodynamics + 
     })
 }
 
-/// Simulates one controller on the setup.
+/// Simulates one controller on the setup, on the chosen path. The controller is
+/// statically dispatched on either path (the generated robot through
+/// [`udq_generated::with_robot`]).
 pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog, String> {
+    match path {
+        Path::Generic => run_with(setup, name, law, GenericChain::new(setup.model.clone())),
+        Path::Generated => {
+            struct Run<'a>(&'a Setup, &'a str, TaskLaw);
+            impl udq_generated::RobotFn for Run<'_> {
+                type Output = Result<RunLog, String>;
+                fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output {
+                    run_with(self.0, self.1, self.2, robot)
+                }
+            }
+            udq_generated::with_robot(&setup.robot, Run(setup, name, law))
+                .map_err(|e| e.to_string())?
+        }
+    }
+}
+
+/// The smallest singular value of a 6 x n column-major Jacobian (0 for n < 6), for the
+/// logs (the controller itself never needs it above epsilon): from the eigenvalues of
+/// `J J^T`, not from nalgebra's SVD, which loses accuracy near small singular values
+/// (dimforge/nalgebra#1172).
+pub fn sigma_min_of(jac: &[f64]) -> f64 {
+    let n = jac.len() / 6;
+    if n < 6 {
+        return 0.0;
+    }
+    let j = nalgebra::DMatrix::from_column_slice(6, n, jac);
+    (&j * j.transpose())
+        .symmetric_eigenvalues()
+        .min()
+        .max(0.0)
+        .sqrt()
+}
+
+/// Simulates one controller on the setup with the given kinematics / dynamics.
+pub fn run_with<K: Kinodynamics>(
+    setup: &Setup,
+    name: &str,
+    law: TaskLaw,
+    kd: K,
+) -> Result<RunLog, String> {
     let cfg = &setup.config;
     let n = setup.model.dof();
-    let kd = kinodynamics(setup, path)?;
     let r = cfg.redundancy;
     let redundancy = Redundancy {
         epsilon: r.epsilon,
@@ -479,32 +522,37 @@ pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog
     };
     let mut ctrl = ResolvedAcceleration::new(kd, law, redundancy).map_err(|e| e.to_string())?;
     if cfg.hold_compensation {
-        ctrl.lookahead = 0.5 / cfg.control_rate;
+        ctrl.set_lookahead(0.5 / cfg.control_rate)
+            .map_err(|e| e.to_string())?;
     }
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
     let dt = 1.0 / cfg.control_rate;
     let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
     let total = setup.trajectory.duration + setup.hold;
     let ticks = (total * cfg.control_rate).round() as usize + 1;
-    let mut queue: VecDeque<Vec<f64>> = VecDeque::new();
-    // before the first tick takes effect the robot holds itself against gravity
+    // before the first tick takes effect the robot holds itself against gravity; the
+    // torques in flight are a ring of `delay_ticks` buffers
     let mut hold = vec![0.0; n];
     ctrl.kinodynamics()
         .gravity(&setup.q_start, &mut hold)
         .map_err(|e| e.to_string())?;
-    for _ in 0..cfg.plant.delay_ticks {
-        queue.push_back(hold.clone());
-    }
+    let mut queue: VecDeque<Vec<f64>> = (0..cfg.plant.delay_ticks).map(|_| hold.clone()).collect();
+    let mut tick = ctrl.new_tick();
+    let mut applied = hold.clone();
     let mut rows = Vec::with_capacity(ticks);
     for k in 0..ticks {
         let t = k as f64 * dt;
         let (qm, qdm) = plant.measure();
         let des = setup.trajectory.sample(t);
         let t0 = Instant::now();
-        let tick = ctrl
-            .tick(&qm, &qdm, &des)
+        ctrl.tick(&qm, &qdm, &des, &mut tick)
             .map_err(|e| format!("{name}: controller failed at tick {k} (t = {t:.3} s): {e}"))?;
         let tick_ns = t0.elapsed().as_nanos() as u64;
+        let sigma_min = if tick.sigma_min_exact {
+            tick.sigma_min
+        } else {
+            sigma_min_of(ctrl.jacobian())
+        };
         let truth = ctrl
             .task_state(&plant.q, &plant.qd)
             .map_err(|e| format!("{name}: tick {k}: {e}"))?;
@@ -515,13 +563,19 @@ pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog
             &truth.twist,
             &tick.tau,
             tick.clipped,
-            tick.sigma_min,
+            sigma_min,
             tick_ns,
         ));
-        queue.push_back(tick.tau);
-        let tau = queue.pop_front().unwrap_or_else(|| hold.clone());
+        match queue.pop_front() {
+            Some(mut oldest) => {
+                applied.copy_from_slice(&oldest);
+                oldest.copy_from_slice(&tick.tau);
+                queue.push_back(oldest);
+            }
+            None => applied.copy_from_slice(&tick.tau),
+        }
         plant
-            .step(&tau, dt, substeps, k, t)
+            .step(&applied, dt, substeps, k, t)
             .map_err(|e| format!("{name}: {e}"))?;
     }
     Ok(RunLog {

@@ -67,11 +67,12 @@ fn the_error_decays_as_the_linear_dynamics_of_eq_36() {
     let q0 = udq::runtime::control::solve_ik(&mut kd, &off, &s.q_start_on_path, 1e-13).unwrap();
     let law = TaskLaw::Coupled { kp, kv };
     let mut ctrl = ResolvedAcceleration::new(
-        Box::new(GenericChain::new(model.clone())),
+        GenericChain::new(model.clone()),
         law,
         Redundancy::new(s.q_start_on_path.clone()),
     )
     .unwrap();
+    let mut tick = ctrl.new_tick();
     let mut plant = Plant::new(&model, PlantConfig::ideal(), &q0);
     let des = Desired::at_rest(target);
     let dt = 1e-3;
@@ -88,8 +89,7 @@ fn the_error_decays_as_the_linear_dynamics_of_eq_36() {
         for i in 0..6 {
             worst = worst.max((l[i] - l0[i] * f).abs());
         }
-        let tick = ctrl
-            .tick(&plant.q.clone(), &plant.qd.clone(), &des)
+        ctrl.tick(&plant.q.clone(), &plant.qd.clone(), &des, &mut tick)
             .unwrap();
         plant.step(&tick.tau, dt, 1, k, t).unwrap();
     }
@@ -162,12 +162,13 @@ fn eq_2_form_equals_one_rnea_and_generic_equals_generated() {
             Redundancy::new(s.q_start_on_path.clone()),
         )
         .unwrap();
-        ctrl.lookahead = 0.0025;
+        ctrl.set_lookahead(0.0025).unwrap();
+        let mut tick = ctrl.new_tick();
         let mut rng = common::Rng::new(3);
         for _ in 0..50 {
             let (q, qd, _) = rng.state(&s.model);
             let des = s.trajectory.sample(rng.uniform(0.0, 18.0));
-            let tick = ctrl.tick(&q, &qd, &des).unwrap();
+            ctrl.tick(&q, &qd, &des, &mut tick).unwrap();
             let eq2 = ctrl
                 .torque_eq2(&tick.dynamics_q, &tick.dynamics_qd, &tick.qdd)
                 .unwrap();
@@ -204,9 +205,9 @@ fn near_a_singularity_the_torques_stay_bounded() {
         accel: Twist::zero(),
     };
     let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
-    let mut ctrl =
-        ResolvedAcceleration::new(Box::new(kd), law, Redundancy::new(q.clone())).unwrap();
-    let tick = ctrl.tick(&q, &[0.0; 7], &des).unwrap();
+    let mut ctrl = ResolvedAcceleration::new(kd, law, Redundancy::new(q.clone())).unwrap();
+    let mut tick = ctrl.new_tick();
+    ctrl.tick(&q, &[0.0; 7], &des, &mut tick).unwrap();
     assert!(
         tick.sigma_min < 0.04 && tick.damping > 0.0,
         "{} {}",
@@ -247,13 +248,12 @@ fn the_null_space_term_does_not_disturb_the_task() {
         ResolvedAcceleration::new(udq::generated::robot("baxter_right").unwrap(), law, none)
             .unwrap();
     let mut kd = udq::generated::robot("baxter_right").unwrap();
+    let (mut a, mut b) = (with.new_tick(), without.new_tick());
     for _ in 0..30 {
         let (q, qd, _) = rng.state(&s.model);
         let des = s.trajectory.sample(5.0);
-        let (a, b) = (
-            with.tick(&q, &qd, &des).unwrap(),
-            without.tick(&q, &qd, &des).unwrap(),
-        );
+        with.tick(&q, &qd, &des, &mut a).unwrap();
+        without.tick(&q, &qd, &des, &mut b).unwrap();
         let diff: Vec<f64> = a.qdd.iter().zip(&b.qdd).map(|(x, y)| x - y).collect();
         assert!(diff.iter().any(|v| v.abs() > 1e-6), "the null term acts");
         let mut j = vec![0.0; 42];
@@ -269,38 +269,60 @@ fn non_finite_state_desired_pose_or_gain_is_rejected() {
     let q = s.q_start_on_path.clone();
     let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
     let mut ctrl = ResolvedAcceleration::new(
-        Box::new(GenericChain::new(s.model.clone())),
+        Box::new(GenericChain::new(s.model.clone())) as Box<dyn Kinodynamics + Send>,
         law,
         Redundancy::new(q.clone()),
     )
     .unwrap();
+    let mut tick = ctrl.new_tick();
     let des = s.trajectory.sample(1.0);
     let mut bad_q = q.clone();
     bad_q[3] = f64::NAN;
     assert!(
-        matches!(ctrl.tick(&bad_q, &[0.0; 7], &des), Err(ControlError::NonFinite(m)) if m.contains("q[3]"))
+        matches!(ctrl.tick(&bad_q, &[0.0; 7], &des, &mut tick), Err(ControlError::NonFinite(m)) if m.contains("q[3]"))
     );
     let mut bad_qd = vec![0.0; 7];
     bad_qd[0] = f64::INFINITY;
     assert!(
-        matches!(ctrl.tick(&q, &bad_qd, &des), Err(ControlError::NonFinite(m)) if m.contains("qd[0]"))
+        matches!(ctrl.tick(&q, &bad_qd, &des, &mut tick), Err(ControlError::NonFinite(m)) if m.contains("qd[0]"))
     );
     let mut bad_des = des;
     bad_des.accel = Twist::from_array([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]);
     assert!(matches!(
-        ctrl.tick(&q, &[0.0; 7], &bad_des),
+        ctrl.tick(&q, &[0.0; 7], &bad_des, &mut tick),
         Err(ControlError::NonFinite(_))
     ));
-    ctrl.law = TaskLaw::Decoupled {
-        kp: f64::NAN,
-        kv: 1.0,
-    };
+    // gains are checked when they are set, and a refused law leaves the old one in place
     assert!(matches!(
-        ctrl.tick(&q, &[0.0; 7], &des),
+        ctrl.set_law(TaskLaw::Decoupled {
+            kp: f64::NAN,
+            kv: 1.0,
+        }),
         Err(ControlError::NonFinite(_))
     ));
+    assert_eq!(ctrl.law(), law);
+    assert!(ctrl.set_lookahead(f64::NAN).is_err() && ctrl.set_lookahead(-1.0).is_err());
+    let mut bad_r = Redundancy::new(q.clone());
+    bad_r.lambda_max = f64::INFINITY;
+    assert!(matches!(
+        ctrl.set_redundancy(bad_r),
+        Err(ControlError::NonFinite(_))
+    ));
+    bad_r = Redundancy::new(q.clone());
+    bad_r.epsilon = 0.0;
+    assert!(matches!(
+        ctrl.set_redundancy(bad_r),
+        Err(ControlError::Invalid(_))
+    ));
+    // a Tick sized for another arm is refused, not resized
+    let mut small = udq::runtime::control::Tick::new(3);
+    assert!(matches!(
+        ctrl.tick(&q, &[0.0; 7], &des, &mut small),
+        Err(ControlError::Invalid(_))
+    ));
+    ctrl.tick(&q, &[0.0; 7], &des, &mut tick).unwrap();
     assert!(ResolvedAcceleration::new(
-        Box::new(GenericChain::new(s.model.clone())),
+        GenericChain::new(s.model.clone()),
         TaskLaw::Coupled { kp: -1.0, kv: 1.0 },
         Redundancy::new(q.clone())
     )
@@ -455,6 +477,8 @@ fn statistics_follow_the_papers_recipe() {
         max_pos_m: 0.02,
         rms_torque_nm: 1.0,
         tick_us_median: 1.0,
+        tick_us_p99: 1.0,
+        tick_us_max: 1.0,
         clipped_fraction: 0.0,
     };
     assert_eq!(udq::tune::cost(&s, 10.0), Some(0.2));

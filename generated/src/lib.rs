@@ -58,6 +58,13 @@ impl std::fmt::Display for UnknownRobot {
 }
 impl std::error::Error for UnknownRobot {}
 
+/// Code to run on a generated robot chosen by name at run time, with the robot's own
+/// type (static dispatch): [`with_robot`] calls [`RobotFn::call`] with it.
+pub trait RobotFn {
+    type Output;
+    fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output;
+}
+
 include!(concat!(env!("OUT_DIR"), "/registry.rs"));
 
 /// The registry entry of a generated robot.

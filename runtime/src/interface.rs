@@ -159,3 +159,70 @@ pub trait Kinodynamics {
     fn aba(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64])
         -> Result<(), EvalError>;
 }
+
+/// A boxed implementation (`Box<dyn Kinodynamics + Send>`, for callers that choose one at
+/// run time) is an implementation too.
+impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn joint_name(&self, i: usize) -> &str {
+        (**self).joint_name(i)
+    }
+    fn joint_kind(&self, i: usize) -> JointKind {
+        (**self).joint_kind(i)
+    }
+    fn joint_limits(&self, i: usize) -> JointLimits {
+        (**self).joint_limits(i)
+    }
+    fn path(&self) -> &'static str {
+        (**self).path()
+    }
+    fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError> {
+        (**self).fk(q)
+    }
+    fn jacobian(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        (**self).jacobian(q, jac)
+    }
+    fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], jdot: &mut [f64]) -> Result<(), EvalError> {
+        (**self).jacobian_dot(q, qd, jdot)
+    }
+    fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError> {
+        (**self).jdot_qd(q, qd)
+    }
+    fn kinematics(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        jac: &mut [f64],
+    ) -> Result<(UnitDualQuat<f64>, [f64; 6]), EvalError> {
+        (**self).kinematics(q, qd, jac)
+    }
+    fn rnea(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), EvalError> {
+        (**self).rnea(q, qd, qdd, tau)
+    }
+    fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), EvalError> {
+        (**self).mass_matrix(q, m)
+    }
+    fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
+        (**self).nonlinear(q, qd, h)
+    }
+    fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        (**self).gravity(q, g)
+    }
+    fn aba(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), EvalError> {
+        (**self).aba(q, qd, tau, qdd)
+    }
+}

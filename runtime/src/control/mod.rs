@@ -1,11 +1,13 @@
 //! Task-space control: the paper's trajectory, the coupled UDQ and decoupled laws, the
 //! resolved-acceleration torque law, inverse kinematics.
 
+pub mod dls;
 pub mod ik;
 pub mod laws;
 pub mod resolved;
 pub mod trajectory;
 
+pub use dls::{DampedLeastSquares, DlsError, DlsInfo};
 pub use ik::solve_ik;
 pub use laws::{
     coupled, decoupled, pose_error, quaternion_error, tracking_errors, CoupledTerms, TaskLaw,

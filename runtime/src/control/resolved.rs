@@ -1,26 +1,35 @@
 //! Resolved-acceleration control: the commanded task acceleration becomes joint
 //! accelerations through a damped least-squares inverse of the screw Jacobian, plus a
 //! null-space term, and joint torques through inverse dynamics (eq 2).
+//!
+//! A tick allocates nothing: the controller sizes its buffers once, at construction, and
+//! writes what it computed into a caller-provided [`Tick`] ([`ResolvedAcceleration::new_tick`]).
+//! It is generic over its [`Kinodynamics`] (static dispatch); the boxed form
+//! `ResolvedAcceleration<Box<dyn Kinodynamics + Send>>` serves callers that pick the
+//! implementation at run time.
 
+use super::dls::{DampedLeastSquares, DlsError};
 use super::laws::{TaskLaw, TaskState};
 use super::trajectory::Desired;
 use super::ControlError;
 use crate::algebra::{Twist, UnitDualQuat};
 use crate::interface::Kinodynamics;
-use nalgebra::{DMatrix, DVector};
 
 /// How redundancy and singularities are handled.
 ///
 /// Damping rule (variable damping, Nakamura and Hanafusa 1986, Maciejewski and Klein
 /// 1988): with `sigma_min` the smallest singular value of the 6 x n Jacobian, the damping
 /// `lambda^2 = (1 - (sigma_min / epsilon)^2) lambda_max^2` when `sigma_min < epsilon` and 0
-/// otherwise, and `J# = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T`. Far from
-/// singularities `J#` is the exact pseudo-inverse; near one, the accelerations along the
-/// vanishing directions are bounded by `|a| / (2 lambda_max)`.
+/// otherwise, and `J# = J^T (J J^T + lambda^2 I)^-1` (n >= 6; `(J^T J + lambda^2 I)^-1 J^T`
+/// for n < 6), computed without an SVD ([`super::dls`]). Far from singularities `J#` is
+/// the exact pseudo-inverse; near one, the accelerations along the vanishing directions
+/// are bounded by `|a| / (2 lambda_max)`.
 ///
-/// Null space (n > 6): `qdd_0 = Kp_null (q_rest - q) - Kd_null qd` projected by
-/// `N = 1 - V V^T` (V the right singular vectors of J, all of them, not thresholded), so
-/// `J N = 0` exactly: the term cannot disturb the task.
+/// Null space (n > 6): `qdd_0 = Kp_null (q_rest - q) - Kd_null qd` enters as
+/// `N qdd_0 = qdd_0 - J^+ (J qdd_0)` with the undamped pseudo-inverse `J^+`, so
+/// `J N qdd_0 = 0` and the term cannot disturb the task; only where `J J^T` is singular to
+/// working precision does the damped inverse stand in, with `|J N qdd_0| <= |J qdd_0|`
+/// ([`super::dls`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Redundancy {
     pub epsilon: f64,
@@ -42,9 +51,42 @@ impl Redundancy {
             rest,
         }
     }
+
+    /// Finite settings, `epsilon > 0`, the rest non-negative, a rest posture of `n` entries.
+    pub fn check(&self, n: usize) -> Result<(), ControlError> {
+        for (what, v) in [
+            ("epsilon", self.epsilon),
+            ("lambda_max", self.lambda_max),
+            ("null_kp", self.null_kp),
+            ("null_kd", self.null_kd),
+        ] {
+            if !v.is_finite() {
+                return Err(ControlError::NonFinite(format!("redundancy {what} = {v}")));
+            }
+            if v < 0.0 || (what == "epsilon" && v == 0.0) {
+                return Err(ControlError::Invalid(format!(
+                    "redundancy {what} = {v} must be {}",
+                    if what == "epsilon" {
+                        "positive"
+                    } else {
+                        "non-negative"
+                    }
+                )));
+            }
+        }
+        if self.rest.len() != n {
+            return Err(ControlError::Invalid(format!(
+                "rest posture has {} entries for {n} joints",
+                self.rest.len()
+            )));
+        }
+        check_finite("rest posture", &self.rest)
+    }
 }
 
-/// What one controller tick produced.
+/// What one controller tick produced. Made once for a controller
+/// ([`ResolvedAcceleration::new_tick`] or [`Tick::new`]) and overwritten by every tick,
+/// so that ticking allocates nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tick {
     /// Torques sent to the joints (clipped to the effort limits).
@@ -63,22 +105,63 @@ pub struct Tick {
     /// one predicted `lookahead` seconds ahead).
     pub dynamics_q: Vec<f64>,
     pub dynamics_qd: Vec<f64>,
+    /// The smallest singular value of the Jacobian when [`Self::sigma_min_exact`];
+    /// otherwise a certified lower bound of it, at least `epsilon` (no damping acted and
+    /// the exact value was not needed). See [`super::dls`].
     pub sigma_min: f64,
+    pub sigma_min_exact: bool,
+    /// The damping `lambda` applied.
     pub damping: f64,
 }
 
-/// A resolved-acceleration controller over any [`Kinodynamics`] implementation.
-pub struct ResolvedAcceleration {
-    kd: Box<dyn Kinodynamics + Send>,
-    pub law: TaskLaw,
-    pub redundancy: Redundancy,
-    /// Sample-and-hold compensation (s): the torque is held constant until the next tick,
-    /// so it is evaluated at the state predicted this far ahead, `q + qd h + qdd* h^2 / 2`,
-    /// `qd + qdd* h` (half the control period makes the hold error second order in the
-    /// period). 0 evaluates at the measured state.
-    pub lookahead: f64,
+impl Tick {
+    /// Buffers for an `n`-joint controller.
+    pub fn new(n: usize) -> Self {
+        Self {
+            tau: vec![0.0; n],
+            tau_unclipped: vec![0.0; n],
+            clipped: 0,
+            qdd: vec![0.0; n],
+            accel: Twist::zero(),
+            state: TaskState {
+                pose: UnitDualQuat::identity(),
+                twist: Twist::zero(),
+            },
+            dynamics_q: vec![0.0; n],
+            dynamics_qd: vec![0.0; n],
+            sigma_min: 0.0,
+            sigma_min_exact: false,
+            damping: 0.0,
+        }
+    }
+
+    fn dof_ok(&self, n: usize) -> bool {
+        [
+            self.tau.len(),
+            self.tau_unclipped.len(),
+            self.qdd.len(),
+            self.dynamics_q.len(),
+            self.dynamics_qd.len(),
+        ]
+        .iter()
+        .all(|&l| l == n)
+    }
+}
+
+/// A resolved-acceleration controller over a [`Kinodynamics`] implementation `K`.
+///
+/// The law, the redundancy settings and the look-ahead are checked when they are set
+/// ([`Self::new`], [`Self::set_law`], ...), never again per tick.
+#[derive(Clone, Debug)]
+pub struct ResolvedAcceleration<K> {
+    kd: K,
+    law: TaskLaw,
+    redundancy: Redundancy,
+    lookahead: f64,
+    dls: DampedLeastSquares,
     effort: Vec<f64>,
     jac: Vec<f64>,
+    qdd_0: Vec<f64>,
 }
 
 fn check_finite(what: &str, v: &[f64]) -> Result<(), ControlError> {
@@ -88,40 +171,82 @@ fn check_finite(what: &str, v: &[f64]) -> Result<(), ControlError> {
     }
 }
 
-impl ResolvedAcceleration {
-    pub fn new(
-        kd: Box<dyn Kinodynamics + Send>,
-        law: TaskLaw,
-        redundancy: Redundancy,
-    ) -> Result<Self, ControlError> {
+impl<K: Kinodynamics> ResolvedAcceleration<K> {
+    pub fn new(kd: K, law: TaskLaw, redundancy: Redundancy) -> Result<Self, ControlError> {
         law.check()?;
         let n = kd.dof();
-        if redundancy.rest.len() != n {
-            return Err(ControlError::Invalid(format!(
-                "rest posture has {} entries for {n} joints",
-                redundancy.rest.len()
-            )));
-        }
-        check_finite("rest posture", &redundancy.rest)?;
+        redundancy.check(n)?;
         let effort = (0..n).map(|i| kd.joint_limits(i).effort).collect();
         Ok(Self {
+            dls: DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max),
             kd,
             law,
             redundancy,
             lookahead: 0.0,
             effort,
             jac: vec![0.0; 6 * n],
+            qdd_0: vec![0.0; n],
         })
     }
 
     pub fn dof(&self) -> usize {
-        self.kd.dof()
+        self.effort.len()
     }
-    pub fn kinodynamics(&mut self) -> &mut (dyn Kinodynamics + Send) {
-        self.kd.as_mut()
+    pub fn kinodynamics(&mut self) -> &mut K {
+        &mut self.kd
     }
     pub fn effort_limits(&self) -> &[f64] {
         &self.effort
+    }
+    /// The Jacobian of the last [`Self::tick`] / [`Self::task_state`] call (6 x n,
+    /// column-major).
+    pub fn jacobian(&self) -> &[f64] {
+        &self.jac
+    }
+
+    pub fn law(&self) -> TaskLaw {
+        self.law
+    }
+    /// Replaces the law and its gains (finite, non-negative).
+    pub fn set_law(&mut self, law: TaskLaw) -> Result<(), ControlError> {
+        law.check()?;
+        self.law = law;
+        Ok(())
+    }
+    pub fn redundancy(&self) -> &Redundancy {
+        &self.redundancy
+    }
+    /// Replaces the damping and null-space settings ([`Redundancy::check`]).
+    pub fn set_redundancy(&mut self, redundancy: Redundancy) -> Result<(), ControlError> {
+        redundancy.check(self.dof())?;
+        self.dls = DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max);
+        self.redundancy = redundancy;
+        Ok(())
+    }
+    /// Sample-and-hold compensation (s).
+    pub fn lookahead(&self) -> f64 {
+        self.lookahead
+    }
+    /// Sample-and-hold compensation (s): the torque is held constant until the next tick,
+    /// so it is evaluated at the state predicted this far ahead, `q + qd h + qdd* h^2 / 2`,
+    /// `qd + qdd* h` (half the control period makes the hold error second order in the
+    /// period). 0 (the default) evaluates at the measured state.
+    pub fn set_lookahead(&mut self, h: f64) -> Result<(), ControlError> {
+        if !h.is_finite() {
+            return Err(ControlError::NonFinite(format!("lookahead = {h}")));
+        }
+        if h < 0.0 {
+            return Err(ControlError::Invalid(format!(
+                "lookahead = {h} must be non-negative"
+            )));
+        }
+        self.lookahead = h;
+        Ok(())
+    }
+
+    /// Buffers for [`Self::tick`].
+    pub fn new_tick(&self) -> Tick {
+        Tick::new(self.dof())
     }
 
     /// Pose and spatial twist of the end effector.
@@ -133,18 +258,30 @@ impl ResolvedAcceleration {
         })
     }
 
-    /// One tick: measured `(q, qd)` and the desired motion in, clipped torques out.
+    /// One tick: measured `(q, qd)` and the desired motion in, clipped torques (and what
+    /// led to them) out, into `out`. Allocates nothing (except for an error's message).
     ///
     /// `qdd* = J# (a - J_dot qd) + N qdd_0`, `tau = RNEA(q, qd, qdd*)` (at the state
     /// [`Self::lookahead`] ahead), which equals the eq-2 form `H qdd* + C qd + G`
     /// ([`Self::torque_eq2`]) in one pass.
-    pub fn tick(&mut self, q: &[f64], qd: &[f64], des: &Desired) -> Result<Tick, ControlError> {
+    pub fn tick(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        des: &Desired,
+        out: &mut Tick,
+    ) -> Result<(), ControlError> {
         let n = self.dof();
         if q.len() != n || qd.len() != n {
             return Err(ControlError::Invalid(format!(
                 "state has {} positions and {} velocities for {n} joints",
                 q.len(),
                 qd.len()
+            )));
+        }
+        if !out.dof_ok(n) {
+            return Err(ControlError::Invalid(format!(
+                "the Tick buffers are not sized for {n} joints (make them with new_tick)"
             )));
         }
         check_finite("q", q)?;
@@ -154,95 +291,61 @@ impl ResolvedAcceleration {
                 "desired pose, twist or acceleration".into(),
             ));
         }
-        self.law.check()?;
         let (pose, jdqd) = self.kd.kinematics(q, qd, &mut self.jac)?;
         let state = TaskState {
             pose,
             twist: twist_of(&self.jac, qd),
         };
         let accel = self.law.acceleration(&state, des);
-        let (qdd, sigma_min, damping) = self.joint_acceleration(q, qd, &accel, &jdqd);
-        check_finite("commanded joint acceleration", &qdd)?;
-        let h = self.lookahead;
-        let (dq, dqd): (Vec<f64>, Vec<f64>) = if h > 0.0 {
-            (
-                (0..n)
-                    .map(|i| q[i] + h * qd[i] + 0.5 * h * h * qdd[i])
-                    .collect(),
-                (0..n).map(|i| qd[i] + h * qdd[i]).collect(),
-            )
+        let a = accel.to_array();
+        let mut b = [0.0; 6];
+        for k in 0..6 {
+            b[k] = a[k] - jdqd[k];
+        }
+        let null = if n > 6 {
+            let r = &self.redundancy;
+            for (i, q0) in self.qdd_0.iter_mut().enumerate() {
+                *q0 = r.null_kp * (r.rest[i] - q[i]) - r.null_kd * qd[i];
+            }
+            Some(self.qdd_0.as_slice())
         } else {
-            (q.to_vec(), qd.to_vec())
+            None
         };
-        let mut tau = vec![0.0; n];
-        self.kd.rnea(&dq, &dqd, &qdd, &mut tau)?;
-        let tau_unclipped = tau.clone();
+        let info = self
+            .dls
+            .solve(&self.jac, &b, null, &mut out.qdd)
+            .map_err(|e| match e {
+                DlsError::NonFinite => ControlError::NonFinite(format!("Jacobian: {e}")),
+                DlsError::Singular => ControlError::Invalid(e.to_string()),
+            })?;
+        check_finite("commanded joint acceleration", &out.qdd)?;
+        let h = self.lookahead;
+        for i in 0..n {
+            out.dynamics_q[i] = q[i] + h * qd[i] + 0.5 * h * h * out.qdd[i];
+            out.dynamics_qd[i] = qd[i] + h * out.qdd[i];
+        }
+        self.kd
+            .rnea(&out.dynamics_q, &out.dynamics_qd, &out.qdd, &mut out.tau)?;
+        out.tau_unclipped.copy_from_slice(&out.tau);
         let mut clipped = 0;
-        for (t, &e) in tau.iter_mut().zip(&self.effort) {
+        for (t, &e) in out.tau.iter_mut().zip(&self.effort) {
             if t.abs() > e {
                 *t = t.clamp(-e, e);
                 clipped += 1;
             }
         }
-        Ok(Tick {
-            tau,
-            tau_unclipped,
-            clipped,
-            qdd,
-            accel,
-            state,
-            dynamics_q: dq,
-            dynamics_qd: dqd,
-            sigma_min,
-            damping,
-        })
-    }
-
-    /// `qdd* = J# (a - J_dot qd) + N (Kp_null (q_rest - q) - Kd_null qd)` with the Jacobian
-    /// of the last [`Self::tick`] / [`Self::task_state`] call; returns `(qdd*, sigma_min,
-    /// lambda)`.
-    fn joint_acceleration(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        accel: &Twist<f64>,
-        jdqd: &[f64; 6],
-    ) -> (Vec<f64>, f64, f64) {
-        let n = q.len();
-        let j = DMatrix::from_column_slice(6, n, &self.jac);
-        let a = accel.to_array();
-        let b = DVector::from_fn(6, |i, _| a[i] - jdqd[i]);
-        let svd = j.svd(true, true);
-        let (u, vt) = match (svd.u, svd.v_t) {
-            (Some(u), Some(vt)) => (u, vt),
-            _ => return (vec![f64::NAN; n], 0.0, 0.0),
-        };
-        let s = &svd.singular_values;
-        let k = s.len();
-        let sigma_min = if k < 6 { 0.0 } else { s.min() };
-        let r = &self.redundancy;
-        let lambda2 = if sigma_min < r.epsilon {
-            (1.0 - (sigma_min / r.epsilon).powi(2)) * r.lambda_max * r.lambda_max
-        } else {
-            0.0
-        };
-        let utb = u.transpose() * &b;
-        let mut coeff = DVector::zeros(k);
-        for i in 0..k {
-            let si = s[i];
-            coeff[i] = si / (si * si + lambda2) * utb[i];
-        }
-        let mut qdd = vt.transpose() * coeff;
-        if n > k {
-            let q0 = DVector::from_fn(n, |i, _| r.null_kp * (r.rest[i] - q[i]) - r.null_kd * qd[i]);
-            let proj = &q0 - vt.transpose() * (&vt * &q0);
-            qdd += proj;
-        }
-        (qdd.iter().copied().collect(), sigma_min, lambda2.sqrt())
+        out.clipped = clipped;
+        out.accel = accel;
+        out.state = state;
+        out.sigma_min = info.sigma_min;
+        out.sigma_min_exact = info.sigma_min_exact;
+        out.damping = info.damping;
+        Ok(())
     }
 
     /// The eq-2 form of the torque: `H(q) qdd + (C(q, qd) qd + G(q))`, from the mass
-    /// matrix and the nonlinear effects (equal to `RNEA(q, qd, qdd)`).
+    /// matrix and the nonlinear effects (equal to `RNEA(q, qd, qdd)`). A check, not a hot
+    /// path: it allocates its result.
     pub fn torque_eq2(
         &mut self,
         q: &[f64],
