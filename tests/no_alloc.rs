@@ -1,0 +1,130 @@
+//! Hot paths allocate nothing: a counting global allocator over 1000 controller ticks of
+//! each law on both paths (after the first tick), and over every generated and generic
+//! kinematics / dynamics call.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use udq::experiment::{self, ExperimentConfig};
+use udq::runtime::control::{Redundancy, ResolvedAcceleration, TaskLaw};
+use udq::runtime::{GenericChain, Kinodynamics};
+
+struct Counting;
+
+thread_local! {
+    // const-initialised and without a destructor: using it never allocates
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn allocations(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+#[test]
+fn the_counter_counts() {
+    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 10]))) >= 1);
+}
+
+fn setup() -> experiment::Setup {
+    let (_, model) = udq::generated_robot("baxter_right").unwrap();
+    experiment::setup("baxter_right", model, ExperimentConfig::default()).unwrap()
+}
+
+fn ticks_allocate<K: Kinodynamics>(kd: K, law: TaskLaw, s: &experiment::Setup) -> u64 {
+    let mut ctrl =
+        ResolvedAcceleration::new(kd, law, Redundancy::new(s.q_start_on_path.clone())).unwrap();
+    ctrl.set_lookahead(0.0025).unwrap();
+    let mut tick = ctrl.new_tick();
+    // states and desired samples made beforehand: only the ticks are counted
+    let states: Vec<(Vec<f64>, Vec<f64>, _)> = (0..1000)
+        .map(|k| {
+            let q: Vec<f64> = s
+                .q_start_on_path
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v + 0.3 * ((k + i) as f64 * 0.01).sin())
+                .collect();
+            let qd = (0..q.len())
+                .map(|i| 0.2 * ((k + 3 * i) as f64).cos())
+                .collect();
+            (q, qd, s.trajectory.sample(0.02 * k as f64))
+        })
+        .collect();
+    ctrl.tick(&states[0].0, &states[0].1, &states[0].2, &mut tick)
+        .unwrap();
+    allocations(|| {
+        for (q, qd, d) in &states {
+            ctrl.tick(q, qd, d, &mut tick).unwrap();
+        }
+    })
+}
+
+#[test]
+fn a_thousand_ticks_of_each_law_on_both_paths_allocate_nothing() {
+    let s = setup();
+    for law in [
+        TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
+        TaskLaw::Decoupled { kp: 190.0, kv: 6.0 },
+    ] {
+        let generic = ticks_allocate(GenericChain::new(s.model.clone()), law, &s);
+        let generated = ticks_allocate(udq::generated::robot("baxter_right").unwrap(), law, &s);
+        assert_eq!((generic, generated), (0, 0), "{}", law.name());
+    }
+}
+
+fn calls_allocate(kd: &mut dyn Kinodynamics) -> u64 {
+    let n = kd.dof();
+    let (q, qd, x) = (vec![0.3; n], vec![-0.2; n], vec![0.1; n]);
+    let (mut jac, mut m, mut out) = (vec![0.0; 6 * n], vec![0.0; n * n], vec![0.0; n]);
+    // the first call may size a workspace lazily
+    kd.rnea(&q, &qd, &x, &mut out).unwrap();
+    allocations(|| {
+        for _ in 0..100 {
+            kd.fk(&q).unwrap();
+            kd.jacobian(&q, &mut jac).unwrap();
+            kd.jacobian_dot(&q, &qd, &mut jac).unwrap();
+            kd.jdot_qd(&q, &qd).unwrap();
+            kd.kinematics(&q, &qd, &mut jac).unwrap();
+            kd.rnea(&q, &qd, &x, &mut out).unwrap();
+            kd.mass_matrix(&q, &mut m).unwrap();
+            kd.nonlinear(&q, &qd, &mut out).unwrap();
+            kd.gravity(&q, &mut out).unwrap();
+            kd.aba(&q, &qd, &x, &mut out).unwrap();
+        }
+    })
+}
+
+#[test]
+fn every_generated_and_generic_function_allocates_nothing() {
+    for info in udq::generated::ROBOTS {
+        let mut generated = (info.make)();
+        let (_, model) = udq::generated_robot(info.name).unwrap();
+        let mut generic = GenericChain::new(model);
+        assert_eq!(
+            calls_allocate(generated.as_mut()),
+            0,
+            "{} generated",
+            info.name
+        );
+        assert_eq!(calls_allocate(&mut generic), 0, "{} generic", info.name);
+    }
+}
