@@ -130,6 +130,10 @@ struct TrackArgs {
     /// Start this far (m, "dx,dy,dz" in the base frame) off the trajectory.
     #[arg(long, value_delimiter = ',', num_args = 3)]
     start_offset: Option<Vec<f64>>,
+    /// Controller rate (Hz) [default: 200, or the config's control_rate]. The
+    /// simulator's rate (sim_rate) must be a whole multiple of it.
+    #[arg(long)]
+    control_rate: Option<f64>,
     /// Seed of the plant's model error and noise.
     #[arg(long)]
     seed: Option<u64>,
@@ -160,6 +164,13 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
     };
     if a.ideal {
         cfg.plant = udq::runtime::sim::PlantConfig::ideal();
+    }
+    if let Some(r) = a.control_rate {
+        cfg.control_rate = r;
+        // keep the simulator a whole multiple faster than the controller
+        if cfg.sim_rate < r || ((cfg.sim_rate / r) - (cfg.sim_rate / r).round()).abs() > 1e-9 {
+            cfg.sim_rate = r * (cfg.sim_rate / r).ceil().max(1.0);
+        }
     }
     if let Some(s) = a.seed {
         cfg.plant.seed = s;

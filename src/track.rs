@@ -167,5 +167,7 @@ pub fn table(cols: &[Column], sums: &[Summary]) -> String {
     s.push_str(&line("tick median (us)", &|x| {
         format!("{:.2}", x.tick_us_median)
     }));
+    s.push_str(&line("tick p99 (us)", &|x| format!("{:.2}", x.tick_us_p99)));
+    s.push_str(&line("tick max (us)", &|x| format!("{:.2}", x.tick_us_max)));
     s
 }

@@ -33,6 +33,8 @@ fn track_writes_table_json_csv_and_figures() {
         "RMSE orient (rad)",
         "StD pos (m)",
         "tick median (us)",
+        "tick p99 (us)",
+        "tick max (us)",
     ] {
         assert!(stdout.contains(key), "{key} missing:\n{stdout}");
     }
@@ -48,10 +50,17 @@ fn track_writes_table_json_csv_and_figures() {
             "max_pos_m",
             "rms_torque_nm",
             "tick_us_median",
+            "tick_us_p99",
+            "tick_us_max",
         ] {
             let x = v[col][key].as_f64().unwrap_or(f64::NAN);
             assert!(x.is_finite() && x >= 0.0, "{col}.{key} = {x}");
         }
+        let t = |k: &str| v[col][k].as_f64().unwrap();
+        assert!(
+            t("tick_us_median") <= t("tick_us_p99") && t("tick_us_p99") <= t("tick_us_max"),
+            "{col}: tick quantiles out of order"
+        );
     }
     for f in ["coupled.csv", "decoupled_same.csv", "decoupled_opt.csv"] {
         let csv = std::fs::read_to_string(dir.join(f)).unwrap();
@@ -156,4 +165,56 @@ fn paper_table_follows_the_recipe() {
     assert!(udq::paper::log_stats("time,x\n0,1\n", 0.0)
         .unwrap_err()
         .contains("no column 'x_desired'"));
+}
+
+#[test]
+fn track_at_1_khz() {
+    let dir = std::env::temp_dir().join(format!("udq-track-1k-{}", std::process::id()));
+    let json = dir.join("t.json");
+    let o = udq()
+        .args([
+            "track",
+            "--ideal",
+            "--control-rate",
+            "1000",
+            "--no-plots",
+            "--duration",
+            "2",
+            "--hold",
+            "0.5",
+            "--out",
+        ])
+        .arg(&dir)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("1000 Hz control"), "{stderr}");
+    // one row per 1 ms tick
+    let csv = std::fs::read_to_string(dir.join("coupled.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2501);
+    // the ideal plant tracks (the 2 s motion is fast, so the bar is looser than at T = 18 s)
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let e = v["coupled"]["max_pos_m"].as_f64().unwrap();
+    assert!(e < 1e-4, "{e}");
+    // a rate the simulator cannot follow is refused with a message
+    for bad in ["0", "-5", "NaN"] {
+        let o = udq()
+            .args([
+                "track",
+                "--no-plots",
+                &format!("--control-rate={bad}"),
+                "--out",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("control_rate"), "{bad}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
