@@ -1,6 +1,7 @@
 //! Criterion benchmarks: every function of every generated robot, generic vs generated,
 //! with ids `FUNCTION/ROBOT/PATH` (`cargo bench -- rnea/baxter_right` picks one), plus the
-//! fused `kinematics` call and a whole controller tick (`control_tick`).
+//! fused `kinematics` call and a whole controller tick (`control_tick`, and the tick
+//! without its kinematics and RNEA calls, `control_tick/ROBOT/PATH-replay/LAW`).
 //!
 //! Inputs: 1000 fixed-seed random states within the joint limits, cycled through, as in
 //! the C++ peers (../shared/peers). Everything goes through the `Kinodynamics` interface
@@ -8,8 +9,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use udq::runtime::control::{Desired, Redundancy, ResolvedAcceleration, TaskLaw};
 use udq::runtime::sim::{random_configuration, Rng};
-use udq::runtime::{GenericChain, Kinodynamics};
+use udq::runtime::{EvalError, GenericChain, Kinodynamics, UnitDualQuat};
 
 struct Inputs {
     q: Vec<Vec<f64>>,
@@ -122,44 +124,127 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, kd: &mut dyn Kinodyna
     });
 }
 
-/// A whole controller tick as `udq track` runs it: kinematics, the control law, the
-/// damped least-squares solve with the null-space term, RNEA at the commanded qdd, torque
-/// clipping. `control_tick/ROBOT/PATH/LAW`.
-fn bench_control_tick(c: &mut Criterion, robot: &str, path: udq::experiment::Path) {
-    use udq::runtime::control::{Redundancy, ResolvedAcceleration, TaskLaw};
-    let (_, model) = udq::generated_robot(robot).expect("generated robot");
-    let cfg = udq::experiment::ExperimentConfig::default();
-    let Ok(setup) = udq::experiment::setup(robot, model, cfg) else {
-        return;
-    };
-    let pname = match path {
-        udq::experiment::Path::Generic => "generic",
-        udq::experiment::Path::Generated => "generated",
-    };
-    for law in [
-        TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
-        TaskLaw::Decoupled { kp: 190.0, kv: 6.0 },
-    ] {
-        let kd = udq::experiment::kinodynamics(&setup, path).expect("kinodynamics");
-        let mut ctrl =
-            ResolvedAcceleration::new(kd, law, Redundancy::new(setup.q_start_on_path.clone()))
-                .expect("controller");
-        ctrl.lookahead = 0.0025;
-        let states: Vec<_> = (0..200)
-            .map(|k| {
-                let t = 0.09 * k as f64;
-                let q: Vec<f64> = setup
-                    .q_start_on_path
-                    .iter()
-                    .enumerate()
-                    .map(|(i, v)| v + 0.05 * ((k + i) as f64).sin())
-                    .collect();
-                let qd: Vec<f64> = (0..q.len())
-                    .map(|i| 0.1 * ((k * 3 + i) as f64).cos())
-                    .collect();
-                (q, qd, setup.trajectory.sample(t))
-            })
-            .collect();
+/// The states a controller tick is benchmarked on: 200 joint states near the start
+/// posture, each with a desired sample of the trajectory.
+fn tick_states(setup: &udq::experiment::Setup) -> Vec<(Vec<f64>, Vec<f64>, Desired)> {
+    (0..200)
+        .map(|k| {
+            let t = 0.09 * k as f64;
+            let q: Vec<f64> = setup
+                .q_start_on_path
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v + 0.05 * ((k + i) as f64).sin())
+                .collect();
+            let qd: Vec<f64> = (0..q.len())
+                .map(|i| 0.1 * ((k * 3 + i) as f64).cos())
+                .collect();
+            (q, qd, setup.trajectory.sample(t))
+        })
+        .collect()
+}
+
+/// A [`Kinodynamics`] that returns the stored `kinematics` and `rnea` results of state
+/// `cur` in place of computing them: a tick on it costs what the tick adds to those two
+/// calls (the law, the damped least-squares solve, the null-space term, the checks and
+/// the clipping).
+#[derive(Clone)]
+struct Replay<K> {
+    inner: K,
+    cur: usize,
+    kin: Vec<(UnitDualQuat<f64>, [f64; 6], Vec<f64>)>,
+    tau: Vec<Vec<f64>>,
+}
+
+impl<K: Kinodynamics> Kinodynamics for Replay<K> {
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn joint_name(&self, i: usize) -> &str {
+        self.inner.joint_name(i)
+    }
+    fn joint_kind(&self, i: usize) -> udq::runtime::JointKind {
+        self.inner.joint_kind(i)
+    }
+    fn joint_limits(&self, i: usize) -> udq::runtime::JointLimits {
+        self.inner.joint_limits(i)
+    }
+    fn path(&self) -> &'static str {
+        "replay"
+    }
+    fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError> {
+        self.inner.fk(q)
+    }
+    fn jacobian(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.jacobian(q, jac)
+    }
+    fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], j: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.jacobian_dot(q, qd, j)
+    }
+    fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError> {
+        self.inner.jdot_qd(q, qd)
+    }
+    fn kinematics(
+        &mut self,
+        _q: &[f64],
+        _qd: &[f64],
+        jac: &mut [f64],
+    ) -> Result<(UnitDualQuat<f64>, [f64; 6]), EvalError> {
+        let (x, a, j) = &self.kin[self.cur];
+        jac.copy_from_slice(j);
+        Ok((*x, *a))
+    }
+    fn rnea(&mut self, _: &[f64], _: &[f64], _: &[f64], tau: &mut [f64]) -> Result<(), EvalError> {
+        tau.copy_from_slice(&self.tau[self.cur]);
+        Ok(())
+    }
+    fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.mass_matrix(q, m)
+    }
+    fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.nonlinear(q, qd, h)
+    }
+    fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.gravity(q, g)
+    }
+    fn aba(&mut self, q: &[f64], qd: &[f64], t: &[f64], qdd: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.aba(q, qd, t, qdd)
+    }
+}
+
+fn controller<K: Kinodynamics>(
+    kd: K,
+    law: TaskLaw,
+    setup: &udq::experiment::Setup,
+) -> ResolvedAcceleration<K> {
+    let mut ctrl =
+        ResolvedAcceleration::new(kd, law, Redundancy::new(setup.q_start_on_path.clone()))
+            .expect("controller");
+    ctrl.set_lookahead(0.0025).expect("lookahead");
+    ctrl
+}
+
+const LAWS: [TaskLaw; 2] = [
+    TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
+    TaskLaw::Decoupled { kp: 190.0, kv: 6.0 },
+];
+
+/// A whole controller tick as `udq track` runs it, statically dispatched: kinematics,
+/// the control law, the damped least-squares solve with the null-space term, RNEA at the
+/// commanded qdd, torque clipping. `control_tick/ROBOT/PATH/LAW`; with `replay` in
+/// place of PATH, the same tick with its kinematics and RNEA results replayed
+/// (`control_tick/ROBOT/PATH-replay/LAW`: the tick minus those two calls).
+fn bench_ticks<K: Kinodynamics + Clone>(
+    c: &mut Criterion,
+    setup: &udq::experiment::Setup,
+    pname: &str,
+    kd: K,
+) {
+    let robot = &setup.robot;
+    let states = tick_states(setup);
+    for law in LAWS {
+        let mut ctrl = controller(kd.clone(), law, setup);
+        let mut tick = ctrl.new_tick();
         let mut k = 0;
         c.bench_function(
             &format!("control_tick/{robot}/{pname}/{}", law.name()),
@@ -167,11 +252,64 @@ fn bench_control_tick(c: &mut Criterion, robot: &str, path: udq::experiment::Pat
                 b.iter(|| {
                     k = (k + 1) % states.len();
                     let (q, qd, d) = &states[k];
-                    black_box(ctrl.tick(black_box(q), qd, d).unwrap())
+                    ctrl.tick(black_box(q), qd, d, &mut tick).unwrap();
+                    black_box(&tick);
                 })
             },
         );
     }
+    // the replayed form: record each state's kinematics and the tick's RNEA result
+    let mut kin = Vec::new();
+    let mut taus = Vec::new();
+    let mut probe = controller(kd.clone(), LAWS[0], setup);
+    let mut tick = probe.new_tick();
+    for (q, qd, d) in &states {
+        let mut jac = vec![0.0; 6 * q.len()];
+        let (x, a) = probe.kinodynamics().kinematics(q, qd, &mut jac).unwrap();
+        kin.push((x, a, jac));
+        probe.tick(q, qd, d, &mut tick).unwrap();
+        taus.push(tick.tau_unclipped.clone());
+    }
+    for law in LAWS {
+        let replay = Replay {
+            inner: kd.clone(),
+            cur: 0,
+            kin: kin.clone(),
+            tau: taus.clone(),
+        };
+        let mut ctrl = controller(replay, law, setup);
+        let mut tick = ctrl.new_tick();
+        let mut k = 0;
+        c.bench_function(
+            &format!("control_tick/{robot}/{pname}-replay/{}", law.name()),
+            |b| {
+                b.iter(|| {
+                    k = (k + 1) % states.len();
+                    ctrl.kinodynamics().cur = k;
+                    let (q, qd, d) = &states[k];
+                    ctrl.tick(black_box(q), qd, d, &mut tick).unwrap();
+                    black_box(&tick);
+                })
+            },
+        );
+    }
+}
+
+fn bench_control_tick(c: &mut Criterion, robot: &str) {
+    let (_, model) = udq::generated_robot(robot).expect("generated robot");
+    let cfg = udq::experiment::ExperimentConfig::default();
+    let Ok(setup) = udq::experiment::setup(robot, model, cfg) else {
+        return;
+    };
+    struct Generated<'a, 'c>(&'c mut Criterion, &'a udq::experiment::Setup);
+    impl udq::generated::RobotFn for Generated<'_, '_> {
+        type Output = ();
+        fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) {
+            bench_ticks(self.0, self.1, "generated", robot)
+        }
+    }
+    udq::generated::with_robot(robot, Generated(c, &setup)).expect("generated robot");
+    bench_ticks(c, &setup, "generic", GenericChain::new(setup.model.clone()));
 }
 
 fn benches(c: &mut Criterion) {
@@ -181,8 +319,7 @@ fn benches(c: &mut Criterion) {
         let mut generic = GenericChain::new(generic_model);
         bench_robot(c, info.name, "generated", generated.as_mut());
         bench_robot(c, info.name, "generic", &mut generic);
-        bench_control_tick(c, info.name, udq::experiment::Path::Generated);
-        bench_control_tick(c, info.name, udq::experiment::Path::Generic);
+        bench_control_tick(c, info.name);
     }
 }
 
