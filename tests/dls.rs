@@ -339,6 +339,11 @@ fn non_finite_or_undampable_jacobians_are_errors() {
         dls.solve(&jac, &[0.0; 6], None, &mut out),
         Err(DlsError::NonFinite)
     );
+    // a Jacobian that does not fit the output
+    assert_eq!(
+        dls.solve(&[0.0; 36], &[0.0; 6], None, &mut out),
+        Err(DlsError::Dimension { jac: 36, n: 7 })
+    );
     // rank one, and no damping allowed
     let jac = vec![1.0; 42];
     let mut undamped = DampedLeastSquares::new(EPS, 0.0);

@@ -168,6 +168,8 @@ pub struct DlsInfo {
 /// Why a damped solve failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum DlsError {
+    #[error("the Jacobian has {jac} entries, not 6 x {n} for {n} joints")]
+    Dimension { jac: usize, n: usize },
     #[error("the Jacobian has non-finite entries")]
     NonFinite,
     #[error("the Jacobian is singular and lambda_max = 0 leaves nothing to damp it with")]
@@ -357,7 +359,12 @@ impl DampedLeastSquares {
         qdd_0: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<DlsInfo, DlsError> {
-        debug_assert_eq!(jac.len(), 6 * out.len());
+        if jac.len() != 6 * out.len() {
+            return Err(DlsError::Dimension {
+                jac: jac.len(),
+                n: out.len(),
+            });
+        }
         match out.len() {
             0 => Ok(DlsInfo::default()),
             1 => self.solve_m::<1>(jac, b, qdd_0, out),

@@ -316,7 +316,9 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             .solve(&self.jac, &b, null, &mut out.qdd)
             .map_err(|e| match e {
                 DlsError::NonFinite => ControlError::NonFinite(format!("Jacobian: {e}")),
-                DlsError::Singular => ControlError::Invalid(e.to_string()),
+                DlsError::Singular | DlsError::Dimension { .. } => {
+                    ControlError::Invalid(e.to_string())
+                }
             })?;
         check_finite("commanded joint acceleration", &out.qdd)?;
         let h = self.lookahead;
