@@ -458,14 +458,6 @@ pub enum Path {
     Generated,
 }
 
-/// The controller's kinematics / dynamics for a robot.
-pub fn kinodynamics(setup: &Setup, path: Path) -> Result<Box<dyn Kinodynamics + Send>, String> {
-    Ok(match path {
-        Path::Generic => Box::new(GenericChain::new(setup.model.clone())),
-        Path::Generated => udq_generated::robot(&setup.robot).map_err(|e| e.to_string())?,
-    })
-}
-
 /// Simulates one controller on the setup, on the chosen path. The controller is
 /// statically dispatched on either path (the generated robot through
 /// [`udq_generated::with_robot`]).
