@@ -63,11 +63,28 @@ pub trait Scalar:
 /// A concrete floating-point scalar: adds what needs the value (comparisons, `atan2`).
 pub trait Real: Scalar + PartialOrd {
     fn atan2(self, x: Self) -> Self;
+    fn atan(self) -> Self;
     fn abs(self) -> Self;
     fn is_finite(self) -> bool;
     fn to_f64(self) -> f64;
     /// Machine epsilon of the type.
     fn epsilon() -> Self;
+}
+
+/// `a b + c`: one fused multiply-add where the target has the instruction (the compiler
+/// may not fuse `a * b + c` by itself, since that changes the rounding), the plain
+/// expression where it has not (there `mul_add` would be a slow library call). For the
+/// controller's dense linear algebra, not for traced algorithms.
+#[inline(always)]
+pub fn fma(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
 }
 
 /// `(sin x, cos x)` for `f64`: Cody-Waite reduction by pi/2 (three-part constant, exact
@@ -187,6 +204,10 @@ macro_rules! impl_float {
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
                 <$t>::atan2(self, x)
+            }
+            #[inline(always)]
+            fn atan(self) -> Self {
+                <$t>::atan(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {

@@ -417,32 +417,40 @@ impl<S: Real> UnitDualQuat<S> {
     pub fn ln(&self) -> PureDualQuat<S> {
         let (r, d) = (self.0.r, self.0.d);
         let s = r.v.norm();
-        let phi = s.atan2(r.w);
-        // For a unit quaternion sin(phi) = |r_v| = s and cos(phi) = r_w: only the atan2 is
+        // phi = atan2(s, r_w) in [0, pi], by the half-angle form: for a unit quaternion
+        // tan(phi / 2) = s / (1 + r_w) = (1 - r_w) / s, so one `atan` of an argument in
+        // [0, 1] (no cancellation in either denominator) does it, cheaper than `atan2`.
+        let phi = if r.w >= S::zero() {
+            (s / (S::one() + r.w)).atan().twice()
+        } else {
+            S::from_f64(core::f64::consts::PI) - (s / (S::one() - r.w)).atan().twice()
+        };
+        // For a unit quaternion sin(phi) = |r_v| = s and cos(phi) = r_w: only the atan is
         // transcendental. sinc = sin(phi)/phi, and
         // k = (cos phi - phi/sin phi)/phi^2 for b = d_v / sinc + k (a.d_v) a - d_w sinc a.
         let p2 = phi * phi;
-        let (sinc, k) = if p2 < S::from_f64(1e-6) {
+        // (sinc, 1 / sinc = phi / s, k)
+        let (sinc, inv_sinc, k) = if p2 < S::from_f64(1e-6) {
             let (sinc, _) = sinc_terms(phi);
             let k = -S::from_f64(2.0 / 3.0) + p2 / S::from_f64(45.0)
                 - S::from_f64(13.0 / 3780.0) * p2 * p2;
-            (sinc, k)
+            (sinc, S::one() / sinc, k)
         } else if s > S::epsilon() {
-            (s / phi, (r.w - phi / s) / p2)
+            // two independent divisions instead of four dependent ones
+            let (inv_phi, inv_s) = (S::one() / phi, S::one() / s);
+            let scale = phi * inv_s;
+            (s * inv_phi, scale, (r.w - scale) * inv_phi * inv_phi)
         } else {
             // at a full turn |r_v| vanishes: the limit along the axis of zero
             let sn = phi.sin();
-            (sn / phi, (phi.cos() - phi / sn) / p2)
+            let sinc = sn / phi;
+            (sinc, S::one() / sinc, (phi.cos() - phi / sn) / p2)
         };
         // a = phi * n with n = r.v / s; phi / s -> 1 at s = 0.
-        let scale = if s > S::epsilon() {
-            phi / s
-        } else {
-            S::one() / sinc
-        };
+        let scale = inv_sinc;
         let a = r.v.scale(scale);
         let ad = a.dot(d.v);
-        let b = d.v.scale(S::one() / sinc) + a.scale(k * ad - d.w * sinc);
+        let b = d.v.scale(inv_sinc) + a.scale(k * ad - d.w * sinc);
         PureDualQuat::new(a, b)
     }
 
