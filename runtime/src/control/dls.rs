@@ -57,6 +57,8 @@ pub const PROJECTION_FLOOR: f64 = 1e-10;
 /// to the same tolerance.
 pub const MAX_ITERATIONS: u32 = 16;
 
+use crate::scalar::fma;
+
 type M6 = [[f64; 6]; 6];
 
 /// An `L D L^T` factor (`L` unit lower triangular, `D` diagonal, no square roots) of a
@@ -71,36 +73,53 @@ struct Cholesky<const M: usize> {
 }
 
 impl<const M: usize> Cholesky<M> {
+    const EMPTY: Self = Self {
+        l: [[0.0; 6]; 6],
+        inv_d: [0.0; 6],
+    };
+
     /// Factors `a + shift I` (`a` symmetric, both halves filled); `None` when a pivot is
     /// not positive (the matrix is not positive definite to rounding) or not finite.
     #[inline(always)]
     fn new(a: &M6, shift: f64) -> Option<Self> {
-        let mut l = [[0.0; 6]; 6];
-        // ld[i][k] = l[i][k] d[k]
-        let mut ld = [[0.0; 6]; 6];
-        let mut inv_d = [0.0; 6];
+        let mut c = Self::EMPTY;
+        c.factor(a, shift).then_some(c)
+    }
+
+    /// [`Self::new`] in place (no copy of the factor): false when `a + shift I` has no
+    /// factor. Right-looking: each pivot's column updates the trailing block, row by row,
+    /// so the inner loops are independent multiply-adds. Only the strict lower triangle
+    /// of `l` is the factor (its unit diagonal is implied); the rest is scratch.
+    #[inline(always)]
+    fn factor(&mut self, a: &M6, shift: f64) -> bool {
+        let (l, inv_d) = (&mut self.l, &mut self.inv_d);
+        for i in 0..M {
+            for k in 0..i {
+                l[i][k] = a[i][k];
+            }
+            l[i][i] = a[i][i] + shift;
+        }
+        let mut ok = true;
         for j in 0..M {
-            let mut d = a[j][j] + shift;
-            for k in 0..j {
-                d -= l[j][k] * ld[j][k];
-            }
+            let d = l[j][j];
             // also false for NaN
-            if !(d > 0.0 && d.is_finite()) {
-                return None;
-            }
+            ok &= d > 0.0 && d < f64::INFINITY;
             let inv = 1.0 / d;
             inv_d[j] = inv;
-            l[j][j] = 1.0;
+            // column j of the trailing block before scaling
+            let mut col = [0.0; 6];
+            for k in j + 1..M {
+                col[k] = l[k][j];
+            }
             for i in j + 1..M {
-                let mut s = a[i][j];
-                for k in 0..j {
-                    s -= l[i][k] * ld[j][k];
+                let lij = col[i] * inv;
+                l[i][j] = lij;
+                for k in j + 1..=i {
+                    l[i][k] = fma(-lij, col[k], l[i][k]);
                 }
-                ld[i][j] = s;
-                l[i][j] = s * inv;
             }
         }
-        Some(Self { l, inv_d })
+        ok
     }
 
     /// Solves `L D L^T x = b` in place.
@@ -110,7 +129,7 @@ impl<const M: usize> Cholesky<M> {
         for i in 0..M {
             let mut s = b[i];
             for k in 0..i {
-                s -= l[i][k] * b[k];
+                s = fma(-l[i][k], b[k], s);
             }
             b[i] = s;
         }
@@ -120,7 +139,7 @@ impl<const M: usize> Cholesky<M> {
         for i in (0..M).rev() {
             let mut s = b[i];
             for k in i + 1..M {
-                s -= l[k][i] * b[k];
+                s = fma(-l[k][i], b[k], s);
             }
             b[i] = s;
         }
@@ -130,21 +149,20 @@ impl<const M: usize> Cholesky<M> {
     #[inline(always)]
     fn trace_of_inverse(&self) -> f64 {
         let (l, d) = (&self.l, &self.inv_d);
-        // x = L^-1, unit lower triangular
+        // x = -(L^-1 - I) below the diagonal, L^-1 unit lower triangular
         let mut x = [[0.0; 6]; 6];
         let mut tr = 0.0;
         for i in 0..M {
-            x[i][i] = 1.0;
             let mut row = 1.0;
             for j in 0..i {
-                let mut s = 0.0;
-                for k in j..i {
-                    s += l[i][k] * x[k][j];
+                let mut s = l[i][j];
+                for k in j + 1..i {
+                    s = fma(-l[i][k], x[k][j], s);
                 }
-                x[i][j] = -s;
-                row += s * s;
+                x[i][j] = s;
+                row = fma(s, s, row);
             }
-            tr += d[i] * row;
+            tr = fma(d[i], row, tr);
         }
         tr
     }
@@ -186,17 +204,15 @@ pub struct DampedLeastSquares {
 }
 
 /// `A = J J^T` (`M = 6`, n >= 6) or `J^T J` (`M = n < 6`), both halves filled, and its
-/// trace.
+/// trace. `cols` are the Jacobian's columns.
 #[inline(always)]
-fn gram<const M: usize>(jac: &[f64]) -> (M6, f64) {
+fn gram<const M: usize>(cols: &[[f64; 6]]) -> (M6, f64) {
     let mut a = [[0.0; 6]; 6];
     if M == 6 {
-        for col in jac.chunks_exact(6) {
-            let mut c = [0.0; 6];
-            c.copy_from_slice(col);
+        for c in cols {
             for r in 0..6 {
                 for s in 0..6 {
-                    a[r][s] += c[r] * c[s];
+                    a[r][s] = fma(c[r], c[s], a[r][s]);
                 }
             }
         }
@@ -205,7 +221,7 @@ fn gram<const M: usize>(jac: &[f64]) -> (M6, f64) {
             for j in i..M {
                 let mut s = 0.0;
                 for k in 0..6 {
-                    s += jac[6 * i + k] * jac[6 * j + k];
+                    s = fma(cols[i][k], cols[j][k], s);
                 }
                 a[i][j] = s;
                 a[j][i] = s;
@@ -213,8 +229,8 @@ fn gram<const M: usize>(jac: &[f64]) -> (M6, f64) {
         }
     }
     let mut tr = 0.0;
-    for i in 0..M {
-        tr += a[i][i];
+    for (i, row) in a.iter().enumerate().take(M) {
+        tr += row[i];
     }
     (a, tr)
 }
@@ -359,39 +375,92 @@ impl DampedLeastSquares {
         qdd_0: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<DlsInfo, DlsError> {
+        self.solve_with(jac, || *b, qdd_0, out)
+    }
+
+    /// [`Self::solve`] with the right-hand side `b` computed by `rhs` once the Gram
+    /// matrix is factored: what depends only on `J` comes first, so that the processor
+    /// can overlap it with the computation of `b` (the control law).
+    #[inline(always)]
+    pub fn solve_with(
+        &mut self,
+        jac: &[f64],
+        rhs: impl FnOnce() -> [f64; 6],
+        qdd_0: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Result<DlsInfo, DlsError> {
         if jac.len() != 6 * out.len() {
             return Err(DlsError::Dimension {
                 jac: jac.len(),
                 n: out.len(),
             });
         }
+        let (cols, _) = jac.as_chunks::<6>();
+        // a constant column count for the common arms lets every loop unroll
         match out.len() {
             0 => Ok(DlsInfo::default()),
-            1 => self.solve_m::<1>(jac, b, qdd_0, out),
-            2 => self.solve_m::<2>(jac, b, qdd_0, out),
-            3 => self.solve_m::<3>(jac, b, qdd_0, out),
-            4 => self.solve_m::<4>(jac, b, qdd_0, out),
-            5 => self.solve_m::<5>(jac, b, qdd_0, out),
-            _ => self.solve_m::<6>(jac, b, qdd_0, out),
+            1 => self.solve_m::<1>(cols, rhs, qdd_0, out),
+            2 => self.solve_m::<2>(cols, rhs, qdd_0, out),
+            3 => self.solve_m::<3>(cols, rhs, qdd_0, out),
+            4 => self.solve_m::<4>(cols, rhs, qdd_0, out),
+            5 => self.solve_m::<5>(cols, rhs, qdd_0, out),
+            6 => self.solve_m::<6>(&cols[..6], rhs, qdd_0.map(|v| &v[..6]), &mut out[..6]),
+            7 => self.solve_m::<6>(&cols[..7], rhs, qdd_0.map(|v| &v[..7]), &mut out[..7]),
+            _ => self.solve_m::<6>(cols, rhs, qdd_0, out),
         }
     }
 
-    /// [`Self::solve`] with the Gram matrix's dimension `M` (6, or n < 6) known.
+    /// [`Self::solve`] with the Gram matrix's dimension `M` (6, or n < 6) known. The
+    /// common case (the certified bound proves that no damping acts) stays in line; the
+    /// rest is [`Self::solve_near_singular`], out of line.
     #[inline(always)]
     fn solve_m<const M: usize>(
         &mut self,
-        jac: &[f64],
+        cols: &[[f64; 6]],
+        rhs: impl FnOnce() -> [f64; 6],
+        qdd_0: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Result<DlsInfo, DlsError> {
+        let (a, trace) = gram::<M>(cols);
+        if !trace.is_finite() {
+            return Err(DlsError::NonFinite);
+        }
+        let mut c = Cholesky::<M>::EMPTY;
+        let factored = c.factor(&a, 0.0);
+        let lb = if factored {
+            1.0 / c.trace_of_inverse()
+        } else {
+            0.0
+        };
+        let b = &rhs();
+        if factored && lb >= self.epsilon * self.epsilon {
+            apply(&c, None, cols, b, qdd_0, out);
+            return Ok(DlsInfo {
+                sigma_min: lb.sqrt(),
+                sigma_min_exact: false,
+                damping: 0.0,
+                iterations: 0,
+            });
+        }
+        let chol = factored.then_some(&c);
+        self.solve_near_singular::<M>(&a, trace, chol, cols, b, qdd_0, out)
+    }
+
+    /// [`Self::solve_m`] once the bound has not excluded damping: the smallest singular
+    /// value, the damping, the damped factor and the null-space projection.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn solve_near_singular<const M: usize>(
+        &mut self,
+        a: &M6,
+        trace: f64,
+        chol: Option<&Cholesky<M>>,
+        cols: &[[f64; 6]],
         b: &[f64; 6],
         qdd_0: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<DlsInfo, DlsError> {
-        let n = out.len();
-        let (a, trace) = gram::<M>(jac);
-        if !trace.is_finite() {
-            return Err(DlsError::NonFinite);
-        }
-        let chol = Cholesky::<M>::new(&a, 0.0);
-        let (s2, exact, iterations) = self.smallest_eigenvalue::<M>(&a, trace, chol.as_ref())?;
+        let (s2, exact, iterations) = self.smallest_eigenvalue::<M>(a, trace, chol)?;
         let eps2 = self.epsilon * self.epsilon;
         let lambda2 = if s2 < eps2 {
             (1.0 - s2 / eps2) * self.lambda_max * self.lambda_max
@@ -403,72 +472,88 @@ impl DampedLeastSquares {
             return Err(DlsError::Singular);
         }
         let damped;
-        let f = match (&chol, lambda2 > 0.0) {
+        let f = match (chol, lambda2 > 0.0) {
             (Some(c), false) => c,
             _ => {
-                damped = Cholesky::<M>::new(&a, lambda2).ok_or(DlsError::Singular)?;
+                damped = Cholesky::<M>::new(a, lambda2).ok_or(DlsError::Singular)?;
                 &damped
             }
         };
-        // the null-space part: J qdd_0, projected out with the undamped pseudo-inverse
-        // while J J^T is safely invertible, else with the damped one (module docs)
-        let mut jq0 = [0.0; 6];
-        if let Some(q0) = qdd_0 {
-            for (col, &v) in jac.chunks_exact(6).zip(q0) {
-                for k in 0..6 {
-                    jq0[k] += col[k] * v;
-                }
-            }
-        }
-        let exact_projection = match &chol {
+        // the null-space part is projected out with the undamped pseudo-inverse while
+        // J J^T is safely invertible, else with the damped one (module docs)
+        let exact_projection = match chol {
             Some(c) if lambda2 > 0.0 && qdd_0.is_some() && s2 >= PROJECTION_FLOOR * trace => {
                 Some(c)
             }
             _ => None,
         };
-        let mut r = *b;
-        if exact_projection.is_none() {
-            for k in 0..6 {
-                r[k] -= jq0[k];
-            }
-        }
-        if M == 6 {
-            f.solve(&mut r);
-            if let Some(c) = exact_projection {
-                c.solve(&mut jq0);
-                for k in 0..6 {
-                    r[k] -= jq0[k];
-                }
-            }
-            for (o, col) in out.iter_mut().zip(jac.chunks_exact(6)) {
-                let mut s = 0.0;
-                for k in 0..6 {
-                    s += col[k] * r[k];
-                }
-                *o = s;
-            }
-        } else {
-            let mut x = [0.0; 6];
-            for i in 0..n {
-                let mut s = 0.0;
-                for k in 0..6 {
-                    s += jac[6 * i + k] * r[k];
-                }
-                x[i] = s;
-            }
-            f.solve(&mut x);
-            out.copy_from_slice(&x[..n]);
-        }
-        if let Some(q0) = qdd_0 {
-            for (o, &v) in out.iter_mut().zip(q0) {
-                *o += v;
-            }
-        }
+        apply(f, exact_projection, cols, b, qdd_0, out);
         Ok(DlsInfo {
             sigma_min: s2.sqrt(),
             sigma_min_exact: exact,
             damping: lambda2.sqrt(),
             iterations,
         })
+    }
+}
+
+/// `out = qdd_0 + J# (b - J qdd_0)` with `J#` given by the factor `f` of the (damped) Gram
+/// matrix; with `exact_projection` (the undamped factor of `J J^T`, M = 6), the
+/// null-space term is instead `qdd_0 - J^+ (J qdd_0)`: `out = qdd_0 + J# b - J^+ J qdd_0`.
+#[inline(always)]
+fn apply<const M: usize>(
+    f: &Cholesky<M>,
+    exact_projection: Option<&Cholesky<M>>,
+    cols: &[[f64; 6]],
+    b: &[f64; 6],
+    qdd_0: Option<&[f64]>,
+    out: &mut [f64],
+) {
+    let mut jq0 = [0.0; 6];
+    if let Some(q0) = qdd_0 {
+        for (col, &v) in cols.iter().zip(q0) {
+            for k in 0..6 {
+                jq0[k] = fma(col[k], v, jq0[k]);
+            }
+        }
+    }
+    let mut r = *b;
+    if exact_projection.is_none() {
+        for k in 0..6 {
+            r[k] -= jq0[k];
+        }
+    }
+    if M == 6 {
+        f.solve(&mut r);
+        if let Some(c) = exact_projection {
+            c.solve(&mut jq0);
+            for k in 0..6 {
+                r[k] -= jq0[k];
+            }
+        }
+        for (o, col) in out.iter_mut().zip(cols) {
+            let mut s = 0.0;
+            for k in 0..6 {
+                s = fma(col[k], r[k], s);
+            }
+            *o = s;
+        }
+    } else {
+        let mut x = [0.0; 6];
+        for (xi, col) in x.iter_mut().zip(cols) {
+            let mut s = 0.0;
+            for k in 0..6 {
+                s = fma(col[k], r[k], s);
+            }
+            *xi = s;
+        }
+        f.solve(&mut x);
+        let n = out.len();
+        out.copy_from_slice(&x[..n]);
+    }
+    if let Some(q0) = qdd_0 {
+        for (o, &v) in out.iter_mut().zip(q0) {
+            *o += v;
+        }
     }
 }

@@ -14,6 +14,7 @@ use super::trajectory::Desired;
 use super::ControlError;
 use crate::algebra::{Twist, UnitDualQuat};
 use crate::interface::Kinodynamics;
+use crate::scalar::fma;
 
 /// How redundancy and singularities are handled.
 ///
@@ -164,11 +165,14 @@ pub struct ResolvedAcceleration<K> {
     qdd_0: Vec<f64>,
 }
 
+#[inline(always)]
 fn check_finite(what: &str, v: &[f64]) -> Result<(), ControlError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(ControlError::NonFinite(format!("{what}[{i}] = {}", v[i]))),
+    // branch-free on the way through; the index is looked for only on failure
+    if v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        return Ok(());
     }
+    let i = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
+    Err(ControlError::NonFinite(format!("{what}[{i}] = {}", v[i])))
 }
 
 impl<K: Kinodynamics> ResolvedAcceleration<K> {
@@ -176,7 +180,13 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         law.check()?;
         let n = kd.dof();
         redundancy.check(n)?;
-        let effort = (0..n).map(|i| kd.joint_limits(i).effort).collect();
+        // as the URDF reader does: a limit that is not positive (or NaN) is no limit
+        let effort = (0..n)
+            .map(|i| match kd.joint_limits(i).effort {
+                e if e > 0.0 => e,
+                _ => f64::INFINITY,
+            })
+            .collect();
         Ok(Self {
             dls: DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max),
             kd,
@@ -296,12 +306,6 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             pose,
             twist: twist_of(&self.jac, qd),
         };
-        let accel = self.law.acceleration(&state, des);
-        let a = accel.to_array();
-        let mut b = [0.0; 6];
-        for k in 0..6 {
-            b[k] = a[k] - jdqd[k];
-        }
         let null = if n > 6 {
             let r = &self.redundancy;
             for (i, q0) in self.qdd_0.iter_mut().enumerate() {
@@ -311,9 +315,25 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         } else {
             None
         };
+        // the law runs once J J^T is factored (it needs only J), so that the two overlap
+        let law = self.law;
+        let mut accel = Twist::zero();
         let info = self
             .dls
-            .solve(&self.jac, &b, null, &mut out.qdd)
+            .solve_with(
+                &self.jac,
+                || {
+                    accel = law.acceleration(&state, des);
+                    let a = accel.to_array();
+                    let mut b = [0.0; 6];
+                    for k in 0..6 {
+                        b[k] = a[k] - jdqd[k];
+                    }
+                    b
+                },
+                null,
+                &mut out.qdd,
+            )
             .map_err(|e| match e {
                 DlsError::NonFinite => ControlError::NonFinite(format!("Jacobian: {e}")),
                 DlsError::Singular | DlsError::Dimension { .. } => {
@@ -328,13 +348,16 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         }
         self.kd
             .rnea(&out.dynamics_q, &out.dynamics_qd, &out.qdd, &mut out.tau)?;
-        out.tau_unclipped.copy_from_slice(&out.tau);
         let mut clipped = 0;
-        for (t, &e) in out.tau.iter_mut().zip(&self.effort) {
-            if t.abs() > e {
-                *t = t.clamp(-e, e);
-                clipped += 1;
-            }
+        for ((t, u), &e) in out
+            .tau
+            .iter_mut()
+            .zip(&mut out.tau_unclipped)
+            .zip(&self.effort)
+        {
+            *u = *t;
+            clipped += usize::from(t.abs() > e);
+            *t = t.clamp(-e, e);
         }
         out.clipped = clipped;
         out.accel = accel;
@@ -371,11 +394,12 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
 }
 
 /// `J qd` for a column-major 6 x n Jacobian.
+#[inline]
 pub fn twist_of(jac: &[f64], qd: &[f64]) -> Twist<f64> {
     let mut t = [0.0; 6];
-    for (col, &v) in jac.chunks_exact(6).zip(qd) {
+    for (col, &v) in jac.as_chunks::<6>().0.iter().zip(qd) {
         for k in 0..6 {
-            t[k] += col[k] * v;
+            t[k] = fma(col[k], v, t[k]);
         }
     }
     Twist::from_array(t)
