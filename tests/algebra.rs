@@ -58,6 +58,32 @@ fn half_turn_and_beyond() {
 }
 
 #[test]
+fn ln_on_the_long_branch() {
+    // w < 0 (not sign-fixed): phi = pi - 2 atan(s / (1 - w)) must still equal
+    // atan2(s, w), i.e. half the rotation angle, and exp must undo ln
+    for angle in [
+        PI + 1e-9,
+        PI + 0.5,
+        1.5 * PI,
+        2.0 * PI - 1e-3,
+        2.0 * PI - 1e-7,
+    ] {
+        let x = rot_trans([0.2, -0.9, 0.4], angle, [0.5, -0.3, 0.1]);
+        assert!(x.to_array()[0] < 0.0);
+        let l = x.ln();
+        assert!(
+            (2.0 * l.re.norm() - angle).abs() < 1e-14,
+            "{angle}: {}",
+            2.0 * l.re.norm()
+        );
+        // towards a full turn ln is ill-conditioned: d / sinc(phi) amplifies rounding
+        let phi = angle / 2.0;
+        let tol = 1e-15 * phi / phi.sin();
+        assert_close(&UnitDualQuat::exp(l).to_array(), &x.to_array(), tol);
+    }
+}
+
+#[test]
 fn screw_parameters_of_a_known_screw() {
     // Rotation by 0.8 rad about the line through (0, 1, 0) along z, with 0.3 along it.
     let l = Vec3::new(0.0, 0.0, 1.0);
