@@ -27,8 +27,8 @@ pub mod dynamics;
 pub mod generic;
 pub mod interface;
 pub mod kinematics;
-pub mod manifest;
 pub mod model;
+pub mod registry;
 pub mod scalar;
 pub mod sim;
 pub mod workspace;
@@ -38,7 +38,8 @@ pub use generic::GenericChain;
 pub use interface::{
     check_input, check_output, input_array, output_array, EvalError, Kinodynamics, OpCount,
 };
-pub use manifest::{Manifest, ManifestError, RobotEntry, MANIFEST_ENV};
-pub use model::{ChainModel, ChainParams, JointKind, JointLimits, ModelError};
+pub use model::{
+    ChainModel, ChainParams, ConstChain, ConstJoint, JointKind, JointLimits, ModelError,
+};
 pub use scalar::{Real, Scalar};
 pub use workspace::Workspace;

@@ -159,8 +159,15 @@ pub const QUARTER_TURN_SNAP: f64 = 4.0 * f64::EPSILON;
 /// `(sin a, cos a)`, exact (0, +-1) when `a` is within [`QUARTER_TURN_SNAP`] of a multiple
 /// of pi/2.
 pub fn snapped_sin_cos(a: f64) -> (f64, f64) {
+    snapped_sin_cos_within(a, QUARTER_TURN_SNAP)
+}
+
+/// `(sin a, cos a)`, exact (0, +-1) when `a` is within `tol` (at least
+/// [`QUARTER_TURN_SNAP`]) of a multiple of pi/2.
+pub fn snapped_sin_cos_within(a: f64, tol: f64) -> (f64, f64) {
+    let tol = tol.max(QUARTER_TURN_SNAP);
     let k = (a / core::f64::consts::FRAC_PI_2).round();
-    if (a - k * core::f64::consts::FRAC_PI_2).abs() <= QUARTER_TURN_SNAP && k.abs() < 1e6 {
+    if (a - k * core::f64::consts::FRAC_PI_2).abs() <= tol && k.abs() < 1e6 {
         match (k as i64).rem_euclid(4) {
             0 => (0.0, 1.0),
             1 => (1.0, 0.0),
@@ -175,9 +182,15 @@ pub fn snapped_sin_cos(a: f64) -> (f64, f64) {
 /// `R = Rz(yaw) Ry(pitch) Rx(roll)`: URDF's fixed-axis roll-pitch-yaw (angles near a
 /// multiple of pi/2 snapped, see [`QUARTER_TURN_SNAP`]).
 pub fn rpy_to_matrix(rpy: [f64; 3]) -> Mat3<f64> {
-    let (sr, cr) = snapped_sin_cos(rpy[0]);
-    let (sp, cp) = snapped_sin_cos(rpy[1]);
-    let (sy, cy) = snapped_sin_cos(rpy[2]);
+    rpy_to_matrix_snapped(rpy, QUARTER_TURN_SNAP)
+}
+
+/// [`rpy_to_matrix`] with angles within `tol` of a multiple of pi/2 taken as exactly that
+/// multiple (the opt-in `snap_angles` of the URDF reader).
+pub fn rpy_to_matrix_snapped(rpy: [f64; 3], tol: f64) -> Mat3<f64> {
+    let (sr, cr) = snapped_sin_cos_within(rpy[0], tol);
+    let (sp, cp) = snapped_sin_cos_within(rpy[1], tol);
+    let (sy, cy) = snapped_sin_cos_within(rpy[2], tol);
     Mat3 {
         m: [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],

@@ -1,12 +1,18 @@
 //! Robot models: the constant description of a serial chain, read from a URDF.
 
 pub mod chain;
+pub mod constant;
 pub mod error;
 pub mod urdf;
 
 pub use chain::{
-    rpy_to_matrix, snapped_sin_cos, transform_to_udq, BodyInfo, ChainModel, ChainParams, JointInfo,
-    JointKind, JointLimits, JointParams,
+    rpy_to_matrix, rpy_to_matrix_snapped, snapped_sin_cos, snapped_sin_cos_within,
+    transform_to_udq, BodyInfo, ChainModel, ChainParams, JointInfo, JointKind, JointLimits,
+    JointParams,
 };
+pub use constant::{ConstChain, ConstJoint};
 pub use error::ModelError;
-pub use urdf::{chain_from_robot, chain_from_urdf_file, chain_from_urdf_str, GRAVITY};
+pub use urdf::{
+    chain_from_robot, chain_from_robot_with, chain_from_urdf_file, chain_from_urdf_file_with,
+    chain_from_urdf_str, chain_from_urdf_str_with, UrdfOptions, GRAVITY,
+};

@@ -8,7 +8,8 @@
 //! `tests/data/README.md` ("Mass model").
 
 use super::chain::{
-    rpy_to_matrix, BodyInfo, ChainModel, ChainParams, JointInfo, JointKind, JointLimits,
+    rpy_to_matrix_snapped, BodyInfo, ChainModel, ChainParams, JointInfo, JointKind, JointLimits,
+    QUARTER_TURN_SNAP,
 };
 use super::error::ModelError;
 use crate::algebra::{RigidInertia, Sym3, Transform, Vec3};
@@ -18,24 +19,61 @@ use std::path::Path;
 /// Standard gravity as in the reference data: `(0, 0, -9.81)` m/s^2 in the base frame.
 pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
+/// How the URDF is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UrdfOptions {
+    /// Take every `<origin rpy>` angle within this distance (rad) of a multiple of pi/2 as
+    /// exactly that multiple, so that the rotations between frames have exact zeros for
+    /// the code generator to fold (Baxter writes quarter turns as `1.57079632679`, 4.9e-12
+    /// short). `None` (the default) snaps only the rounding of the nearest `f64`
+    /// ([`QUARTER_TURN_SNAP`]) and otherwise keeps the URDF as written.
+    pub snap_angles: Option<f64>,
+}
+
+impl UrdfOptions {
+    fn snap(&self) -> f64 {
+        self.snap_angles.unwrap_or(QUARTER_TURN_SNAP)
+    }
+}
+
 /// Reads `path` and builds the chain `base -> tip`.
 pub fn chain_from_urdf_file(
     path: impl AsRef<Path>,
     base: &str,
     tip: &str,
 ) -> Result<ChainModel, ModelError> {
+    chain_from_urdf_file_with(path, base, tip, &UrdfOptions::default())
+}
+
+/// [`chain_from_urdf_file`] with reading options.
+pub fn chain_from_urdf_file_with(
+    path: impl AsRef<Path>,
+    base: &str,
+    tip: &str,
+    opts: &UrdfOptions,
+) -> Result<ChainModel, ModelError> {
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    chain_from_urdf_str(&text, base, tip)
+    chain_from_urdf_str_with(&text, base, tip, opts)
 }
 
 /// Parses URDF text and builds the chain `base -> tip`.
 pub fn chain_from_urdf_str(text: &str, base: &str, tip: &str) -> Result<ChainModel, ModelError> {
+    chain_from_urdf_str_with(text, base, tip, &UrdfOptions::default())
+}
+
+/// [`chain_from_urdf_str`] with reading options.
+pub fn chain_from_urdf_str_with(
+    text: &str,
+    base: &str,
+    tip: &str,
+    opts: &UrdfOptions,
+) -> Result<ChainModel, ModelError> {
     let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse(e.to_string()))?;
-    chain_from_robot(&robot, base, tip)
+    chain_from_robot_with(&robot, base, tip, opts)
 }
 
 fn check_finite(what: impl FnOnce() -> String, values: &[f64]) -> Result<(), ModelError> {
@@ -48,18 +86,19 @@ fn check_finite(what: impl FnOnce() -> String, values: &[f64]) -> Result<(), Mod
 
 fn pose_to_transform(
     pose: &urdf_rs::Pose,
+    opts: &UrdfOptions,
     what: impl Fn() -> String,
 ) -> Result<Transform<f64>, ModelError> {
     check_finite(|| format!("{} <origin xyz>", what()), &pose.xyz.0)?;
     check_finite(|| format!("{} <origin rpy>", what()), &pose.rpy.0)?;
     Ok(Transform {
-        rot: rpy_to_matrix(pose.rpy.0),
+        rot: rpy_to_matrix_snapped(pose.rpy.0, opts.snap()),
         trans: Vec3::from_f64(pose.xyz.0),
     })
 }
 
 /// The inertia of one link, in its own frame, checked.
-fn link_inertia(link: &urdf_rs::Link) -> Result<RigidInertia<f64>, ModelError> {
+fn link_inertia(link: &urdf_rs::Link, opts: &UrdfOptions) -> Result<RigidInertia<f64>, ModelError> {
     let inl = &link.inertial;
     let i = &inl.inertia;
     let name = &link.name;
@@ -67,7 +106,7 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<RigidInertia<f64>, ModelError> {
         || format!("link '{name}' <inertial>"),
         &[inl.mass.value, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz],
     )?;
-    let frame = pose_to_transform(&inl.origin, || format!("link '{name}' <inertial>"))?;
+    let frame = pose_to_transform(&inl.origin, opts, || format!("link '{name}' <inertial>"))?;
     let m = inl.mass.value;
     if m < 0.0 {
         return Err(ModelError::NegativeMass {
@@ -103,6 +142,16 @@ pub fn chain_from_robot(
     robot: &urdf_rs::Robot,
     base: &str,
     tip: &str,
+) -> Result<ChainModel, ModelError> {
+    chain_from_robot_with(robot, base, tip, &UrdfOptions::default())
+}
+
+/// [`chain_from_robot`] with reading options.
+pub fn chain_from_robot_with(
+    robot: &urdf_rs::Robot,
+    base: &str,
+    tip: &str,
+    opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
     let links: HashMap<&str, usize> = robot
         .links
@@ -177,7 +226,7 @@ pub fn chain_from_robot(
     for &ji in &path {
         let j = &robot.joints[ji];
         let jname = || format!("joint '{}'", j.name);
-        let origin = pose_to_transform(&j.origin, jname)?;
+        let origin = pose_to_transform(&j.origin, opts, jname)?;
         use urdf_rs::JointType as T;
         let kind = match j.joint_type {
             T::Fixed => None,
@@ -273,7 +322,7 @@ pub fn chain_from_robot(
         match body {
             None => fixed_to_base.push(lname.to_string()),
             Some(b) => {
-                let li = link_inertia(link)?;
+                let li = link_inertia(link, opts)?;
                 if li.mass != 0.0 || li.i_o != Sym3::zeros() {
                     inertias[b] = inertias[b].add(&li.to_parent(&frame));
                 }
@@ -288,7 +337,8 @@ pub fn chain_from_robot(
                 if let Some(&mi) = movable_index.get(&ji) {
                     queue.push_back((child, Some(mi), Transform::identity()));
                 } else {
-                    let origin = pose_to_transform(&j.origin, || format!("joint '{}'", j.name))?;
+                    let origin =
+                        pose_to_transform(&j.origin, opts, || format!("joint '{}'", j.name))?;
                     queue.push_back((child, body, frame.compose(&origin)));
                 }
             }
