@@ -60,7 +60,12 @@ fn input_ident(k: InputKind, i: u16) -> Ident {
 /// The body of a generated function: destructured inputs, one `let` per live operation in
 /// graph order, and the outputs written as whole arrays. No loops, no indexing, no
 /// allocation, no panics.
-pub fn function_tokens(t: &Traced, n: usize, doc: &str) -> (TokenStream, OpCount) {
+pub fn function_tokens(
+    t: &Traced,
+    n: usize,
+    doc: &str,
+    rt: &TokenStream,
+) -> (TokenStream, OpCount) {
     let g: &Graph = &t.graph;
     let all: Vec<u32> = t
         .outputs
@@ -261,7 +266,7 @@ pub fn function_tokens(t: &Traced, n: usize, doc: &str) -> (TokenStream, OpCount
         #[doc = #counts]
         #[inline]
         #[allow(clippy::all, unused_variables, non_snake_case)]
-        pub fn #fname<S: udq_runtime::Scalar>(#(#params),*) {
+        pub fn #fname<S: #rt::Scalar>(#(#params),*) {
             #(#destructure)*
             #(#stmts)*
             #(#writes)*

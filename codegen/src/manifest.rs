@@ -1,4 +1,4 @@
-//! The robot manifest (`robots/robots.toml`): which URDF chains udq knows by name.
+//! The robot manifest (`robots/robots.toml`): which URDF chains to generate, by name.
 //!
 //! ```toml
 //! [[robot]]
@@ -6,23 +6,32 @@
 //! urdf = "baxter.urdf"    # relative to this manifest
 //! base = "base"
 //! tip  = "right_hand_link"
+//! snap_angles = 1e-9      # optional: rpy angles this close to a multiple of pi/2 are exact
 //! ```
 
-use crate::model::{chain_from_urdf_file, ChainModel, ModelError};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use udq_runtime::model::{chain_from_urdf_file_with, ChainModel, ModelError, UrdfOptions};
 
-/// The environment variable that points the build (and the command line) at another
-/// manifest.
+/// The environment variable that points this workspace's build (`udq-generated`) at
+/// another manifest.
 pub const MANIFEST_ENV: &str = "UDQ_ROBOTS";
 
-/// One `[[robot]]` entry, with its URDF path resolved against the manifest's folder.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// One robot to generate: a `[[robot]]` entry, or a builder's `.robot(..)`.
+#[derive(Clone, Debug, PartialEq)]
 pub struct RobotEntry {
+    /// Module and robot name (a lower-case identifier).
     pub name: String,
+    /// The URDF, resolved (against the manifest's folder, or the crate's).
     pub urdf: PathBuf,
+    /// The URDF as the generated code names it: relative to the manifest (or crate), with
+    /// `/` separators, so that the output does not depend on where the checkout is.
+    pub urdf_display: String,
     pub base: String,
     pub tip: String,
+    /// Rpy angles within this distance (rad) of a multiple of pi/2 are taken as exactly
+    /// that multiple (off when `None`; see [`UrdfOptions::snap_angles`]).
+    pub snap_angles: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -32,6 +41,8 @@ struct RawEntry {
     urdf: PathBuf,
     base: String,
     tip: String,
+    #[serde(default)]
+    snap_angles: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -75,7 +86,33 @@ pub struct Manifest {
     pub robots: Vec<RobotEntry>,
 }
 
-fn is_identifier(s: &str) -> bool {
+/// A path for generated code: `/`-separated; an absolute one reduced to its file name, so
+/// that no machine's directory layout ends up in the output.
+pub(crate) fn display_relative(p: &Path) -> String {
+    if p.is_absolute() {
+        return p
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+    }
+    p.components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
+/// A snapping tolerance must be finite, non-negative and well below a quarter turn.
+pub(crate) fn check_snap(t: f64) -> Result<(), String> {
+    if t.is_finite() && (0.0..=1e-3).contains(&t) {
+        Ok(())
+    } else {
+        Err(format!(
+            "snap_angles = {t}: must be between 0 and 1e-3 rad (it is a rounding tolerance)"
+        ))
+    }
+}
+
+pub(crate) fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some('a'..='z' | '_'))
         && c.all(|ch| matches!(ch, 'a'..='z' | '0'..='9' | '_'))
@@ -114,11 +151,16 @@ impl Manifest {
             if robots.iter().any(|e| e.name == r.name) {
                 return Err(entry_err("the name is used by an earlier entry".into()));
             }
+            if let Some(t) = r.snap_angles {
+                check_snap(t).map_err(entry_err)?;
+            }
             robots.push(RobotEntry {
                 urdf: dir.join(&r.urdf),
+                urdf_display: display_relative(&r.urdf),
                 name: r.name,
                 base: r.base,
                 tip: r.tip,
+                snap_angles: r.snap_angles,
             });
         }
         Ok(Self {
@@ -131,15 +173,27 @@ impl Manifest {
         self.robots.iter().find(|r| r.name == name)
     }
 
-    /// Loads the chain model of one entry.
+    /// Loads the chain model of one entry (with its `snap_angles`).
     pub fn load_model(&self, entry: &RobotEntry) -> Result<ChainModel, ManifestError> {
-        chain_from_urdf_file(&entry.urdf, &entry.base, &entry.tip).map_err(|source| {
-            ManifestError::Model {
-                path: self.path.clone(),
-                robot: entry.name.clone(),
-                urdf: entry.urdf.clone(),
-                source: Box::new(source),
-            }
+        entry.load_model().map_err(|source| ManifestError::Model {
+            path: self.path.clone(),
+            robot: entry.name.clone(),
+            urdf: entry.urdf.clone(),
+            source: Box::new(source),
         })
+    }
+}
+
+impl RobotEntry {
+    /// Reads the entry's chain from its URDF, with its angle snapping.
+    pub fn load_model(&self) -> Result<ChainModel, ModelError> {
+        chain_from_urdf_file_with(
+            &self.urdf,
+            &self.base,
+            &self.tip,
+            &UrdfOptions {
+                snap_angles: self.snap_angles,
+            },
+        )
     }
 }

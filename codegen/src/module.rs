@@ -1,0 +1,491 @@
+//! Writing one robot's module: the traced functions, its constants, its constant chain
+//! model and the `Kinodynamics` impl.
+
+use crate::graph::OpCount;
+use crate::{emit, trace};
+use proc_macro2::TokenStream;
+use quote::ToTokens;
+use quote::{format_ident, quote};
+use sha2::{Digest, Sha256};
+use udq_runtime::{ChainModel, JointKind};
+
+/// What the generated module says about where it came from.
+#[derive(Clone, Debug)]
+pub struct RobotSpec {
+    /// Module and robot name (a lower-case identifier).
+    pub name: String,
+    /// The URDF as named in the header and in the `URDF` constant: relative to the
+    /// manifest or crate, never absolute, so that the module does not depend on where it
+    /// was built.
+    pub urdf_display: String,
+    /// The URDF text (hashed into the header).
+    pub urdf_text: String,
+    /// The angle snapping the model was read with (named in the header).
+    pub snap_angles: Option<f64>,
+}
+
+/// How the module is written.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModuleOptions {
+    /// The path by which generated code names the runtime crate (`udq_runtime` by
+    /// default; e.g. `::udq::runtime` for a crate that depends on `udq` alone).
+    pub runtime_crate: String,
+}
+
+impl Default for ModuleOptions {
+    fn default() -> Self {
+        Self {
+            runtime_crate: "udq_runtime".into(),
+        }
+    }
+}
+
+/// A generated module.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// Pretty-printed Rust source.
+    pub code: String,
+    /// Operation count per generated function.
+    pub op_counts: Vec<(&'static str, OpCount)>,
+}
+
+/// Why code could not be generated.
+#[derive(Debug)]
+pub struct CodegenError(pub String);
+
+impl std::fmt::Display for CodegenError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for CodegenError {}
+
+/// SHA-256 of a text, as hex.
+pub fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+const DOCS: [(&str, &str); 10] = [
+    ("fk", "Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18)."),
+    ("jacobian", "The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i."),
+    ("jacobian_dot", "The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`."),
+    ("jdot_qd", "`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration."),
+    ("kinematics", "Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work."),
+    ("rnea", "Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81)."),
+    ("mass_matrix", "The joint-space inertia matrix `M(q)` (CRBA), row-major n x n."),
+    ("nonlinear", "`h = C(q, qd) qd + g(q)`."),
+    ("gravity", "The gravity torque `g(q)`."),
+    ("aba", "Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA)."),
+];
+
+fn limits_tokens(model: &ChainModel, rt: &TokenStream) -> Vec<TokenStream> {
+    model
+        .joints
+        .iter()
+        .map(|j| {
+            let l = j.limits;
+            let (lo, hi, v, e) = (
+                emit::f64_value_tokens(l.lower),
+                emit::f64_value_tokens(l.upper),
+                emit::f64_value_tokens(l.velocity),
+                emit::f64_value_tokens(l.effort),
+            );
+            quote!(#rt::JointLimits { lower: #lo, upper: #hi, velocity: #v, effort: #e })
+        })
+        .collect()
+}
+
+fn kind_tokens(k: JointKind, rt: &TokenStream) -> TokenStream {
+    match k {
+        JointKind::Revolute => quote!(#rt::JointKind::Revolute),
+        JointKind::Continuous => quote!(#rt::JointKind::Continuous),
+        JointKind::Prismatic => quote!(#rt::JointKind::Prismatic),
+    }
+}
+
+fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
+    let nl = proc_macro2::Literal::usize_unsuffixed(n);
+    let n6 = proc_macro2::Literal::usize_unsuffixed(6 * n);
+    let nn = proc_macro2::Literal::usize_unsuffixed(n * n);
+    quote! {
+        /// This chain's generated code behind the common interface.
+        #[derive(Clone, Copy, Debug, Default)]
+        pub struct Robot;
+
+        impl #rt::Kinodynamics for Robot {
+            fn dof(&self) -> usize { DOF }
+            fn joint_name(&self, i: usize) -> &str { JOINT_NAMES.get(i).copied().unwrap_or("") }
+            fn joint_kind(&self, i: usize) -> #rt::JointKind {
+                JOINT_KINDS.get(i).copied().unwrap_or(#rt::JointKind::Revolute)
+            }
+            fn joint_limits(&self, i: usize) -> #rt::JointLimits {
+                JOINT_LIMITS.get(i).copied().unwrap_or(#rt::JointLimits {
+                    lower: f64::NEG_INFINITY, upper: f64::INFINITY,
+                    velocity: f64::INFINITY, effort: f64::INFINITY,
+                })
+            }
+            fn path(&self) -> &'static str { "generated" }
+            fn fk(&mut self, q: &[f64]) -> Result<#rt::UnitDualQuat<f64>, #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let mut x = [0.0; 8];
+                fk(q, &mut x);
+                Ok(#rt::UnitDualQuat::new_unchecked(#rt::DualQuat::from_array(x)))
+            }
+            fn jacobian(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let out = #rt::output_array::<#n6>("jacobian", out)?;
+                jacobian(q, out);
+                Ok(())
+            }
+            fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let out = #rt::output_array::<#n6>("jacobian_dot", out)?;
+                jacobian_dot(q, qd, out);
+                Ok(())
+            }
+            fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let mut a = [0.0; 6];
+                jdot_qd(q, qd, &mut a);
+                Ok(a)
+            }
+            fn kinematics(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64])
+                -> Result<(#rt::UnitDualQuat<f64>, [f64; 6]), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let jac = #rt::output_array::<#n6>("jacobian", jac)?;
+                let (mut x, mut a) = ([0.0; 8], [0.0; 6]);
+                kinematics(q, qd, &mut x, jac, &mut a);
+                Ok((#rt::UnitDualQuat::new_unchecked(#rt::DualQuat::from_array(x)), a))
+            }
+            fn rnea(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let qdd = #rt::input_array::<#nl>("qdd", qdd)?;
+                let tau = #rt::output_array::<#nl>("tau", tau)?;
+                rnea(q, qd, qdd, tau);
+                Ok(())
+            }
+            fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let m = #rt::output_array::<#nn>("mass_matrix", m)?;
+                mass_matrix(q, m);
+                Ok(())
+            }
+            fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let h = #rt::output_array::<#nl>("nonlinear", h)?;
+                nonlinear(q, qd, h);
+                Ok(())
+            }
+            fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let g = #rt::output_array::<#nl>("gravity", g)?;
+                gravity(q, g);
+                Ok(())
+            }
+            fn aba(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> Result<(), #rt::EvalError> {
+                let q = #rt::input_array::<#nl>("q", q)?;
+                let qd = #rt::input_array::<#nl>("qd", qd)?;
+                let tau = #rt::input_array::<#nl>("tau", tau)?;
+                let qdd = #rt::output_array::<#nl>("qdd", qdd)?;
+                aba(q, qd, tau, qdd);
+                if qdd.iter().all(|v| v.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(#rt::EvalError::Singular { what: "forward dynamics (ABA)" })
+                }
+            }
+        }
+    }
+}
+
+fn f64s(v: &[f64]) -> Vec<TokenStream> {
+    v.iter().map(|&x| emit::f64_value_tokens(x)).collect()
+}
+
+fn vec3_tokens(v: [f64; 3], rt: &TokenStream) -> TokenStream {
+    let [x, y, z] = [v[0], v[1], v[2]].map(emit::f64_value_tokens);
+    quote!(#rt::Vec3 { x: #x, y: #y, z: #z })
+}
+
+fn mat3_tokens(m: [[f64; 3]; 3]) -> TokenStream {
+    let rows: Vec<TokenStream> = m
+        .iter()
+        .map(|r| {
+            let e = f64s(r);
+            quote!([#(#e),*])
+        })
+        .collect();
+    quote!([#(#rows),*])
+}
+
+fn transform_tokens(t: &udq_runtime::algebra::Transform<f64>, rt: &TokenStream) -> TokenStream {
+    let rot = mat3_tokens(t.rot.m);
+    let trans = vec3_tokens(t.trans.to_array(), rt);
+    quote!(#rt::algebra::Transform { rot: #rt::algebra::Mat3 { m: #rot }, trans: #trans })
+}
+
+/// The chain model as a `ConstChain` literal: every value the generic path needs, so that
+/// nothing reads the URDF at run time.
+fn model_tokens(model: &ChainModel, rt: &TokenStream) -> TokenStream {
+    let p = &model.params;
+    let joints: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .zip(&p.joints)
+        .zip(&model.bodies)
+        .map(|((info, jp), body)| {
+            let name = &info.name;
+            let kind = kind_tokens(info.kind, rt);
+            let l = info.limits;
+            let [lo, hi, v, e] = [l.lower, l.upper, l.velocity, l.effort].map(emit::f64_value_tokens);
+            let origin = transform_tokens(&jp.origin, rt);
+            let axis = vec3_tokens(jp.axis.to_array(), rt);
+            let i = &jp.inertia;
+            let mass = emit::f64_value_tokens(i.mass);
+            let h = vec3_tokens(i.h.to_array(), rt);
+            let s = &i.i_o;
+            let [xx, yy, zz, xy, xz, yz] = [s.xx, s.yy, s.zz, s.xy, s.xz, s.yz].map(emit::f64_value_tokens);
+            let links = &body.links;
+            let bmass = emit::f64_value_tokens(body.mass);
+            let com = f64s(&body.com);
+            let iac = mat3_tokens(body.inertia_about_com);
+            quote! {
+                #rt::ConstJoint {
+                    name: #name,
+                    kind: #kind,
+                    limits: #rt::JointLimits { lower: #lo, upper: #hi, velocity: #v, effort: #e },
+                    origin: #origin,
+                    axis: #axis,
+                    inertia: #rt::algebra::RigidInertia {
+                        mass: #mass,
+                        h: #h,
+                        i_o: #rt::algebra::Sym3 { xx: #xx, yy: #yy, zz: #zz, xy: #xy, xz: #xz, yz: #yz },
+                    },
+                    links: &[#(#links),*],
+                    mass: #bmass,
+                    com: [#(#com),*],
+                    inertia_about_com: #iac,
+                }
+            }
+        })
+        .collect();
+    let (base, tip) = (&model.base, &model.tip);
+    let tip_origin = transform_tokens(&p.tip, rt);
+    let gravity = vec3_tokens(p.gravity.to_array(), rt);
+    let path: Vec<TokenStream> = model
+        .urdf_path
+        .iter()
+        .map(|(a, b)| quote!((#a, #b)))
+        .collect();
+    let fixed = &model.links_fixed_to_base;
+    quote! {
+        #rt::ConstChain {
+            base: #base,
+            tip: #tip,
+            joints: &[#(#joints),*],
+            tip_origin: #tip_origin,
+            gravity: #gravity,
+            urdf_path: &[#(#path),*],
+            links_fixed_to_base: &[#(#fixed),*],
+        }
+    }
+}
+
+/// The operation count of every generated function for a chain, without emitting code.
+pub fn op_counts(params: &udq_runtime::ChainParams<f64>) -> Vec<(&'static str, OpCount)> {
+    trace::trace_all(params)
+        .iter()
+        .map(|t| {
+            let all: Vec<u32> = t
+                .outputs
+                .iter()
+                .flat_map(|o| o.values.iter().copied())
+                .collect();
+            (t.name, t.graph.count(&t.graph.live(&all)))
+        })
+        .collect()
+}
+
+fn count_tokens(c: &OpCount, rt: &TokenStream) -> TokenStream {
+    let (a, m, d, ng, s, q) = (c.adds, c.muls, c.divs, c.negs, c.sincos, c.sqrts);
+    quote!(#rt::OpCount { adds: #a, muls: #m, divs: #d, negs: #ng, sincos: #s, sqrts: #q })
+}
+
+/// Generates the module for one chain, naming the runtime crate `udq_runtime`.
+pub fn generate_module(spec: &RobotSpec, model: &ChainModel) -> Result<Generated, CodegenError> {
+    generate_module_with(spec, model, None, &ModuleOptions::default())
+}
+
+/// Generates the module for one chain. With angle snapping (`spec.snap_angles`),
+/// `as_written` is the same chain read without it: the module then also carries that
+/// model and its operation counts (`MODEL_AS_WRITTEN`, `OP_COUNTS_AS_WRITTEN`), so that
+/// `udq crosscheck` can report what snapping changed.
+pub fn generate_module_with(
+    spec: &RobotSpec,
+    model: &ChainModel,
+    as_written: Option<&ChainModel>,
+    opts: &ModuleOptions,
+) -> Result<Generated, CodegenError> {
+    let rt: TokenStream = syn::parse_str::<syn::Path>(&opts.runtime_crate)
+        .map_err(|e| {
+            CodegenError(format!(
+                "runtime crate path '{}' is not a Rust path: {e}",
+                opts.runtime_crate
+            ))
+        })?
+        .to_token_stream();
+    let rt = &rt;
+    let n = model.dof();
+    let traced = trace::trace_all(&model.params);
+    let mut fns = Vec::new();
+    let mut op_counts = Vec::new();
+    for t in &traced {
+        let doc = DOCS
+            .iter()
+            .find(|(k, _)| *k == t.name)
+            .map(|(_, d)| *d)
+            .unwrap_or("");
+        let (tokens, ops) = emit::function_tokens(t, n, doc, rt);
+        fns.push(tokens);
+        op_counts.push((t.name, ops));
+    }
+    let name = &spec.name;
+    let urdf = &spec.urdf_display;
+    let hash = sha256_hex(&spec.urdf_text);
+    let (base, tip) = (&model.base, &model.tip);
+    let nl = proc_macro2::Literal::usize_unsuffixed(n);
+    let joint_names = model.joint_names();
+    let kinds: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .map(|j| kind_tokens(j.kind, rt))
+        .collect();
+    let limits = limits_tokens(model, rt);
+    let model_const = model_tokens(model, rt);
+    let count_tokens = |c: &OpCount| count_tokens(c, rt);
+    let per_fn: Vec<TokenStream> = op_counts
+        .iter()
+        .map(|(f, c)| {
+            let id = format_ident!("{}_OPS", f.to_uppercase());
+            let ct = count_tokens(c);
+            let doc = format!("Operation count of [`{f}`].");
+            quote!(#[doc = #doc] pub const #id: #rt::OpCount = #ct;)
+        })
+        .collect();
+    let table: Vec<TokenStream> = op_counts
+        .iter()
+        .map(|(f, _)| {
+            let id = format_ident!("{}_OPS", f.to_uppercase());
+            quote!((#f, #id))
+        })
+        .collect();
+    let n_fns = proc_macro2::Literal::usize_unsuffixed(op_counts.len());
+    let as_written_counts = as_written.map(|m| self::op_counts(&m.params));
+    let snap_items = {
+        let snap = match spec.snap_angles {
+            Some(t) => {
+                let t = emit::f64_value_tokens(t);
+                quote!(Some(#t))
+            }
+            None => quote!(None),
+        };
+        let (model_aw, counts_aw) = match (as_written, &as_written_counts) {
+            (Some(m), Some(c)) => {
+                let mt = model_tokens(m, rt);
+                let entries: Vec<TokenStream> = c
+                    .iter()
+                    .map(|(f, c)| {
+                        let ct = count_tokens(c);
+                        quote!((#f, #ct))
+                    })
+                    .collect();
+                (quote!(Some(#mt)), quote!(Some([#(#entries),*])))
+            }
+            _ => (quote!(None), quote!(None)),
+        };
+        quote! {
+            /// The rpy snapping tolerance the model was read with (`None`: the URDF as
+            /// written).
+            pub const SNAP_ANGLES: Option<f64> = #snap;
+            /// With snapping: the chain as the URDF writes it, unsnapped.
+            pub const MODEL_AS_WRITTEN: Option<#rt::ConstChain> = #model_aw;
+            /// With snapping: what each function would cost on the unsnapped chain.
+            pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, #rt::OpCount); #n_fns]> = #counts_aw;
+        }
+    };
+    let imp = trait_impl(n, rt);
+    let file = quote! {
+        /// The robot's name in the manifest.
+        pub const NAME: &str = #name;
+        /// The URDF this module was generated from.
+        pub const URDF: &str = #urdf;
+        /// SHA-256 of that URDF's text.
+        pub const URDF_SHA256: &str = #hash;
+        pub const BASE: &str = #base;
+        pub const TIP: &str = #tip;
+        /// Number of movable joints.
+        pub const DOF: usize = #nl;
+        /// The movable joints, base to tip.
+        pub const JOINT_NAMES: [&str; #nl] = [#(#joint_names),*];
+        pub const JOINT_KINDS: [#rt::JointKind; #nl] = [#(#kinds),*];
+        pub const JOINT_LIMITS: [#rt::JointLimits; #nl] = [#(#limits),*];
+        /// The chain model this module was generated from (names, limits, lumped chain
+        /// parameters), as data: `ChainModel::from_const(&MODEL)` is the generic path's
+        /// model of the same chain.
+        pub const MODEL: #rt::ConstChain = #model_const;
+        #(#per_fn)*
+        /// Operation count of every generated function.
+        pub const OP_COUNTS: [(&str, #rt::OpCount); #n_fns] = [#(#table),*];
+        #snap_items
+        #(#fns)*
+        #imp
+    };
+    let parsed: syn::File = syn::parse2(file)
+        .map_err(|e| CodegenError(format!("generated code for '{name}' does not parse: {e}")))?;
+    let body = prettyplease::unparse(&parsed);
+    let mut header = format!(
+        "// @generated by udq-codegen {}. Do not edit: change the URDF or the manifest and rebuild.\n\
+         //\n// robot: {name}\n// urdf:  {urdf}\n// sha256: {hash}\n// base:  {base}\n// tip:   {tip}\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    if let Some(t) = spec.snap_angles {
+        header.push_str(&format!(
+            "// snap_angles: {t:e} (rpy angles this close to a multiple of pi/2 taken as exact)\n"
+        ));
+        if let Some(c) = &as_written_counts {
+            let total = |v: &[(&str, OpCount)]| -> Vec<String> {
+                v.iter()
+                    .map(|(f, c)| format!("{f} {}", c.total()))
+                    .collect()
+            };
+            header.push_str(&format!(
+                "// operations unsnapped: {}\n",
+                total(c).join(", ")
+            ));
+        }
+    }
+    header.push_str(&format!("// joints ({n}):\n"));
+    for j in &model.joints {
+        header.push_str(&format!("//   {} ({})\n", j.name, j.kind.as_str()));
+    }
+    header.push_str("// operations per call:      adds    muls  divs  negs sin_cos  sqrt\n");
+    for (f, c) in &op_counts {
+        header.push_str(&format!(
+            "//   {f:<18} {:>10} {:>7} {:>5} {:>5} {:>7} {:>5}\n",
+            c.adds, c.muls, c.divs, c.negs, c.sincos, c.sqrts
+        ));
+    }
+    header.push('\n');
+    Ok(Generated {
+        code: header + &body,
+        op_counts,
+    })
+}

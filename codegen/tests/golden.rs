@@ -1,0 +1,161 @@
+//! The generator's output pinned: `tests/data/two_link.urdf` must generate exactly
+//! `tests/data/two_link.rs` (run with `UDQ_BLESS=1` to accept a deliberate change, and
+//! review the diff). The expected module is also compiled into this test and evaluated,
+//! so it is known to be valid code that agrees with the generic path. And the output does
+//! not depend on where the inputs live: two copies in two directories give the same bytes.
+
+use std::path::{Path, PathBuf};
+use udq_runtime::{GenericChain, Kinodynamics};
+
+#[allow(clippy::all, dead_code)]
+mod two_link {
+    include!("data/two_link.rs");
+}
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
+}
+
+fn generate(dir: &Path) -> String {
+    let g = udq_codegen::configure()
+        .base_dir(dir)
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap();
+    g[0].code.clone()
+}
+
+#[test]
+fn the_small_arm_generates_the_expected_module() {
+    let code = generate(&data());
+    let golden = data().join("two_link.rs");
+    if std::env::var_os("UDQ_BLESS").is_some() {
+        std::fs::write(&golden, &code).unwrap();
+    }
+    let expected = std::fs::read_to_string(&golden).unwrap();
+    if code != expected {
+        let line = code
+            .lines()
+            .zip(expected.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(code.lines().count().min(expected.lines().count()));
+        panic!(
+            "generated module differs from tests/data/two_link.rs at line {}:\n  got:      {:?}\n  expected: {:?}\n(UDQ_BLESS=1 accepts it)",
+            line + 1,
+            code.lines().nth(line),
+            expected.lines().nth(line)
+        );
+    }
+}
+
+#[test]
+fn the_expected_module_agrees_with_the_generic_path() {
+    let model =
+        udq_runtime::model::chain_from_urdf_file(data().join("two_link.urdf"), "base", "tool")
+            .unwrap();
+    assert!(udq_runtime::ChainModel::from_const(&two_link::MODEL) == model);
+    let mut generic = GenericChain::new(model);
+    let mut gen = two_link::Robot;
+    for (q, qd, qdd) in [
+        ([0.3, 0.1], [0.5, -0.2], [1.0, 0.4]),
+        ([-1.2, 0.25], [-0.7, 0.3], [-0.2, 2.0]),
+    ] {
+        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+        gen.rnea(&q, &qd, &qdd, &mut a).unwrap();
+        generic.rnea(&q, &qd, &qdd, &mut b).unwrap();
+        for k in 0..2 {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()),
+                "{a:?} {b:?}"
+            );
+        }
+        let (x, y) = (gen.fk(&q).unwrap(), generic.fk(&q).unwrap());
+        for (u, v) in x.to_array().iter().zip(y.to_array()) {
+            assert!((u - v).abs() <= 1e-14);
+        }
+    }
+}
+
+#[test]
+fn two_checkouts_in_two_places_give_identical_bytes() {
+    let root = std::env::temp_dir().join(format!("udq-golden-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let manifest = "[[robot]]\nname = \"two_link\"\nurdf = \"urdf/two_link.urdf\"\nbase = \"base\"\ntip = \"tool\"\n";
+    let mut outputs = Vec::new();
+    for place in ["a", "somewhere/much/deeper/b"] {
+        let dir = root.join(place);
+        std::fs::create_dir_all(dir.join("urdf")).unwrap();
+        std::fs::create_dir_all(dir.join("out")).unwrap();
+        std::fs::copy(data().join("two_link.urdf"), dir.join("urdf/two_link.urdf")).unwrap();
+        std::fs::write(dir.join("robots.toml"), manifest).unwrap();
+        udq_codegen::configure()
+            .base_dir(&dir)
+            .manifest("robots.toml")
+            .out_dir(dir.join("out"))
+            .registry(true)
+            .emit_rerun_if_changed(false)
+            .compile()
+            .unwrap();
+        let module = std::fs::read(dir.join("out/two_link.rs")).unwrap();
+        let registry = std::fs::read(dir.join("out/registry.rs")).unwrap();
+        assert!(!String::from_utf8_lossy(&module).contains(root.to_str().unwrap()));
+        outputs.push((module, registry));
+    }
+    assert!(outputs[0] == outputs[1], "the two builds differ");
+    // the header names the URDF as the manifest does
+    assert!(String::from_utf8_lossy(&outputs[0].0).contains("// urdf:  urdf/two_link.urdf\n"));
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn builder_errors_name_the_robot_and_the_problem() {
+    let e = udq_codegen::configure()
+        .base_dir(data())
+        .robot("Two-Link", "two_link.urdf", "base", "tool")
+        .generate()
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("Two-Link") && e.to_string().contains("identifier"),
+        "{e}"
+    );
+    let e = udq_codegen::configure()
+        .base_dir(data())
+        .robot("two_link", "missing.urdf", "base", "tool")
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap_err();
+    assert!(matches!(e, udq_codegen::BuildError::ReadUrdf { .. }), "{e}");
+    assert!(e.to_string().contains("missing.urdf"), "{e}");
+    let e = udq_codegen::configure()
+        .base_dir(data())
+        .robot("two_link", "two_link.urdf", "base", "nowhere")
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap_err();
+    assert!(matches!(e, udq_codegen::BuildError::Model { .. }), "{e}");
+    assert!(e.to_string().contains("nowhere"), "{e}");
+    let e = udq_codegen::configure()
+        .base_dir(data())
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .runtime_crate("not a path")
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap_err();
+    assert!(matches!(e, udq_codegen::BuildError::Codegen { .. }), "{e}");
+    let e = udq_codegen::configure()
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .base_dir(data())
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap_err();
+    assert!(e.to_string().contains("two robots have this name"), "{e}");
+    let e = udq_codegen::configure()
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .base_dir(data())
+        .snap_angles(f64::NAN)
+        .generate()
+        .unwrap_err();
+    assert!(e.to_string().contains("snap_angles"), "{e}");
+}
