@@ -80,7 +80,7 @@ fn run_tune(a: &TuneArgs) -> Result<(), String> {
         cache.decoupled_cost, cache.evaluations, started.elapsed().as_secs_f64()
     );
     let path = t
-        .tuning
+        .cache
         .clone()
         .unwrap_or_else(|| udq::track::tune_cache_path(&t.robot));
     if let Some(dir) = path.parent() {
@@ -137,9 +137,11 @@ struct TrackArgs {
     /// Seed of the plant's model error and noise.
     #[arg(long)]
     seed: Option<u64>,
-    /// Tuning cache for the Decoupled-opt column [default: tuning/ROBOT.toml].
-    #[arg(long)]
-    tuning: Option<PathBuf>,
+    /// Tuning cache: `udq tune` writes it, the Decoupled-opt column of `udq track` reads
+    /// it [default: tuning/ROBOT.toml under the current directory; without that file,
+    /// track uses the cache compiled into udq, if it has one for the robot].
+    #[arg(long = "cache", alias = "tuning", value_name = "FILE")]
+    cache: Option<PathBuf>,
     /// Skip the figures.
     #[arg(long)]
     no_plots: bool,
@@ -200,12 +202,15 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
     let (_, model) = udq::generated_robot(&a.robot)?;
     let mut cfg = experiment_config(a)?;
     let cache_path = a
-        .tuning
+        .cache
         .clone()
         .unwrap_or_else(|| track::tune_cache_path(&a.robot));
-    let opt = match (cfg.decoupled_opt, track::load_tune_cache(&cache_path)?) {
+    let opt = match (
+        cfg.decoupled_opt,
+        track::find_tune_cache(&cache_path, &a.robot)?,
+    ) {
         (Some(g), _) => g,
-        (None, Some(c)) => c.decoupled,
+        (None, Some((c, _))) => c.decoupled,
         (None, None) => {
             eprintln!(
                 "note: no tuning cache at {}; Decoup_opt uses Kp 270, Kv 7.5 (run `udq tune`)",
@@ -294,6 +299,10 @@ struct CrosscheckArgs {
     /// Largest accepted relative difference.
     #[arg(long, default_value_t = 1e-12)]
     tolerance: f64,
+    /// For a robot generated with `snap_angles`: largest accepted relative difference
+    /// against the generic path on the chain as the URDF writes it.
+    #[arg(long, default_value_t = 1e-8)]
+    snap_tolerance: f64,
 }
 
 fn run_crosscheck(a: &CrosscheckArgs) -> Result<(), String> {
@@ -316,6 +325,33 @@ fn run_crosscheck(a: &CrosscheckArgs) -> Result<(), String> {
         ));
     }
     println!("all within {:e}", a.tolerance);
+    if let (Some(snap), Some(as_written), Some(counts_aw)) = (
+        info.snap_angles,
+        info.model_as_written.as_ref(),
+        info.op_counts_as_written,
+    ) {
+        println!("snap_angles = {snap:e}: operations per call, snapped / as written:");
+        for ((f, c), (_, w)) in info.op_counts.iter().zip(counts_aw) {
+            println!("  {f:<13} {:>6} / {:>6}", c.total(), w.total());
+        }
+        let mut unsnapped = GenericChain::new(ChainModel::from_const(as_written));
+        let r = udq::crosscheck::cross_check(generated.as_mut(), &mut unsnapped, a.states, 0x5EED)?;
+        println!(
+            "generated (snapped) vs generic on the chain as written, {} random states, max relative difference:",
+            r.states
+        );
+        for (f, d) in &r.worst {
+            println!("  {f:<13} {d:.2e}");
+        }
+        if r.max() > a.snap_tolerance {
+            return Err(format!(
+                "snapping moved a result by {:.2e}, more than {:e}",
+                r.max(),
+                a.snap_tolerance
+            ));
+        }
+        println!("all within {:e} of the chain as written", a.snap_tolerance);
+    }
     Ok(())
 }
 
@@ -365,6 +401,12 @@ struct CodegenArgs {
     /// Output file [default: standard output].
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Take rpy angles within this distance (rad) of a multiple of pi/2 as exact.
+    #[arg(long)]
+    snap_angles: Option<f64>,
+    /// The path by which the generated code names the runtime crate.
+    #[arg(long, default_value = "udq_runtime")]
+    runtime_crate: String,
 }
 
 fn file_name(p: &Path) -> String {
@@ -482,8 +524,6 @@ fn run_robots() -> Result<(), String> {
 }
 
 fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
-    let model = chain_from_urdf_file(&a.urdf, &a.base, &a.tip).map_err(|e| e.to_string())?;
-    let text = std::fs::read_to_string(&a.urdf).map_err(|e| e.to_string())?;
     let name = a.name.clone().unwrap_or_else(|| {
         a.urdf
             .file_stem()
@@ -494,22 +534,25 @@ fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
             })
             .unwrap_or_else(|| "robot".into())
     });
-    let spec = udq::codegen::RobotSpec {
-        name,
-        urdf_display: a.urdf.display().to_string(),
-        urdf_text: text,
-        base: a.base.clone(),
-        tip: a.tip.clone(),
-    };
-    let g = udq::codegen::generate_module(&spec, &model).map_err(|e| e.to_string())?;
+    let cwd = std::env::current_dir().map_err(|e| e.to_string())?;
+    let mut b = udq::codegen::configure()
+        .base_dir(cwd)
+        .robot(name, &a.urdf, &a.base, &a.tip)
+        .runtime_crate(&a.runtime_crate)
+        .emit_rerun_if_changed(false);
+    if let Some(t) = a.snap_angles {
+        b = b.snap_angles(t);
+    }
+    let g = b.generate().map_err(|e| e.to_string())?;
+    let code = &g[0].code;
     match &a.out {
         Some(p) => {
-            std::fs::write(p, &g.code).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-            eprintln!("wrote {} ({} lines)", p.display(), g.code.lines().count());
+            std::fs::write(p, code).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+            eprintln!("wrote {} ({} lines)", p.display(), code.lines().count());
             Ok(())
         }
         None => {
-            print!("{}", g.code);
+            print!("{code}");
             Ok(())
         }
     }

@@ -22,19 +22,52 @@ pub struct TuneCache {
     pub evaluations: usize,
 }
 
+/// Where `udq tune` writes and `udq track` looks for a robot's tuning cache by default:
+/// `tuning/ROBOT.toml` under the current directory.
 pub fn tune_cache_path(robot: &str) -> PathBuf {
-    Path::new(crate::REPO_DIR)
-        .join("tuning")
-        .join(format!("{robot}.toml"))
+    Path::new("tuning").join(format!("{robot}.toml"))
 }
 
+/// The tuning caches compiled into the binary (`tuning/` of the repository), used when
+/// there is no cache file: `(robot, TOML text)`.
+pub const BUNDLED_TUNE_CACHES: &[(&str, &str)] =
+    &[("baxter_right", include_str!("../tuning/baxter_right.toml"))];
+
+fn parse_tune_cache(text: &str, origin: &str) -> Result<TuneCache, String> {
+    toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
+}
+
+/// The cache at `path`, if there is a file.
 pub fn load_tune_cache(path: &Path) -> Result<Option<TuneCache>, String> {
     match std::fs::read_to_string(path) {
-        Ok(t) => toml::from_str(&t)
-            .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display())),
+        Ok(t) => parse_tune_cache(&t, &path.display().to_string()).map(Some),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+    }
+}
+
+/// Where a cache came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CacheSource {
+    File(PathBuf),
+    Bundled,
+}
+
+/// The cache at `path`, or else the bundled one for `robot`: `None` when there is
+/// neither.
+pub fn find_tune_cache(
+    path: &Path,
+    robot: &str,
+) -> Result<Option<(TuneCache, CacheSource)>, String> {
+    if let Some(c) = load_tune_cache(path)? {
+        return Ok(Some((c, CacheSource::File(path.to_path_buf()))));
+    }
+    match BUNDLED_TUNE_CACHES.iter().find(|(r, _)| *r == robot) {
+        Some((_, text)) => {
+            let c = parse_tune_cache(text, "the bundled tuning cache")?;
+            Ok(Some((c, CacheSource::Bundled)))
+        }
+        None => Ok(None),
     }
 }
 

@@ -142,8 +142,7 @@ fn emitted_source_is_straight_line_and_readable() {
         name: "ur5".into(),
         urdf_display: "robots/ur5.urdf".into(),
         urdf_text: text.clone(),
-        base: "base_link".into(),
-        tip: "tool0".into(),
+        snap_angles: None,
     };
     let g = udq::codegen::generate_module(&spec, &model).unwrap();
     let header: Vec<&str> = g.code.lines().take_while(|l| l.starts_with("//")).collect();
@@ -190,4 +189,26 @@ fn regex_like_indexing(s: &str) -> Option<String> {
         }
     }
     None
+}
+
+#[test]
+fn every_module_carries_the_chain_model_it_was_generated_from() {
+    // MODEL, turned back into a ChainModel, is the URDF reader's model exactly: names,
+    // limits, bodies, and every f64 of the chain parameters
+    for info in udq::generated::ROBOTS {
+        let from_code = (info.model)();
+        let from_urdf = common::model(info.name);
+        assert!(
+            from_code == from_urdf,
+            "{}: the constant model differs",
+            info.name
+        );
+        // and the module names its URDF relative to the manifest, not by an absolute path
+        assert!(
+            !info.urdf.starts_with('/') && !info.urdf.contains(':'),
+            "{}",
+            info.urdf
+        );
+        assert_eq!(info.urdf_sha256.len(), 64);
+    }
 }

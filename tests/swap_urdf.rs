@@ -65,9 +65,14 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     std::fs::create_dir_all(&work).unwrap();
     std::fs::write(work.join("my_arm.urdf"), ARM).unwrap();
     let manifest = work.join("robots.toml");
+    // your own arm, and Baxter with its quarter turns snapped (the opt-in snap_angles)
     std::fs::write(
         &manifest,
-        "[[robot]]\nname = \"my_arm\"\nurdf = \"my_arm.urdf\"\nbase = \"world\"\ntip = \"tool\"\n",
+        format!(
+            "[[robot]]\nname = \"my_arm\"\nurdf = \"my_arm.urdf\"\nbase = \"world\"\ntip = \"tool\"\n\n\
+             [[robot]]\nname = \"baxter_snapped\"\nurdf = \"{}\"\nbase = \"base\"\ntip = \"right_hand_link\"\nsnap_angles = 1e-9\n",
+            repo.join("robots/baxter.urdf").display()
+        ),
     )
     .unwrap();
 
@@ -82,7 +87,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     let o = Command::new(&udq).arg("robots").output().unwrap();
     let listing = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success());
-    assert_eq!(listing.lines().count(), 1, "{listing}");
+    assert_eq!(listing.lines().count(), 2, "{listing}");
     assert!(
         listing.starts_with("my_arm ") && listing.contains("3 joints"),
         "{listing}"
@@ -103,6 +108,42 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
         "{out}"
     );
 
+    // Snapping: fewer operations, every function within 1e-8 of the chain as written,
+    // on 1000 random states (crosscheck fails otherwise)
+    let o = Command::new(&udq)
+        .args([
+            "crosscheck",
+            "--robot",
+            "baxter_snapped",
+            "--states",
+            "1000",
+        ])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("all within 1e-8 of the chain as written"),
+        "{out}"
+    );
+    let rnea: Vec<u64> = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("rnea") && l.contains(" / "))
+        .unwrap_or_else(|| panic!("no rnea count line:\n{out}"))
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse().unwrap())
+        .collect();
+    assert!(
+        rnea[0] < rnea[1],
+        "snapping did not reduce RNEA's operations: {out}"
+    );
+    println!("{out}");
+
     // The default robots are not there, and asking for one is a clear error.
     let o = Command::new(&udq)
         .args(["crosscheck", "--robot", "baxter_right"])
@@ -111,7 +152,9 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("no generated code for robot 'baxter_right' (generated: my_arm)"),
+        err.contains(
+            "no generated code for robot 'baxter_right' (generated: my_arm, baxter_snapped)"
+        ),
         "{err}"
     );
 

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
-use udq::runtime::{ChainModel, Manifest};
+use udq::codegen::Manifest;
+use udq::runtime::ChainModel;
 
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
