@@ -6,23 +6,43 @@ use crate::algebra::UnitDualQuat;
 use crate::model::{JointKind, JointLimits};
 
 /// Why an evaluation was refused.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum EvalError {
-    #[error("{arg} has length {got}, expected {expected}")]
     Dimension {
         arg: &'static str,
         expected: usize,
         got: usize,
     },
-    #[error("{arg}[{index}] is not finite ({value})")]
     NonFinite {
         arg: &'static str,
         index: usize,
         value: f64,
     },
-    #[error("{what}: the result is not finite (a body with no inertia about its joint axis makes the mass matrix singular)")]
-    Singular { what: &'static str },
+    Singular {
+        what: &'static str,
+    },
 }
+
+// Written out (not derived with thiserror) so that generated modules, which return
+// EvalError, build without std.
+impl core::fmt::Display for EvalError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            EvalError::Dimension { arg, expected, got } => {
+                write!(f, "{arg} has length {got}, expected {expected}")
+            }
+            EvalError::NonFinite { arg, index, value } => {
+                write!(f, "{arg}[{index}] is not finite ({value})")
+            }
+            EvalError::Singular { what } => write!(
+                f,
+                "{what}: the result is not finite (a body with no inertia about its joint axis makes the mass matrix singular)"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for EvalError {}
 
 /// Checks that an input vector has length `n` and finite entries.
 #[inline]
@@ -162,6 +182,7 @@ pub trait Kinodynamics {
 
 /// A boxed implementation (`Box<dyn Kinodynamics + Send>`, for callers that choose one at
 /// run time) is an implementation too.
+#[cfg(feature = "std")]
 impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     fn dof(&self) -> usize {
         (**self).dof()

@@ -16,30 +16,46 @@
 //! - [`dynamics`]: RNEA, CRBA, ABA, energies;
 //! - [`Kinodynamics`]: the interface shared by the generic path ([`GenericChain`]) and
 //!   generated code.
+//!
+//! Without its default `std` feature the crate is `no_std` (no allocation either) and
+//! holds only what generated modules need: [`Scalar`] (elementary functions from the
+//! `libm` crate), the algebra, [`Kinodynamics`], [`EvalError`], [`OpCount`], joint kinds
+//! and limits, and [`ConstChain`]. The URDF reader, the generic path, the algorithms'
+//! allocating workspace, the controllers and the simulator need `std`.
 
+#![cfg_attr(not(feature = "std"), no_std)]
 // The algorithms index several per-joint arrays by the joint number, as the tables of
 // Featherstone (2008) do; iterator chains would hide that structure.
 #![allow(clippy::needless_range_loop)]
 
 pub mod algebra;
+#[cfg(feature = "std")]
 pub mod control;
+#[cfg(feature = "std")]
 pub mod dynamics;
+#[cfg(feature = "std")]
 pub mod generic;
 pub mod interface;
+#[cfg(feature = "std")]
 pub mod kinematics;
 pub mod model;
+#[cfg(feature = "std")]
 pub mod registry;
 pub mod scalar;
+#[cfg(feature = "std")]
 pub mod sim;
+#[cfg(feature = "std")]
 pub mod workspace;
 
 pub use algebra::{DualQuat, PureDualQuat, Quat, Twist, UnitDualQuat, Vec3};
+#[cfg(feature = "std")]
 pub use generic::GenericChain;
 pub use interface::{
     check_input, check_output, input_array, output_array, EvalError, Kinodynamics, OpCount,
 };
-pub use model::{
-    ChainModel, ChainParams, ConstChain, ConstJoint, JointKind, JointLimits, ModelError,
-};
+#[cfg(feature = "std")]
+pub use model::{ChainModel, ChainParams, ModelError};
+pub use model::{ConstChain, ConstJoint, JointKind, JointLimits};
 pub use scalar::{Real, Scalar};
+#[cfg(feature = "std")]
 pub use workspace::Workspace;

@@ -77,14 +77,73 @@ pub trait Real: Scalar + PartialOrd {
 /// controller's dense linear algebra, not for traced algorithms.
 #[inline(always)]
 pub fn fma(a: f64, b: f64, c: f64) -> f64 {
-    #[cfg(target_feature = "fma")]
+    #[cfg(all(target_feature = "fma", feature = "std"))]
     {
         a.mul_add(b, c)
     }
-    #[cfg(not(target_feature = "fma"))]
+    #[cfg(not(all(target_feature = "fma", feature = "std")))]
     {
         a * b + c
     }
+}
+
+/// The elementary functions: std's where the crate has std, the `libm` crate's (pure
+/// Rust, `no_std`) where it has not. Both are correctly rounded to within an ulp, not
+/// necessarily bit-identical to each other.
+mod math {
+    #[cfg(feature = "std")]
+    macro_rules! forward {
+        ($($f:ident: $t:ty => $std:ident, $libm:ident;)*) => {
+            $(#[inline(always)] pub fn $f(x: $t) -> $t { <$t>::$std(x) })*
+        };
+    }
+    #[cfg(not(feature = "std"))]
+    macro_rules! forward {
+        ($($f:ident: $t:ty => $std:ident, $libm:ident;)*) => {
+            $(#[inline(always)] pub fn $f(x: $t) -> $t { libm::$libm(x) })*
+        };
+    }
+    forward! {
+        sin64: f64 => sin, sin;
+        cos64: f64 => cos, cos;
+        sqrt64: f64 => sqrt, sqrt;
+        atan64: f64 => atan, atan;
+        sin32: f32 => sin, sinf;
+        cos32: f32 => cos, cosf;
+        sqrt32: f32 => sqrt, sqrtf;
+        atan32: f32 => atan, atanf;
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn atan2_64(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn atan2_64(y: f64, x: f64) -> f64 {
+        libm::atan2(y, x)
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn atan2_32(y: f32, x: f32) -> f32 {
+        y.atan2(x)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn atan2_32(y: f32, x: f32) -> f32 {
+        libm::atan2f(y, x)
+    }
+}
+
+/// `|x|` by clearing the sign bit (core has no `f64::abs` on every toolchain udq supports).
+#[inline(always)]
+fn abs64(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() & !(1 << 63))
+}
+
+#[inline(always)]
+fn abs32(x: f32) -> f32 {
+    f32::from_bits(x.to_bits() & !(1 << 31))
 }
 
 /// `(sin x, cos x)` for `f64`: Cody-Waite reduction by pi/2 (three-part constant, exact
@@ -94,8 +153,8 @@ pub fn fma(a: f64, b: f64, c: f64) -> f64 {
 /// every algorithm (generic and generated alike). Large or non-finite arguments go to libm.
 #[inline]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
-    if x.abs().partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
-        return (x.sin(), x.cos());
+    if abs64(x).partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
+        return (math::sin64(x), math::cos64(x));
     }
     sin_cos_kernel(x)
 }
@@ -108,7 +167,7 @@ const SIN_COS_RANGE: f64 = 8.0e5;
 /// and swap masks); the same arithmetic per entry, so the same values.
 #[inline]
 pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    if !x.iter().all(|v| v.abs() < SIN_COS_RANGE) {
+    if !x.iter().all(|&v| abs64(v) < SIN_COS_RANGE) {
         let sc = x.map(sin_cos_f64);
         return (sc.map(|p| p.0), sc.map(|p| p.1));
     }
@@ -173,7 +232,7 @@ fn sin_cos_kernel(x: f64) -> (f64, f64) {
 }
 
 macro_rules! impl_float {
-    ($t:ty, $sc:expr, $sca:expr) => {
+    ($t:ty, $sin:path, $cos:path, $sqrt:path, $atan:path, $atan2:path, $abs:path, $sc:expr, $sca:expr) => {
         impl Scalar for $t {
             #[inline(always)]
             fn from_f64(c: f64) -> Self {
@@ -181,15 +240,15 @@ macro_rules! impl_float {
             }
             #[inline(always)]
             fn sin(self) -> Self {
-                <$t>::sin(self)
+                $sin(self)
             }
             #[inline(always)]
             fn cos(self) -> Self {
-                <$t>::cos(self)
+                $cos(self)
             }
             #[inline(always)]
             fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
+                $sqrt(self)
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
@@ -203,15 +262,15 @@ macro_rules! impl_float {
         impl Real for $t {
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
-                <$t>::atan2(self, x)
+                $atan2(self, x)
             }
             #[inline(always)]
             fn atan(self) -> Self {
-                <$t>::atan(self)
+                $atan(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {
-                <$t>::abs(self)
+                $abs(self)
             }
             #[inline(always)]
             fn is_finite(self) -> bool {
@@ -228,11 +287,31 @@ macro_rules! impl_float {
         }
     };
 }
-impl_float!(f64, sin_cos_f64, sin_cos_f64_array);
-impl_float!(f32, f32::sin_cos, |x: [f32; N]| {
-    let sc = x.map(f32::sin_cos);
-    (sc.map(|p| p.0), sc.map(|p| p.1))
-});
+impl_float!(
+    f64,
+    math::sin64,
+    math::cos64,
+    math::sqrt64,
+    math::atan64,
+    math::atan2_64,
+    abs64,
+    sin_cos_f64,
+    sin_cos_f64_array
+);
+impl_float!(
+    f32,
+    math::sin32,
+    math::cos32,
+    math::sqrt32,
+    math::atan32,
+    math::atan2_32,
+    abs32,
+    |x: f32| (math::sin32(x), math::cos32(x)),
+    |x: [f32; N]| {
+        let sc = x.map(|v| (math::sin32(v), math::cos32(v)));
+        (sc.map(|p| p.0), sc.map(|p| p.1))
+    }
+);
 
 #[cfg(test)]
 mod tests {

@@ -52,13 +52,20 @@ pub type Twist<S> = PureDualQuat<S>;
 pub struct UnitDualQuat<S>(DualQuat<S>);
 
 /// Why a dual quaternion could not be normalised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalizeError {
-    #[error(
-        "the primary part of the dual quaternion is zero (or not finite): no rotation to normalise"
-    )]
     Degenerate,
 }
+
+impl core::fmt::Display for NormalizeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(
+            "the primary part of the dual quaternion is zero (or not finite): no rotation to normalise",
+        )
+    }
+}
+
+impl core::error::Error for NormalizeError {}
 
 impl<S: Scalar> DualNumber<S> {
     #[inline(always)]
@@ -515,6 +522,7 @@ impl<S: Real> UnitDualQuat<S> {
     }
 }
 
+#[cfg(feature = "std")]
 mod nalgebra_conv {
     use super::*;
     use nalgebra as na;

@@ -1,35 +1,11 @@
 //! The constant model of a serial chain: what the algorithms read, generic over the
 //! scalar, apart from the per-call workspace (`crate::workspace`).
 
+pub use super::joint::{JointKind, JointLimits};
 use crate::algebra::{
     Mat3, Motion, PureDualQuat, Quat, RigidInertia, Transform, UnitDualQuat, Vec3,
 };
 use crate::scalar::Scalar;
-
-/// The kind of a movable joint.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum JointKind {
-    /// Rotation by `q` about the axis, within position limits.
-    Revolute,
-    /// Rotation by `q` about the axis, no position limits (`q` is the angle in rad).
-    Continuous,
-    /// Translation by `q` along the axis.
-    Prismatic,
-}
-
-impl JointKind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            JointKind::Revolute => "revolute",
-            JointKind::Continuous => "continuous",
-            JointKind::Prismatic => "prismatic",
-        }
-    }
-    #[inline(always)]
-    pub fn is_prismatic(self) -> bool {
-        matches!(self, JointKind::Prismatic)
-    }
-}
 
 /// Everything an algorithm needs of one movable joint and the body it moves.
 #[derive(Clone, Debug, PartialEq)]
@@ -198,15 +174,6 @@ pub fn rpy_to_matrix_snapped(rpy: [f64; 3], tol: f64) -> Mat3<f64> {
             [-sp, cp * sr, cp * cr],
         ],
     }
-}
-
-/// Position, velocity and effort limits of a joint (infinite where the URDF gives none).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointLimits {
-    pub lower: f64,
-    pub upper: f64,
-    pub velocity: f64,
-    pub effort: f64,
 }
 
 /// A movable joint of the chain, as named in the URDF.

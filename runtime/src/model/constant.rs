@@ -4,7 +4,9 @@
 //! a generated module can hold it in a `const` in any crate, `no_std` ones included;
 //! [`ChainModel::from_const`] turns it back into the model the URDF reader gives.
 
-use super::chain::{BodyInfo, ChainModel, ChainParams, JointInfo, JointKind, JointLimits};
+#[cfg(feature = "std")]
+use super::chain::{BodyInfo, ChainModel, ChainParams, JointInfo};
+use super::joint::{JointKind, JointLimits};
 use crate::algebra::{RigidInertia, Transform, Vec3};
 
 /// One movable joint and the lumped body it moves.
@@ -42,6 +44,7 @@ pub struct ConstChain {
     pub links_fixed_to_base: &'static [&'static str],
 }
 
+#[cfg(feature = "std")]
 impl ChainModel {
     /// The model a [`ConstChain`] describes: equal (`==`) to the one the URDF reader gave
     /// when the constant was generated, the chain parameters recomputed from the same
