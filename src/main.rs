@@ -305,26 +305,41 @@ struct CrosscheckArgs {
     snap_tolerance: f64,
 }
 
+/// Prints one cross check and fails when its largest difference exceeds `tolerance`.
+fn report_cross_check(
+    r: &udq::crosscheck::CrossCheck,
+    what: &str,
+    tolerance: f64,
+    within: &str,
+) -> Result<(), String> {
+    println!(
+        "{what}, {} random states, max relative difference:",
+        r.states
+    );
+    for (f, d) in &r.worst {
+        println!("  {f:<13} {d:.2e}");
+    }
+    if r.max() > tolerance {
+        return Err(format!(
+            "{what}: largest difference {:.2e} exceeds {tolerance:e}",
+            r.max()
+        ));
+    }
+    println!("all within {tolerance:e}{within}");
+    Ok(())
+}
+
 fn run_crosscheck(a: &CrosscheckArgs) -> Result<(), String> {
     let (info, model) = udq::generated_robot(&a.robot)?;
     let mut generated = (info.make)();
     let mut generic = GenericChain::new(model);
     let r = udq::crosscheck::cross_check(generated.as_mut(), &mut generic, a.states, 0x5EED)?;
-    println!(
-        "{}: generated vs generic on {} random states, max relative difference:",
-        a.robot, r.states
-    );
-    for (f, d) in &r.worst {
-        println!("  {f:<13} {d:.2e}");
-    }
-    if r.max() > a.tolerance {
-        return Err(format!(
-            "largest difference {:.2e} exceeds {:e}",
-            r.max(),
-            a.tolerance
-        ));
-    }
-    println!("all within {:e}", a.tolerance);
+    report_cross_check(
+        &r,
+        &format!("{}: generated vs generic", a.robot),
+        a.tolerance,
+        "",
+    )?;
     if let (Some(snap), Some(as_written), Some(counts_aw)) = (
         info.snap_angles,
         info.model_as_written.as_ref(),
@@ -336,21 +351,12 @@ fn run_crosscheck(a: &CrosscheckArgs) -> Result<(), String> {
         }
         let mut unsnapped = GenericChain::new(ChainModel::from_const(as_written));
         let r = udq::crosscheck::cross_check(generated.as_mut(), &mut unsnapped, a.states, 0x5EED)?;
-        println!(
-            "generated (snapped) vs generic on the chain as written, {} random states, max relative difference:",
-            r.states
-        );
-        for (f, d) in &r.worst {
-            println!("  {f:<13} {d:.2e}");
-        }
-        if r.max() > a.snap_tolerance {
-            return Err(format!(
-                "snapping moved a result by {:.2e}, more than {:e}",
-                r.max(),
-                a.snap_tolerance
-            ));
-        }
-        println!("all within {:e} of the chain as written", a.snap_tolerance);
+        report_cross_check(
+            &r,
+            "generated (snapped) vs generic on the chain as written",
+            a.snap_tolerance,
+            " of the chain as written",
+        )?;
     }
     Ok(())
 }

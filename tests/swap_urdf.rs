@@ -93,16 +93,21 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
         "{listing}"
     );
 
-    let o = Command::new(&udq)
-        .args(["crosscheck", "--robot", "my_arm", "--states", "1000"])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    // `udq crosscheck --robot ROBOT --states 1000`, which must succeed: its stdout
+    let crosscheck = |robot: &str| {
+        let o = Command::new(&udq)
+            .args(["crosscheck", "--robot", robot, "--states", "1000"])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(
+            o.status.success(),
+            "{out}\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        out
+    };
+    let out = crosscheck("my_arm");
     assert!(
         out.contains("all within 1e-12") && out.contains("aba"),
         "{out}"
@@ -110,22 +115,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
 
     // Snapping: fewer operations, every function within 1e-8 of the chain as written,
     // on 1000 random states (crosscheck fails otherwise)
-    let o = Command::new(&udq)
-        .args([
-            "crosscheck",
-            "--robot",
-            "baxter_snapped",
-            "--states",
-            "1000",
-        ])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = crosscheck("baxter_snapped");
     assert!(
         out.contains("all within 1e-8 of the chain as written"),
         "{out}"

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 /// Above this many joints the builder warns: generated code for longer chains grows
 /// faster than it pays back (see the README's scaling table).
-pub const LARGE_CHAIN_DOF: usize = 24;
+pub const LARGE_CHAIN_DOF: usize = 12;
 
 /// Why [`Builder::compile`] failed. Each variant names the robot and the file involved.
 #[derive(Debug, thiserror::Error)]
