@@ -11,7 +11,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use udq::runtime::control::{Desired, Redundancy, ResolvedAcceleration, TaskLaw};
 use udq::runtime::sim::{random_configuration, Rng};
-use udq::runtime::{EvalError, GenericChain, Kinodynamics, UnitDualQuat};
+use udq::runtime::{
+    EvalError, FunctionId, GenericChain, Input, Kinodynamics, UnitDualQuat, FUNCTIONS,
+};
 
 struct Inputs {
     q: Vec<Vec<f64>>,
@@ -38,90 +40,39 @@ fn inputs(kd: &dyn Kinodynamics, count: usize) -> Inputs {
     inp
 }
 
+/// Every function of the table ([`FUNCTIONS`]), through `Kinodynamics::eval`.
 fn bench_robot(c: &mut Criterion, robot: &str, path: &str, kd: &mut dyn Kinodynamics) {
     let n = kd.dof();
     let inp = inputs(kd, 1000);
-    let mut k = 0usize;
-    let mut next = move || {
-        k = (k + 1) % 1000;
-        k
-    };
-    let (mut jac, mut m, mut out) = (vec![0.0; 6 * n], vec![0.0; n * n], vec![0.0; n]);
-    let id = |f: &str| format!("{f}/{robot}/{path}");
-    c.bench_function(&id("fk"), |b| {
-        b.iter(|| {
-            let i = next();
-            black_box(kd.fk(black_box(&inp.q[i])).unwrap())
-        })
-    });
-    c.bench_function(&id("jacobian"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.jacobian(black_box(&inp.q[i]), &mut jac).unwrap();
-            black_box(&jac);
-        })
-    });
-    c.bench_function(&id("jacobian_dot"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.jacobian_dot(black_box(&inp.q[i]), &inp.qd[i], &mut jac)
-                .unwrap();
-            black_box(&jac);
-        })
-    });
-    c.bench_function(&id("jdot_qd"), |b| {
-        b.iter(|| {
-            let i = next();
-            black_box(kd.jdot_qd(black_box(&inp.q[i]), &inp.qd[i]).unwrap())
-        })
-    });
-    c.bench_function(&id("kinematics"), |b| {
-        b.iter(|| {
-            let i = next();
-            let r = kd
-                .kinematics(black_box(&inp.q[i]), &inp.qd[i], &mut jac)
-                .unwrap();
-            black_box((&jac, r));
-        })
-    });
-    c.bench_function(&id("rnea"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.rnea(black_box(&inp.q[i]), &inp.qd[i], &inp.qdd[i], &mut out)
-                .unwrap();
-            black_box(&out);
-        })
-    });
-    c.bench_function(&id("mass_matrix"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.mass_matrix(black_box(&inp.q[i]), &mut m).unwrap();
-            black_box(&m);
-        })
-    });
-    c.bench_function(&id("nonlinear"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.nonlinear(black_box(&inp.q[i]), &inp.qd[i], &mut out)
-                .unwrap();
-            black_box(&out);
-        })
-    });
-    c.bench_function(&id("gravity"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.gravity(black_box(&inp.q[i]), &mut out).unwrap();
-            black_box(&out);
-        })
-    });
-    c.bench_function(&id("aba"), |b| {
-        b.iter(|| {
-            let i = next();
-            kd.aba(black_box(&inp.q[i]), &inp.qd[i], &inp.tau[i], &mut out)
-                .unwrap();
-            black_box(&out);
-        })
-    });
+    for f in &FUNCTIONS {
+        let args: Vec<Vec<&[f64]>> = (0..1000)
+            .map(|i| {
+                f.inputs
+                    .iter()
+                    .map(|k| match k {
+                        Input::Q => &inp.q[i][..],
+                        Input::Qd => &inp.qd[i][..],
+                        Input::Qdd => &inp.qdd[i][..],
+                        Input::Tau => &inp.tau[i][..],
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut bufs: Vec<Vec<f64>> = f
+            .outputs
+            .iter()
+            .map(|o| vec![0.0; o.shape.len(n)])
+            .collect();
+        let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+        let mut k = 0usize;
+        c.bench_function(&format!("{}/{robot}/{path}", f.name), |b| {
+            b.iter(|| {
+                k = (k + 1) % 1000;
+                kd.eval(f.id, black_box(&args[k]), &mut outs).unwrap();
+                black_box(&outs);
+            })
+        });
+    }
 }
 
 /// The states a controller tick is benchmarked on: 200 joint states near the start
@@ -145,7 +96,8 @@ fn tick_states(setup: &udq::experiment::Setup) -> Vec<(Vec<f64>, Vec<f64>, Desir
 }
 
 /// A [`Kinodynamics`] that returns the stored `kinematics` and `rnea` results of state
-/// `cur` in place of computing them: a tick on it costs what the tick adds to those two
+/// `cur` in place of computing them (its typed `kinematics` and `rnea` override `eval`,
+/// which the controller does not call): a tick on it costs what the tick adds to those two
 /// calls (the law, the damped least-squares solve, the null-space term, the checks and
 /// the clipping).
 #[derive(Clone)]
@@ -172,17 +124,13 @@ impl<K: Kinodynamics> Kinodynamics for Replay<K> {
     fn path(&self) -> &'static str {
         "replay"
     }
-    fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError> {
-        self.inner.fk(q)
-    }
-    fn jacobian(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.jacobian(q, jac)
-    }
-    fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], j: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.jacobian_dot(q, qd, j)
-    }
-    fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError> {
-        self.inner.jdot_qd(q, qd)
+    fn eval(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<(), EvalError> {
+        self.inner.eval(f, inputs, outputs)
     }
     fn kinematics(
         &mut self,
@@ -197,18 +145,6 @@ impl<K: Kinodynamics> Kinodynamics for Replay<K> {
     fn rnea(&mut self, _: &[f64], _: &[f64], _: &[f64], tau: &mut [f64]) -> Result<(), EvalError> {
         tau.copy_from_slice(&self.tau[self.cur]);
         Ok(())
-    }
-    fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.mass_matrix(q, m)
-    }
-    fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.nonlinear(q, qd, h)
-    }
-    fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.gravity(q, g)
-    }
-    fn aba(&mut self, q: &[f64], qd: &[f64], t: &[f64], qdd: &mut [f64]) -> Result<(), EvalError> {
-        self.inner.aba(q, qd, t, qdd)
     }
 }
 

@@ -2,7 +2,9 @@
 //! evaluating every quantity of that format through a [`Kinodynamics`] implementation.
 
 use serde_json::{json, Map, Value};
-use udq_runtime::{ChainModel, EvalError, Kinodynamics};
+use udq_runtime::{
+    ChainModel, DualQuat, EvalError, Input, Kinodynamics, Shape, UnitDualQuat, FUNCTIONS,
+};
 
 /// The inputs of one case.
 #[derive(Clone, Debug, PartialEq)]
@@ -150,20 +152,29 @@ pub fn parse_cases(text: &str, n: usize) -> Result<(Value, Vec<CaseInput>), Case
     Ok((doc, inputs))
 }
 
-/// Every output key of the reference format for one case.
+impl CaseInput {
+    /// The input array of kind `k`.
+    pub fn get(&self, k: Input) -> &[f64] {
+        match k {
+            Input::Q => &self.q,
+            Input::Qd => &self.qd,
+            Input::Qdd => &self.qdd,
+            Input::Tau => &self.tau_in,
+        }
+    }
+}
+
+/// Every output key of the reference format for one case, in [`output_keys`] order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseOutput {
-    pub pose_matrix: [[f64; 4]; 4],
-    pub pose_udq: [f64; 8],
-    /// 6 x n, by rows.
-    pub jacobian: Vec<Vec<f64>>,
-    pub jacobian_dot: Vec<Vec<f64>>,
-    pub jdot_qd: [f64; 6],
-    pub tau: Vec<f64>,
-    pub mass_matrix: Vec<Vec<f64>>,
-    pub nonlinear: Vec<f64>,
-    pub gravity_torque: Vec<f64>,
-    pub qdd_aba: Vec<f64>,
+    pub values: Vec<(&'static str, Value)>,
+}
+
+impl CaseOutput {
+    /// The value written for `key`.
+    pub fn get(&self, key: &str) -> Option<&Value> {
+        self.values.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
+    }
 }
 
 fn rows_of_col_major(v: &[f64], rows: usize, cols: usize) -> Vec<Vec<f64>> {
@@ -172,44 +183,65 @@ fn rows_of_col_major(v: &[f64], rows: usize, cols: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Evaluates every quantity of the format at one case.
-pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> Result<CaseOutput, EvalError> {
-    let n = kd.dof();
-    let x = kd.fk(&c.q)?.canonical();
-    let m4 = x.to_matrix4();
-    let mut pose_matrix = [[0.0; 4]; 4];
-    for (r, row) in pose_matrix.iter_mut().enumerate() {
-        for (col, e) in row.iter_mut().enumerate() {
-            *e = m4[(r, col)];
+/// A pose is written twice: as the 4 x 4 homogeneous matrix under this key, and as the
+/// canonical unit dual quaternion (`w >= 0`) under its own key.
+const POSE_MATRIX_KEY: &str = "pose_matrix";
+
+/// The output keys of the format, in order: for each function of the table
+/// ([`FUNCTIONS`]), the case keys of its outputs (a pose output preceded by
+/// `pose_matrix`).
+pub fn output_keys() -> Vec<&'static str> {
+    let mut keys = Vec::new();
+    for o in FUNCTIONS.iter().flat_map(|f| f.outputs) {
+        if let Some(k) = o.case_key {
+            if o.shape == Shape::Pose {
+                keys.push(POSE_MATRIX_KEY);
+            }
+            keys.push(k);
         }
     }
-    let mut jac = vec![0.0; 6 * n];
-    kd.jacobian(&c.q, &mut jac)?;
-    let mut jdot = vec![0.0; 6 * n];
-    kd.jacobian_dot(&c.q, &c.qd, &mut jdot)?;
-    let jdot_qd = kd.jdot_qd(&c.q, &c.qd)?;
-    let mut tau = vec![0.0; n];
-    kd.rnea(&c.q, &c.qd, &c.qdd, &mut tau)?;
-    let mut m = vec![0.0; n * n];
-    kd.mass_matrix(&c.q, &mut m)?;
-    let mut h = vec![0.0; n];
-    kd.nonlinear(&c.q, &c.qd, &mut h)?;
-    let mut g = vec![0.0; n];
-    kd.gravity(&c.q, &mut g)?;
-    let mut qdd = vec![0.0; n];
-    kd.aba(&c.q, &c.qd, &c.tau_in, &mut qdd)?;
-    Ok(CaseOutput {
-        pose_matrix,
-        pose_udq: x.to_array(),
-        jacobian: rows_of_col_major(&jac, 6, n),
-        jacobian_dot: rows_of_col_major(&jdot, 6, n),
-        jdot_qd,
-        tau,
-        mass_matrix: rows_of_col_major(&m, n, n),
-        nonlinear: h,
-        gravity_torque: g,
-        qdd_aba: qdd,
-    })
+    keys
+}
+
+/// Evaluates every quantity of the format at one case: each function of the table with an
+/// output the format has a key for.
+pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> Result<CaseOutput, EvalError> {
+    let n = kd.dof();
+    let mut values = Vec::new();
+    for f in FUNCTIONS
+        .iter()
+        .filter(|f| f.outputs.iter().any(|o| o.case_key.is_some()))
+    {
+        let inputs: Vec<&[f64]> = f.inputs.iter().map(|&k| c.get(k)).collect();
+        let mut out: Vec<Vec<f64>> = f
+            .outputs
+            .iter()
+            .map(|o| vec![0.0; o.shape.len(n)])
+            .collect();
+        let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
+        kd.eval(f.id, &inputs, &mut refs)?;
+        for (o, v) in f.outputs.iter().zip(&out) {
+            let Some(key) = o.case_key else { continue };
+            let value = match o.shape {
+                Shape::Pose => {
+                    let mut x = [0.0; 8];
+                    x.copy_from_slice(v);
+                    let x = UnitDualQuat::new_unchecked(DualQuat::from_array(x)).canonical();
+                    let m4 = x.to_matrix4();
+                    let rows: Vec<Vec<f64>> = (0..4)
+                        .map(|r| (0..4).map(|c| m4[(r, c)]).collect())
+                        .collect();
+                    values.push((POSE_MATRIX_KEY, json!(rows)));
+                    json!(x.to_array())
+                }
+                Shape::Twist | Shape::Joints => json!(v),
+                Shape::Jacobian => json!(rows_of_col_major(v, 6, n)),
+                Shape::JointMatrix => json!(v.chunks(n.max(1)).collect::<Vec<_>>()),
+            };
+            values.push((key, value));
+        }
+    }
+    Ok(CaseOutput { values })
 }
 
 /// Evaluates all cases, naming the failing case on error.
@@ -308,13 +340,14 @@ pub fn to_json(
         .iter()
         .zip(outputs)
         .map(|(c, o)| {
-            json!({
-                "q": c.q, "qd": c.qd, "qdd": c.qdd, "tau_in": c.tau_in,
-                "pose_matrix": o.pose_matrix, "pose_udq": o.pose_udq,
-                "jacobian": o.jacobian, "jacobian_dot": o.jacobian_dot, "jdot_qd": o.jdot_qd,
-                "tau": o.tau, "mass_matrix": o.mass_matrix, "nonlinear": o.nonlinear,
-                "gravity_torque": o.gravity_torque, "qdd_aba": o.qdd_aba,
-            })
+            let mut case = Map::new();
+            for k in [Input::Q, Input::Qd, Input::Qdd, Input::Tau] {
+                case.insert(k.case_key().into(), json!(c.get(k)));
+            }
+            for (k, v) in &o.values {
+                case.insert((*k).into(), v.clone());
+            }
+            Value::Object(case)
         })
         .collect();
     doc.insert("cases".into(), Value::Array(cases_json));
@@ -330,19 +363,13 @@ pub fn flatten(v: &Value) -> Vec<f64> {
     }
 }
 
-/// The output keys of the format, in order.
-pub const OUTPUT_KEYS: [&str; 10] = [
-    "pose_matrix",
-    "pose_udq",
-    "jacobian",
-    "jacobian_dot",
-    "jdot_qd",
-    "tau",
-    "mass_matrix",
-    "nonlinear",
-    "gravity_torque",
-    "qdd_aba",
-];
+/// Whether `key` holds a pose as a unit dual quaternion (equal up to overall sign).
+fn is_pose_key(key: &str) -> bool {
+    FUNCTIONS
+        .iter()
+        .flat_map(|f| f.outputs)
+        .any(|o| o.shape == Shape::Pose && o.case_key == Some(key))
+}
 
 /// The largest absolute difference per output key between two documents of the format
 /// (`pose_udq` compared up to overall sign). Keys missing from `reference` are skipped.
@@ -350,7 +377,7 @@ pub fn compare(computed: &Value, reference: &Value) -> Vec<(&'static str, f64)> 
     let empty = vec![];
     let a = computed["cases"].as_array().unwrap_or(&empty);
     let b = reference["cases"].as_array().unwrap_or(&empty);
-    OUTPUT_KEYS
+    output_keys()
         .iter()
         .filter(|k| b.first().is_some_and(|c| c.get(**k).is_some()))
         .map(|&k| {
@@ -366,7 +393,7 @@ pub fn compare(computed: &Value, reference: &Value) -> Vec<(&'static str, f64)> 
                         .map(|(x, y)| (sign * x - y).abs())
                         .fold(0.0, f64::max)
                 };
-                let d = if k == "pose_udq" {
+                let d = if is_pose_key(k) {
                     diff(1.0).min(diff(-1.0))
                 } else {
                     diff(1.0)

@@ -1,8 +1,8 @@
-//! Generated code against the generic path on random states: every function, the largest
-//! difference relative to the size of the result.
+//! Generated code against the generic path on random states: every function of the table
+//! ([`FUNCTIONS`]), the largest difference relative to the size of the result.
 
 use udq_runtime::sim::{random_configuration, Rng};
-use udq_runtime::Kinodynamics;
+use udq_runtime::{Function, Input, Kinodynamics, FUNCTIONS};
 
 /// The largest norm-wise relative difference of each function over the states.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,61 +56,42 @@ pub fn cross_check(
         }
     }
     let mut rng = Rng::new(seed);
-    let names = [
-        "fk",
-        "jacobian",
-        "jacobian_dot",
-        "jdot_qd",
-        "kinematics",
-        "rnea",
-        "mass_matrix",
-        "nonlinear",
-        "gravity",
-        "aba",
-    ];
-    let mut worst = [0.0f64; 10];
-    let e = |e: udq_runtime::EvalError| e.to_string();
+    let mut worst = [0.0f64; FUNCTIONS.len()];
+    let buffers = |f: &Function| -> Vec<Vec<f64>> {
+        f.outputs
+            .iter()
+            .map(|o| vec![0.0; o.shape.len(n)])
+            .collect()
+    };
     for _ in 0..states {
         let q = random_configuration(a, &mut rng);
         let qd: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
         let qdd: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
         let tau: Vec<f64> = (0..n).map(|_| rng.range(-5.0, 5.0)).collect();
-        let eval = |kd: &mut dyn Kinodynamics| -> Result<Vec<Vec<f64>>, String> {
-            let mut out = Vec::with_capacity(10);
-            out.push(kd.fk(&q).map_err(e)?.to_array().to_vec());
-            let mut j = vec![0.0; 6 * n];
-            kd.jacobian(&q, &mut j).map_err(e)?;
-            out.push(j.clone());
-            kd.jacobian_dot(&q, &qd, &mut j).map_err(e)?;
-            out.push(j.clone());
-            out.push(kd.jdot_qd(&q, &qd).map_err(e)?.to_vec());
-            let (x, a) = kd.kinematics(&q, &qd, &mut j).map_err(e)?;
-            let mut k = x.to_array().to_vec();
-            k.extend_from_slice(&j);
-            k.extend_from_slice(&a);
-            out.push(k);
-            let mut v = vec![0.0; n];
-            kd.rnea(&q, &qd, &qdd, &mut v).map_err(e)?;
-            out.push(v.clone());
-            let mut m = vec![0.0; n * n];
-            kd.mass_matrix(&q, &mut m).map_err(e)?;
-            out.push(m);
-            kd.nonlinear(&q, &qd, &mut v).map_err(e)?;
-            out.push(v.clone());
-            kd.gravity(&q, &mut v).map_err(e)?;
-            out.push(v.clone());
-            kd.aba(&q, &qd, &tau, &mut v).map_err(e)?;
-            out.push(v);
-            Ok(out)
-        };
-        let ra = eval(a)?;
-        let rb = eval(b)?;
-        for (k, (x, y)) in ra.iter().zip(&rb).enumerate() {
-            worst[k] = worst[k].max(relative_difference(x, y));
+        for (f, w) in FUNCTIONS.iter().zip(&mut worst) {
+            let inputs: Vec<&[f64]> = f
+                .inputs
+                .iter()
+                .map(|k| match k {
+                    Input::Q => &q[..],
+                    Input::Qd => &qd[..],
+                    Input::Qdd => &qdd[..],
+                    Input::Tau => &tau[..],
+                })
+                .collect();
+            let eval = |kd: &mut dyn Kinodynamics| -> Result<Vec<f64>, String> {
+                let mut out = buffers(f);
+                let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
+                kd.eval(f.id, &inputs, &mut refs)
+                    .map_err(|e| format!("{}: {e}", f.name))?;
+                Ok(out.concat())
+            };
+            let (ra, rb) = (eval(a)?, eval(b)?);
+            *w = w.max(relative_difference(&ra, &rb));
         }
     }
     Ok(CrossCheck {
         states,
-        worst: names.iter().copied().zip(worst).collect(),
+        worst: FUNCTIONS.iter().map(|f| f.name).zip(worst).collect(),
     })
 }

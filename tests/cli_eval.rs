@@ -44,7 +44,7 @@ fn eval_writes_every_key_and_matches_the_reference() {
         assert_eq!(computed[key], reference[key], "header key {key}");
     }
     let c0 = computed["cases"][0].as_object().unwrap();
-    for key in cases::OUTPUT_KEYS
+    for key in cases::output_keys()
         .iter()
         .chain(&["q", "qd", "qdd", "tau_in"])
     {

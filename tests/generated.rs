@@ -6,7 +6,7 @@ mod common;
 
 use udq::cases;
 use udq::crosscheck::cross_check;
-use udq::runtime::GenericChain;
+use udq::runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
 #[test]
 fn every_generated_robot_matches_the_generic_path() {
@@ -53,7 +53,7 @@ fn generated_code_matches_pinocchio() {
         let outputs = cases::evaluate_all(kd.as_mut(), &inputs).unwrap();
         let out = cases::to_json(robot, "x", &model, &inputs, &outputs);
         let diffs = cases::compare(&out, &doc);
-        assert_eq!(diffs.len(), cases::OUTPUT_KEYS.len());
+        assert_eq!(diffs.len(), cases::output_keys().len());
         for (k, d) in diffs {
             assert!(d <= 1e-9, "{robot} {k}: {d:e}");
         }
@@ -101,6 +101,98 @@ fn wrong_lengths_and_non_finite_inputs_are_errors_not_panics() {
     let mut short = [0.0; 5];
     assert!(kd.gravity(&[0.0; 6], &mut short).is_err());
     assert_eq!(kd.joint_name(99), "");
+}
+
+/// Through `eval`, both paths check every argument of every function of the table the
+/// same way: the number of arrays, each length (named), finiteness.
+#[test]
+fn eval_checks_the_arguments_of_every_function_on_both_paths() {
+    let mut generated = udq::generated::robot("ur5").unwrap();
+    let (_, model) = udq::generated_robot("ur5").unwrap();
+    let mut generic = GenericChain::new(model);
+    let n = 6;
+    let good = vec![0.1; n];
+    for f in &FUNCTIONS {
+        let inputs: Vec<&[f64]> = f.inputs.iter().map(|_| &good[..]).collect();
+        for kd in [generated.as_mut() as &mut dyn Kinodynamics, &mut generic] {
+            // every output entry is written
+            let mut bufs: Vec<Vec<f64>> = f
+                .outputs
+                .iter()
+                .map(|o| vec![f64::NAN; o.shape.len(n)])
+                .collect();
+            let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+            kd.eval(f.id, &inputs, &mut outs).unwrap();
+            drop(outs);
+            assert!(
+                bufs.iter().flatten().all(|v| v.is_finite()),
+                "{} {}",
+                kd.path(),
+                f.name
+            );
+            // one input too few
+            let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+            let e = kd.eval(f.id, &inputs[1..], &mut outs).unwrap_err();
+            assert!(matches!(e, EvalError::Arity { .. }), "{}: {e}", f.name);
+            assert!(e.to_string().starts_with(f.name), "{e}");
+            // one output too many
+            let mut extra = [0.0; 1];
+            let mut more: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+            more.push(&mut extra);
+            assert!(matches!(
+                kd.eval(f.id, &inputs, &mut more).unwrap_err(),
+                EvalError::Arity { .. }
+            ));
+            // the last output one entry short
+            let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+            let last = outs.pop().unwrap();
+            let len = last.len();
+            outs.push(&mut last[..len - 1]);
+            let e = kd.eval(f.id, &inputs, &mut outs).unwrap_err();
+            let name = f.outputs.last().unwrap().name;
+            assert_eq!(
+                e,
+                EvalError::Dimension {
+                    arg: name,
+                    expected: len,
+                    got: len - 1
+                },
+                "{}",
+                f.name
+            );
+            // a NaN in the last input
+            let bad = [0.1, 0.1, f64::INFINITY, 0.1, 0.1, 0.1];
+            let mut inputs_bad = inputs.clone();
+            *inputs_bad.last_mut().unwrap() = &bad;
+            let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
+            let e = kd.eval(f.id, &inputs_bad, &mut outs).unwrap_err();
+            let arg = f.inputs.last().unwrap().name();
+            assert_eq!(e.to_string(), format!("{arg}[2] is not finite (inf)"));
+        }
+    }
+}
+
+/// The typed methods are `eval` of their table entry.
+#[test]
+fn typed_methods_equal_eval() {
+    let mut kd = udq::generated::robot("panda").unwrap();
+    let n = kd.dof();
+    let (q, qd, tau) = (vec![0.2; n], vec![-0.3; n], vec![1.5; n]);
+    let mut qdd = vec![0.0; n];
+    kd.aba(&q, &qd, &tau, &mut qdd).unwrap();
+    let mut out = vec![0.0; n];
+    kd.eval(FunctionId::Aba, &[&q, &qd, &tau], &mut [&mut out])
+        .unwrap();
+    assert_eq!(qdd, out);
+    let x = kd.fk(&q).unwrap().to_array();
+    let mut y = [0.0; 8];
+    kd.eval(FunctionId::Fk, &[&q], &mut [&mut y]).unwrap();
+    assert_eq!(x, y);
+    assert_eq!(FunctionId::Kinematics.spec().name, "kinematics");
+    assert_eq!(
+        udq::runtime::functions::find("rnea").unwrap().id,
+        FunctionId::Rnea
+    );
 }
 
 #[test]

@@ -6,7 +6,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use udq::experiment::{self, ExperimentConfig};
 use udq::runtime::control::{Redundancy, ResolvedAcceleration, TaskLaw};
-use udq::runtime::{GenericChain, Kinodynamics};
+use udq::runtime::{FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
 struct Counting;
 
@@ -109,6 +109,37 @@ fn calls_allocate(kd: &mut dyn Kinodynamics) -> u64 {
             kd.nonlinear(&q, &qd, &mut out).unwrap();
             kd.gravity(&q, &mut out).unwrap();
             kd.aba(&q, &qd, &x, &mut out).unwrap();
+        }
+    }) + table_calls_allocate(kd)
+}
+
+/// Every function of the table through `eval`, arguments made beforehand.
+fn table_calls_allocate(kd: &mut dyn Kinodynamics) -> u64 {
+    let n = kd.dof();
+    let state = [vec![0.3; n], vec![-0.2; n], vec![0.1; n], vec![0.5; n]];
+    let mut bufs: Vec<Vec<Vec<f64>>> = FUNCTIONS
+        .iter()
+        .map(|f| {
+            f.outputs
+                .iter()
+                .map(|o| vec![0.0; o.shape.len(n)])
+                .collect()
+        })
+        .collect();
+    type Call<'a> = (FunctionId, Vec<&'a [f64]>, Vec<&'a mut [f64]>);
+    let mut calls: Vec<Call> = FUNCTIONS
+        .iter()
+        .zip(&mut bufs)
+        .map(|(f, b)| {
+            let inputs = f.inputs.iter().map(|&k| &state[k as usize][..]).collect();
+            (f.id, inputs, b.iter_mut().map(|v| &mut v[..]).collect())
+        })
+        .collect();
+    allocations(|| {
+        for _ in 0..100 {
+            for (id, inputs, outputs) in calls.iter_mut() {
+                kd.eval(*id, inputs, outputs).unwrap();
+            }
         }
     })
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use udq::cases::{self, OUTPUT_KEYS};
+use udq::cases;
 use udq::runtime::GenericChain;
 
 fn check(robot: &str) {
@@ -25,7 +25,7 @@ fn check(robot: &str) {
     let out = cases::to_json(robot, "x.urdf", &model, &inputs, &outputs);
     let diffs = cases::compare(&out, &doc);
     let keys: Vec<&str> = diffs.iter().map(|(k, _)| *k).collect();
-    assert_eq!(keys, OUTPUT_KEYS.to_vec(), "every key is compared");
+    assert_eq!(keys, cases::output_keys(), "every key is compared");
     for (k, d) in diffs {
         assert!(d <= 1e-9, "{robot} {k}: max abs diff {d:e}");
     }

@@ -6,25 +6,8 @@
 
 use std::collections::HashMap;
 
-/// The inputs a generated function can read.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum InputKind {
-    Q,
-    Qd,
-    Qdd,
-    Tau,
-}
-
-impl InputKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            InputKind::Q => "q",
-            InputKind::Qd => "qd",
-            InputKind::Qdd => "qdd",
-            InputKind::Tau => "tau",
-        }
-    }
-}
+/// The kind of an input array (`q`, `qd`, `qdd`, `tau`): the runtime's function-table input.
+pub use udq_runtime::functions::Input as InputKind;
 
 /// One node. Operands are indices of earlier nodes, so the node order is a topological
 /// order.

@@ -3,10 +3,12 @@
 
 use crate::graph::OpCount;
 use crate::{emit, trace};
+use proc_macro2::Ident;
 use proc_macro2::TokenStream;
 use quote::ToTokens;
 use quote::{format_ident, quote};
 use sha2::{Digest, Sha256};
+use udq_runtime::functions::{Function, FUNCTIONS};
 use udq_runtime::{ChainModel, JointKind};
 
 /// What the generated module says about where it came from.
@@ -68,19 +70,6 @@ pub fn sha256_hex(text: &str) -> String {
         .collect()
 }
 
-const DOCS: [(&str, &str); 10] = [
-    ("fk", "Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18)."),
-    ("jacobian", "The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i."),
-    ("jacobian_dot", "The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`."),
-    ("jdot_qd", "`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration."),
-    ("kinematics", "Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work."),
-    ("rnea", "Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81)."),
-    ("mass_matrix", "The joint-space inertia matrix `M(q)` (CRBA), row-major n x n."),
-    ("nonlinear", "`h = C(q, qd) qd + g(q)`."),
-    ("gravity", "The gravity torque `g(q)`."),
-    ("aba", "Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA)."),
-];
-
 fn limits_tokens(model: &ChainModel, rt: &TokenStream) -> Vec<TokenStream> {
     model
         .joints
@@ -106,10 +95,49 @@ fn kind_tokens(k: JointKind, rt: &TokenStream) -> TokenStream {
     }
 }
 
-fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
+/// One arm of the generated `eval`: the arguments of table entry `f` checked and given
+/// fixed sizes, then its generated function called.
+fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
+    let variant = format_ident!("{}", format!("{:?}", f.id));
+    let fname = format_ident!("{}", f.name);
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
-    let n6 = proc_macro2::Literal::usize_unsuffixed(6 * n);
-    let nn = proc_macro2::Literal::usize_unsuffixed(n * n);
+    let ins: Vec<Ident> = f
+        .inputs
+        .iter()
+        .map(|k| format_ident!("{}", k.name()))
+        .collect();
+    let in_names: Vec<&str> = f.inputs.iter().map(|k| k.name()).collect();
+    let outs: Vec<Ident> = (0..f.outputs.len())
+        .map(|k| format_ident!("o{}", k))
+        .collect();
+    let out_names: Vec<&str> = f.outputs.iter().map(|o| o.name).collect();
+    let out_lens: Vec<proc_macro2::Literal> = f
+        .outputs
+        .iter()
+        .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
+        .collect();
+    let check = f.singular.map(|what| {
+        quote! {
+            if !(#(#outs.iter().all(|v| v.is_finite()))&&*) {
+                return Err(#rt::EvalError::Singular { what: #what });
+            }
+        }
+    });
+    quote! {
+        #rt::FunctionId::#variant => {
+            let (&[#(#ins),*], [#(#outs),*]) = (inputs, outputs) else {
+                return Err(f.spec().arity_error(arity.0, arity.1));
+            };
+            #(let #ins = #rt::input_array::<#nl>(#in_names, #ins)?;)*
+            #(let #outs = #rt::output_array::<#out_lens>(#out_names, #outs)?;)*
+            #fname(#(#ins,)* #(#outs),*);
+            #check
+        }
+    }
+}
+
+fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
+    let arms: Vec<TokenStream> = FUNCTIONS.iter().map(|f| eval_arm(f, n, rt)).collect();
     quote! {
         /// This chain's generated code behind the common interface.
         #[derive(Clone, Copy, Debug, Default)]
@@ -128,79 +156,18 @@ fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
                 })
             }
             fn path(&self) -> &'static str { "generated" }
-            fn fk(&mut self, q: &[f64]) -> Result<#rt::UnitDualQuat<f64>, #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let mut x = [0.0; 8];
-                fk(q, &mut x);
-                Ok(#rt::UnitDualQuat::new_unchecked(#rt::DualQuat::from_array(x)))
-            }
-            fn jacobian(&mut self, q: &[f64], out: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let out = #rt::output_array::<#n6>("jacobian", out)?;
-                jacobian(q, out);
-                Ok(())
-            }
-            fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let out = #rt::output_array::<#n6>("jacobian_dot", out)?;
-                jacobian_dot(q, qd, out);
-                Ok(())
-            }
-            fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let mut a = [0.0; 6];
-                jdot_qd(q, qd, &mut a);
-                Ok(a)
-            }
-            fn kinematics(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64])
-                -> Result<(#rt::UnitDualQuat<f64>, [f64; 6]), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let jac = #rt::output_array::<#n6>("jacobian", jac)?;
-                let (mut x, mut a) = ([0.0; 8], [0.0; 6]);
-                kinematics(q, qd, &mut x, jac, &mut a);
-                Ok((#rt::UnitDualQuat::new_unchecked(#rt::DualQuat::from_array(x)), a))
-            }
-            fn rnea(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let qdd = #rt::input_array::<#nl>("qdd", qdd)?;
-                let tau = #rt::output_array::<#nl>("tau", tau)?;
-                rnea(q, qd, qdd, tau);
-                Ok(())
-            }
-            fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let m = #rt::output_array::<#nn>("mass_matrix", m)?;
-                mass_matrix(q, m);
-                Ok(())
-            }
-            fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let h = #rt::output_array::<#nl>("nonlinear", h)?;
-                nonlinear(q, qd, h);
-                Ok(())
-            }
-            fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let g = #rt::output_array::<#nl>("gravity", g)?;
-                gravity(q, g);
-                Ok(())
-            }
-            fn aba(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64]) -> Result<(), #rt::EvalError> {
-                let q = #rt::input_array::<#nl>("q", q)?;
-                let qd = #rt::input_array::<#nl>("qd", qd)?;
-                let tau = #rt::input_array::<#nl>("tau", tau)?;
-                let qdd = #rt::output_array::<#nl>("qdd", qdd)?;
-                aba(q, qd, tau, qdd);
-                if qdd.iter().all(|v| v.is_finite()) {
-                    Ok(())
-                } else {
-                    Err(#rt::EvalError::Singular { what: "forward dynamics (ABA)" })
+            #[inline]
+            fn eval(
+                &mut self,
+                f: #rt::FunctionId,
+                inputs: &[&[f64]],
+                outputs: &mut [&mut [f64]],
+            ) -> Result<(), #rt::EvalError> {
+                let arity = (inputs.len(), outputs.len());
+                match f {
+                    #(#arms)*
                 }
+                Ok(())
             }
         }
     }
@@ -348,11 +315,7 @@ pub fn generate_module_with(
     let mut fns = Vec::new();
     let mut op_counts = Vec::new();
     for t in &traced {
-        let doc = DOCS
-            .iter()
-            .find(|(k, _)| *k == t.name)
-            .map(|(_, d)| *d)
-            .unwrap_or("");
+        let doc = udq_runtime::functions::find(t.name).map_or("", |f| f.doc);
         let (tokens, ops) = emit::function_tokens(t, n, doc, rt);
         fns.push(tokens);
         op_counts.push((t.name, ops));

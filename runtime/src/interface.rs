@@ -2,7 +2,8 @@
 //! command line and the benchmarks call a chain's kinematics and dynamics, whether they
 //! come from the generic (URDF read at run time) path or from generated code.
 
-use crate::algebra::UnitDualQuat;
+use crate::algebra::{DualQuat, UnitDualQuat};
+use crate::functions::FunctionId;
 use crate::model::{JointKind, JointLimits};
 
 /// Why an evaluation was refused.
@@ -21,6 +22,13 @@ pub enum EvalError {
     Singular {
         what: &'static str,
     },
+    /// A call through [`Kinodynamics::eval`] with the wrong number of input or output
+    /// arrays: `(expected, got)` of each.
+    Arity {
+        function: &'static str,
+        inputs: (usize, usize),
+        outputs: (usize, usize),
+    },
 }
 
 // Written out (not derived with thiserror) so that generated modules, which return
@@ -37,6 +45,15 @@ impl core::fmt::Display for EvalError {
             EvalError::Singular { what } => write!(
                 f,
                 "{what}: the result is not finite (a body with no inertia about its joint axis makes the mass matrix singular)"
+            ),
+            EvalError::Arity {
+                function,
+                inputs,
+                outputs,
+            } => write!(
+                f,
+                "{function} takes {} inputs and {} outputs, got {} and {}",
+                inputs.0, outputs.0, inputs.1, outputs.1
             ),
         }
     }
@@ -134,9 +151,14 @@ impl OpCount {
 /// of column i (rows `wx wy wz v0x v0y v0z`), the layout of `nalgebra::DMatrix`; an n x n
 /// matrix is `m[i n + j]`; gravity is `(0, 0, -9.81)` in the base frame.
 ///
-/// Every method checks the lengths of its arguments and that inputs are finite, and
-/// returns an [`EvalError`] instead of a wrong number. Methods take `&mut self` so that an
-/// implementation may keep a workspace.
+/// Every method checks the number and lengths of its arguments and that inputs are
+/// finite, and returns an [`EvalError`] instead of a wrong number. Methods take
+/// `&mut self` so that an implementation may keep a workspace.
+///
+/// An implementation provides [`eval`](Self::eval), which computes any function of the
+/// table [`FUNCTIONS`](crate::functions::FUNCTIONS); the typed methods (`fk`, `rnea`,
+/// ...) call it. An implementation may override a typed method (a test double does), and
+/// should then keep it equal to `eval`.
 pub trait Kinodynamics {
     /// The number of movable joints `n`.
     fn dof(&self) -> usize;
@@ -146,38 +168,93 @@ pub trait Kinodynamics {
     /// Which implementation this is (`"generic"` or `"generated"`).
     fn path(&self) -> &'static str;
 
+    /// Evaluates function `f`: `inputs` in the order of its table entry's inputs (each
+    /// of length n), `outputs` in the order of its outputs (lengths from their
+    /// [`Shape`](crate::functions::Shape)s).
+    fn eval(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<(), EvalError>;
+
     /// Forward kinematics, the tip pose `x_c(q)` (eq 18).
-    fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError>;
+    #[inline]
+    fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError> {
+        let mut x = [0.0; 8];
+        self.eval(FunctionId::Fk, &[q], &mut [&mut x[..]])?;
+        Ok(UnitDualQuat::new_unchecked(DualQuat::from_array(x)))
+    }
     /// The screw Jacobian (eq 19-21) into `jac` (6 n).
-    fn jacobian(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError>;
+    #[inline]
+    fn jacobian(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::Jacobian, &[q], &mut [jac])
+    }
     /// Its time derivative along `qd` (eq 38) into `jdot` (6 n).
-    fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], jdot: &mut [f64]) -> Result<(), EvalError>;
+    #[inline]
+    fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], jdot: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::JacobianDot, &[q, qd], &mut [jdot])
+    }
     /// `J_dot(q, qd) qd`.
-    fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError>;
+    #[inline]
+    fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError> {
+        let mut a = [0.0; 6];
+        self.eval(FunctionId::JdotQd, &[q, qd], &mut [&mut a[..]])?;
+        Ok(a)
+    }
     /// Pose, Jacobian (into `jac`) and `J_dot qd` in one call.
+    #[inline]
     fn kinematics(
         &mut self,
         q: &[f64],
         qd: &[f64],
         jac: &mut [f64],
-    ) -> Result<(UnitDualQuat<f64>, [f64; 6]), EvalError>;
+    ) -> Result<(UnitDualQuat<f64>, [f64; 6]), EvalError> {
+        let (mut x, mut a) = ([0.0; 8], [0.0; 6]);
+        self.eval(
+            FunctionId::Kinematics,
+            &[q, qd],
+            &mut [&mut x[..], jac, &mut a[..]],
+        )?;
+        Ok((UnitDualQuat::new_unchecked(DualQuat::from_array(x)), a))
+    }
     /// Inverse dynamics `tau = M qdd + C qd + g` (RNEA).
+    #[inline]
     fn rnea(
         &mut self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
         tau: &mut [f64],
-    ) -> Result<(), EvalError>;
+    ) -> Result<(), EvalError> {
+        self.eval(FunctionId::Rnea, &[q, qd, qdd], &mut [tau])
+    }
     /// The joint-space inertia matrix `M(q)` (CRBA) into `m` (n n).
-    fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), EvalError>;
+    #[inline]
+    fn mass_matrix(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::MassMatrix, &[q], &mut [m])
+    }
     /// `h = C(q, qd) qd + g(q)`.
-    fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), EvalError>;
+    #[inline]
+    fn nonlinear(&mut self, q: &[f64], qd: &[f64], h: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::Nonlinear, &[q, qd], &mut [h])
+    }
     /// The gravity torque `g(q)`.
-    fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), EvalError>;
+    #[inline]
+    fn gravity(&mut self, q: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::Gravity, &[q], &mut [g])
+    }
     /// Forward dynamics `qdd = M^-1 (tau - h)` (ABA).
-    fn aba(&mut self, q: &[f64], qd: &[f64], tau: &[f64], qdd: &mut [f64])
-        -> Result<(), EvalError>;
+    #[inline]
+    fn aba(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.eval(FunctionId::Aba, &[q, qd, tau], &mut [qdd])
+    }
 }
 
 /// A boxed implementation (`Box<dyn Kinodynamics + Send>`, for callers that choose one at
@@ -198,6 +275,14 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     }
     fn path(&self) -> &'static str {
         (**self).path()
+    }
+    fn eval(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) -> Result<(), EvalError> {
+        (**self).eval(f, inputs, outputs)
     }
     fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, EvalError> {
         (**self).fk(q)

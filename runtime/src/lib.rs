@@ -14,12 +14,14 @@
 //! - [`kinematics`]: forward kinematics (eq 18), screw Jacobian (eq 19-21), its
 //!   derivative (eq 38), spatial vs conventional acceleration (eq 22-24);
 //! - [`dynamics`]: RNEA, CRBA, ABA, energies;
+//! - [`functions`]: the table of the functions computed for a chain ([`FUNCTIONS`]) and
+//!   [`evaluate`](functions::evaluate), their one binding to the algorithms;
 //! - [`Kinodynamics`]: the interface shared by the generic path ([`GenericChain`]) and
 //!   generated code.
 //!
 //! Without its default `std` feature the crate is `no_std` (no allocation either) and
 //! holds only what generated modules need: [`Scalar`] (elementary functions from the
-//! `libm` crate), the algebra, [`Kinodynamics`], [`EvalError`], [`OpCount`], joint kinds
+//! `libm` crate), the algebra, the function table, [`Kinodynamics`], [`EvalError`], [`OpCount`], joint kinds
 //! and limits, and [`ConstChain`]. The URDF reader, the generic path, the algorithms'
 //! allocating workspace, the controllers and the simulator need `std`.
 
@@ -33,6 +35,7 @@ pub mod algebra;
 pub mod control;
 #[cfg(feature = "std")]
 pub mod dynamics;
+pub mod functions;
 #[cfg(feature = "std")]
 pub mod generic;
 pub mod interface;
@@ -48,6 +51,7 @@ pub mod sim;
 pub mod workspace;
 
 pub use algebra::{DualQuat, PureDualQuat, Quat, Twist, UnitDualQuat, Vec3};
+pub use functions::{Function, FunctionId, Input, Shape, FUNCTIONS};
 #[cfg(feature = "std")]
 pub use generic::GenericChain;
 pub use interface::{

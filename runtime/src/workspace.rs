@@ -25,6 +25,8 @@ pub struct Workspace<S> {
     pub c: Vec<Motion<S>>,
     /// Jacobian columns (screw Jacobian, base frame).
     pub jac: Vec<Twist<S>>,
+    /// Jacobian derivative columns.
+    pub jdot: Vec<Twist<S>>,
     /// A vector of zeros of length n (qd = 0 or qdd = 0 arguments).
     pub zeros: Vec<S>,
 }
@@ -46,6 +48,7 @@ impl<S: Scalar> Workspace<S> {
             u_scalar: vec![z; n],
             c: vec![Motion::zero(); n],
             jac: vec![Twist::zero(); n],
+            jdot: vec![Twist::zero(); n],
             zeros: vec![z; n],
         }
     }

@@ -925,134 +925,111 @@ impl udq_runtime::Kinodynamics for Robot {
     fn path(&self) -> &'static str {
         "generated"
     }
-    fn fk(
+    #[inline]
+    fn eval(
         &mut self,
-        q: &[f64],
-    ) -> Result<udq_runtime::UnitDualQuat<f64>, udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let mut x = [0.0; 8];
-        fk(q, &mut x);
-        Ok(
-            udq_runtime::UnitDualQuat::new_unchecked(
-                udq_runtime::DualQuat::from_array(x),
-            ),
-        )
-    }
-    fn jacobian(
-        &mut self,
-        q: &[f64],
-        out: &mut [f64],
+        f: udq_runtime::FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
     ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let out = udq_runtime::output_array::<12>("jacobian", out)?;
-        jacobian(q, out);
-        Ok(())
-    }
-    fn jacobian_dot(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let out = udq_runtime::output_array::<12>("jacobian_dot", out)?;
-        jacobian_dot(q, qd, out);
-        Ok(())
-    }
-    fn jdot_qd(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Result<[f64; 6], udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let mut a = [0.0; 6];
-        jdot_qd(q, qd, &mut a);
-        Ok(a)
-    }
-    fn kinematics(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        jac: &mut [f64],
-    ) -> Result<(udq_runtime::UnitDualQuat<f64>, [f64; 6]), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let jac = udq_runtime::output_array::<12>("jacobian", jac)?;
-        let (mut x, mut a) = ([0.0; 8], [0.0; 6]);
-        kinematics(q, qd, &mut x, jac, &mut a);
-        Ok((
-            udq_runtime::UnitDualQuat::new_unchecked(
-                udq_runtime::DualQuat::from_array(x),
-            ),
-            a,
-        ))
-    }
-    fn rnea(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        qdd: &[f64],
-        tau: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
-        let tau = udq_runtime::output_array::<2>("tau", tau)?;
-        rnea(q, qd, qdd, tau);
-        Ok(())
-    }
-    fn mass_matrix(
-        &mut self,
-        q: &[f64],
-        m: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let m = udq_runtime::output_array::<4>("mass_matrix", m)?;
-        mass_matrix(q, m);
-        Ok(())
-    }
-    fn nonlinear(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        h: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let h = udq_runtime::output_array::<2>("nonlinear", h)?;
-        nonlinear(q, qd, h);
-        Ok(())
-    }
-    fn gravity(
-        &mut self,
-        q: &[f64],
-        g: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let g = udq_runtime::output_array::<2>("gravity", g)?;
-        gravity(q, g);
-        Ok(())
-    }
-    fn aba(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        qdd: &mut [f64],
-    ) -> Result<(), udq_runtime::EvalError> {
-        let q = udq_runtime::input_array::<2>("q", q)?;
-        let qd = udq_runtime::input_array::<2>("qd", qd)?;
-        let tau = udq_runtime::input_array::<2>("tau", tau)?;
-        let qdd = udq_runtime::output_array::<2>("qdd", qdd)?;
-        aba(q, qd, tau, qdd);
-        if qdd.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(udq_runtime::EvalError::Singular {
-                what: "forward dynamics (ABA)",
-            })
+        let arity = (inputs.len(), outputs.len());
+        match f {
+            udq_runtime::FunctionId::Fk => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<8>("pose", o0)?;
+                fk(q, o0);
+            }
+            udq_runtime::FunctionId::Jacobian => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian", o0)?;
+                jacobian(q, o0);
+            }
+            udq_runtime::FunctionId::JacobianDot => {
+                let (&[q, qd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian_dot", o0)?;
+                jacobian_dot(q, qd, o0);
+            }
+            udq_runtime::FunctionId::JdotQd => {
+                let (&[q, qd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<6>("jdot_qd", o0)?;
+                jdot_qd(q, qd, o0);
+            }
+            udq_runtime::FunctionId::Kinematics => {
+                let (&[q, qd], [o0, o1, o2]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<8>("pose", o0)?;
+                let o1 = udq_runtime::output_array::<12>("jacobian", o1)?;
+                let o2 = udq_runtime::output_array::<6>("jdot_qd", o2)?;
+                kinematics(q, qd, o0, o1, o2);
+            }
+            udq_runtime::FunctionId::Rnea => {
+                let (&[q, qd, qdd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
+                let o0 = udq_runtime::output_array::<2>("tau", o0)?;
+                rnea(q, qd, qdd, o0);
+            }
+            udq_runtime::FunctionId::MassMatrix => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<4>("mass_matrix", o0)?;
+                mass_matrix(q, o0);
+            }
+            udq_runtime::FunctionId::Nonlinear => {
+                let (&[q, qd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<2>("h", o0)?;
+                nonlinear(q, qd, o0);
+            }
+            udq_runtime::FunctionId::Gravity => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<2>("g", o0)?;
+                gravity(q, o0);
+            }
+            udq_runtime::FunctionId::Aba => {
+                let (&[q, qd, tau], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let tau = udq_runtime::input_array::<2>("tau", tau)?;
+                let o0 = udq_runtime::output_array::<2>("qdd", o0)?;
+                aba(q, qd, tau, o0);
+                if !(o0.iter().all(|v| v.is_finite())) {
+                    return Err(udq_runtime::EvalError::Singular {
+                        what: "forward dynamics (ABA)",
+                    });
+                }
+            }
         }
+        Ok(())
     }
 }

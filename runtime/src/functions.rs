@@ -1,0 +1,352 @@
+//! The table of the functions udq computes for a chain: each listed once, with its name,
+//! documentation, inputs and outputs, and bound once to the algorithms that compute it
+//! ([`evaluate`], generic over [`Scalar`]).
+//!
+//! Everything else is driven from this table: `udq-codegen` traces [`evaluate`] on its
+//! symbolic scalar for every entry and emits one function per entry and the
+//! [`Kinodynamics::eval`](crate::Kinodynamics::eval) dispatch of generated modules; the
+//! generic path ([`GenericChain`](crate::GenericChain)) checks arguments from it; the
+//! command line's cross-check, the reference-case format (`udq eval`) and the benchmarks
+//! iterate over it. Adding a function is one entry in [`FUNCTIONS`] and one arm in
+//! [`evaluate`] (and, if callers want one, a typed method on `Kinodynamics`).
+
+/// An input of a function: a joint-space vector of `n` entries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Input {
+    /// Joint positions.
+    Q,
+    /// Joint velocities.
+    Qd,
+    /// Joint accelerations.
+    Qdd,
+    /// Joint torques (forces for prismatic joints).
+    Tau,
+}
+
+impl Input {
+    /// The argument's name in signatures and errors.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Input::Q => "q",
+            Input::Qd => "qd",
+            Input::Qdd => "qdd",
+            Input::Tau => "tau",
+        }
+    }
+    /// Its key in the reference-case format (`tests/data/README.md`).
+    pub const fn case_key(self) -> &'static str {
+        match self {
+            Input::Q => "q",
+            Input::Qd => "qd",
+            Input::Qdd => "qdd",
+            Input::Tau => "tau_in",
+        }
+    }
+}
+
+/// What an output holds, and so its length for an `n`-joint chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// A unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (8).
+    Pose,
+    /// A twist or spatial acceleration `(w; v0)` (6).
+    Twist,
+    /// A joint-space vector (n).
+    Joints,
+    /// A 6 x n matrix, column-major: entry `[6 i + k]` is row k of column i (6 n).
+    Jacobian,
+    /// An n x n matrix, row-major: entry `[i n + j]` is row i, column j (n n).
+    JointMatrix,
+}
+
+impl Shape {
+    /// The number of entries for an `n`-joint chain.
+    pub const fn len(self, n: usize) -> usize {
+        match self {
+            Shape::Pose => 8,
+            Shape::Twist => 6,
+            Shape::Joints => n,
+            Shape::Jacobian => 6 * n,
+            Shape::JointMatrix => n * n,
+        }
+    }
+}
+
+/// One output array of a function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Output {
+    /// The argument's name in generated signatures and errors.
+    pub name: &'static str,
+    pub shape: Shape,
+    /// Its key in the reference-case format, if it has one there.
+    pub case_key: Option<&'static str>,
+}
+
+/// Which function; `FUNCTIONS[id as usize].id == id`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FunctionId {
+    Fk,
+    Jacobian,
+    JacobianDot,
+    JdotQd,
+    Kinematics,
+    Rnea,
+    MassMatrix,
+    Nonlinear,
+    Gravity,
+    Aba,
+}
+
+impl FunctionId {
+    /// This function's entry in [`FUNCTIONS`].
+    pub const fn spec(self) -> &'static Function {
+        &FUNCTIONS[self as usize]
+    }
+    pub const fn name(self) -> &'static str {
+        self.spec().name
+    }
+}
+
+/// One function udq computes for a chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Function {
+    pub id: FunctionId,
+    /// Its name: the generated function's, the benchmark's (`NAME/ROBOT/PATH`), the
+    /// cross-check's.
+    pub name: &'static str,
+    /// What it computes (the generated function's doc comment).
+    pub doc: &'static str,
+    pub inputs: &'static [Input],
+    pub outputs: &'static [Output],
+    /// For functions that divide by the mass matrix: what to call it when an output is
+    /// not finite ([`EvalError::Singular`](crate::EvalError::Singular)).
+    pub singular: Option<&'static str>,
+}
+
+const fn out(name: &'static str, shape: Shape, case_key: Option<&'static str>) -> Output {
+    Output {
+        name,
+        shape,
+        case_key,
+    }
+}
+
+use Input::{Qd, Qdd, Tau, Q};
+
+/// Every function, in [`FunctionId`] order.
+pub const FUNCTIONS: [Function; 10] = [
+    Function {
+        id: FunctionId::Fk,
+        name: "fk",
+        doc: "Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18).",
+        inputs: &[Q],
+        outputs: &[out("pose", Shape::Pose, Some("pose_udq"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Jacobian,
+        name: "jacobian",
+        doc: "The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i.",
+        inputs: &[Q],
+        outputs: &[out("jacobian", Shape::Jacobian, Some("jacobian"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::JacobianDot,
+        name: "jacobian_dot",
+        doc: "The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`.",
+        inputs: &[Q, Qd],
+        outputs: &[out("jacobian_dot", Shape::Jacobian, Some("jacobian_dot"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::JdotQd,
+        name: "jdot_qd",
+        doc: "`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.",
+        inputs: &[Q, Qd],
+        outputs: &[out("jdot_qd", Shape::Twist, Some("jdot_qd"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Kinematics,
+        name: "kinematics",
+        doc: "Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work.",
+        inputs: &[Q, Qd],
+        outputs: &[
+            out("pose", Shape::Pose, None),
+            out("jacobian", Shape::Jacobian, None),
+            out("jdot_qd", Shape::Twist, None),
+        ],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Rnea,
+        name: "rnea",
+        doc: "Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).",
+        inputs: &[Q, Qd, Qdd],
+        outputs: &[out("tau", Shape::Joints, Some("tau"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::MassMatrix,
+        name: "mass_matrix",
+        doc: "The joint-space inertia matrix `M(q)` (CRBA), row-major n x n.",
+        inputs: &[Q],
+        outputs: &[out("mass_matrix", Shape::JointMatrix, Some("mass_matrix"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Nonlinear,
+        name: "nonlinear",
+        doc: "`h = C(q, qd) qd + g(q)`.",
+        inputs: &[Q, Qd],
+        outputs: &[out("h", Shape::Joints, Some("nonlinear"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Gravity,
+        name: "gravity",
+        doc: "The gravity torque `g(q)`.",
+        inputs: &[Q],
+        outputs: &[out("g", Shape::Joints, Some("gravity_torque"))],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::Aba,
+        name: "aba",
+        doc: "Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).",
+        inputs: &[Q, Qd, Tau],
+        outputs: &[out("qdd", Shape::Joints, Some("qdd_aba"))],
+        singular: Some("forward dynamics (ABA)"),
+    },
+];
+
+/// The function named `name`.
+pub fn find(name: &str) -> Option<&'static Function> {
+    FUNCTIONS.iter().find(|f| f.name == name)
+}
+
+impl Function {
+    /// Checks the number, lengths and finiteness of the arguments of a call on an
+    /// `n`-joint chain.
+    pub fn check_arguments(
+        &self,
+        n: usize,
+        inputs: &[&[f64]],
+        outputs: &[&mut [f64]],
+    ) -> Result<(), crate::EvalError> {
+        self.check_arity(inputs.len(), outputs.len())?;
+        for (k, x) in self.inputs.iter().zip(inputs) {
+            crate::check_input(k.name(), x, n)?;
+        }
+        for (o, y) in self.outputs.iter().zip(outputs) {
+            crate::check_output(o.name, y, o.shape.len(n))?;
+        }
+        Ok(())
+    }
+
+    /// Checks the number of input and output arrays of a call.
+    #[inline]
+    pub fn check_arity(&self, inputs: usize, outputs: usize) -> Result<(), crate::EvalError> {
+        if inputs != self.inputs.len() || outputs != self.outputs.len() {
+            return Err(self.arity_error(inputs, outputs));
+        }
+        Ok(())
+    }
+
+    /// The error of a call with `inputs` input and `outputs` output arrays.
+    pub const fn arity_error(&self, inputs: usize, outputs: usize) -> crate::EvalError {
+        crate::EvalError::Arity {
+            function: self.name,
+            inputs: (self.inputs.len(), inputs),
+            outputs: (self.outputs.len(), outputs),
+        }
+    }
+
+    /// For a function with a [`singular`](Self::singular) name: an error unless every
+    /// output is finite.
+    #[inline]
+    pub fn check_outputs(&self, outputs: &[&mut [f64]]) -> Result<(), crate::EvalError> {
+        match self.singular {
+            Some(what) if !outputs.iter().all(|o| o.iter().all(|v| v.is_finite())) => {
+                Err(crate::EvalError::Singular { what })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+mod evaluate {
+    use super::FunctionId;
+    use crate::algebra::Twist;
+    use crate::model::ChainParams;
+    use crate::scalar::Scalar;
+    use crate::workspace::Workspace;
+    use crate::{dynamics, kinematics};
+
+    fn write_twists<S: Scalar>(cols: &[Twist<S>], out: &mut [S]) {
+        for (c, o) in cols.iter().zip(out.chunks_exact_mut(6)) {
+            o.copy_from_slice(&c.to_array());
+        }
+    }
+
+    /// Evaluates function `f` of the chain `p` with the runtime's generic algorithms: the
+    /// one binding of each table entry to the algorithms that compute it. `f64` runs it
+    /// on the generic path; `udq-codegen` runs it on its symbolic scalar to trace the
+    /// generated code.
+    ///
+    /// The arguments must have the numbers and lengths of `f`'s entry in
+    /// [`FUNCTIONS`](super::FUNCTIONS) (checked by
+    /// [`Function::check_arguments`](super::Function::check_arguments)); every output
+    /// entry is written.
+    pub fn evaluate<S: Scalar>(
+        f: FunctionId,
+        p: &ChainParams<S>,
+        ws: &mut Workspace<S>,
+        i: &[&[S]],
+        o: &mut [&mut [S]],
+    ) {
+        match f {
+            FunctionId::Fk => {
+                o[0].copy_from_slice(&kinematics::forward_kinematics(p, i[0]).to_array());
+            }
+            FunctionId::Jacobian => {
+                kinematics::screw_jacobian(p, i[0], &mut ws.jac);
+                write_twists(&ws.jac, o[0]);
+            }
+            FunctionId::JacobianDot => {
+                kinematics::screw_jacobian(p, i[0], &mut ws.jac);
+                kinematics::jacobian_derivative(&ws.jac, i[1], &mut ws.jdot);
+                write_twists(&ws.jdot, o[0]);
+            }
+            FunctionId::JdotQd => {
+                let (_, a) = kinematics::kinematics(p, i[0], i[1], &mut ws.jac);
+                o[0].copy_from_slice(&a.to_array());
+            }
+            FunctionId::Kinematics => {
+                let (x, a) = kinematics::kinematics(p, i[0], i[1], &mut ws.jac);
+                o[0].copy_from_slice(&x.to_array());
+                write_twists(&ws.jac, o[1]);
+                o[2].copy_from_slice(&a.to_array());
+            }
+            FunctionId::Rnea => dynamics::rnea(p, ws, i[0], i[1], i[2], o[0]),
+            FunctionId::MassMatrix => dynamics::mass_matrix(p, ws, i[0], o[0]),
+            FunctionId::Nonlinear => dynamics::nonlinear_effects(p, ws, i[0], i[1], o[0]),
+            FunctionId::Gravity => dynamics::gravity_torque(p, ws, i[0], o[0]),
+            FunctionId::Aba => dynamics::aba(p, ws, i[0], i[1], i[2], o[0]),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+pub use evaluate::evaluate;
+
+// The table is in `FunctionId` order (what `FunctionId::spec` relies on).
+const _: () = {
+    let mut k = 0;
+    while k < FUNCTIONS.len() {
+        assert!(FUNCTIONS[k].id as usize == k);
+        k += 1;
+    }
+};
