@@ -1,6 +1,6 @@
-//! Criterion benchmarks: every function of every generated robot, generic vs generated,
-//! with ids `FUNCTION/ROBOT/PATH` (`cargo bench -- rnea/baxter_right` picks one), plus the
-//! fused `kinematics` call and a whole controller tick (`control_tick`, and the tick
+//! Criterion benchmarks: every function of the table (`FUNCTIONS`) on every generated
+//! robot, generic vs generated, with ids `FUNCTION/ROBOT/PATH` (`cargo bench --
+//! rnea/baxter_right` picks one), plus a whole controller tick (`control_tick`, and the tick
 //! without its kinematics and RNEA calls, `control_tick/ROBOT/PATH-replay/LAW`).
 //!
 //! Inputs: 1000 fixed-seed random states within the joint limits, cycled through, as in
@@ -9,35 +9,22 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use udq::cases::CaseInput;
 use udq::runtime::control::{Desired, Redundancy, ResolvedAcceleration, TaskLaw};
 use udq::runtime::sim::{random_configuration, Rng};
-use udq::runtime::{
-    EvalError, FunctionId, GenericChain, Input, Kinodynamics, UnitDualQuat, FUNCTIONS,
-};
+use udq::runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, UnitDualQuat, FUNCTIONS};
 
-struct Inputs {
-    q: Vec<Vec<f64>>,
-    qd: Vec<Vec<f64>>,
-    qdd: Vec<Vec<f64>>,
-    tau: Vec<Vec<f64>>,
-}
-
-fn inputs(kd: &dyn Kinodynamics, count: usize) -> Inputs {
+fn inputs(kd: &dyn Kinodynamics, count: usize) -> Vec<CaseInput> {
     let n = kd.dof();
     let mut rng = Rng::new(0x5EED);
-    let mut inp = Inputs {
-        q: vec![],
-        qd: vec![],
-        qdd: vec![],
-        tau: vec![],
-    };
-    for _ in 0..count {
-        inp.q.push(random_configuration(kd, &mut rng));
-        inp.qd.push((0..n).map(|_| rng.range(-1.0, 1.0)).collect());
-        inp.qdd.push((0..n).map(|_| rng.range(-1.0, 1.0)).collect());
-        inp.tau.push((0..n).map(|_| rng.range(-5.0, 5.0)).collect());
-    }
-    inp
+    (0..count)
+        .map(|_| CaseInput {
+            q: random_configuration(kd, &mut rng),
+            qd: (0..n).map(|_| rng.range(-1.0, 1.0)).collect(),
+            qdd: (0..n).map(|_| rng.range(-1.0, 1.0)).collect(),
+            tau_in: (0..n).map(|_| rng.range(-5.0, 5.0)).collect(),
+        })
+        .collect()
 }
 
 /// Every function of the table ([`FUNCTIONS`]), through `Kinodynamics::eval`.
@@ -45,18 +32,9 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, kd: &mut dyn Kinodyna
     let n = kd.dof();
     let inp = inputs(kd, 1000);
     for f in &FUNCTIONS {
-        let args: Vec<Vec<&[f64]>> = (0..1000)
-            .map(|i| {
-                f.inputs
-                    .iter()
-                    .map(|k| match k {
-                        Input::Q => &inp.q[i][..],
-                        Input::Qd => &inp.qd[i][..],
-                        Input::Qdd => &inp.qdd[i][..],
-                        Input::Tau => &inp.tau[i][..],
-                    })
-                    .collect()
-            })
+        let args: Vec<Vec<&[f64]>> = inp
+            .iter()
+            .map(|c| f.inputs.iter().map(|&k| c.get(k)).collect())
             .collect();
         let mut bufs: Vec<Vec<f64>> = f
             .outputs

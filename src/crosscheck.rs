@@ -1,8 +1,9 @@
 //! Generated code against the generic path on random states: every function of the table
 //! ([`FUNCTIONS`]), the largest difference relative to the size of the result.
 
+use crate::cases::CaseInput;
 use udq_runtime::sim::{random_configuration, Rng};
-use udq_runtime::{Function, Input, Kinodynamics, FUNCTIONS};
+use udq_runtime::{Function, Kinodynamics, FUNCTIONS};
 
 /// The largest norm-wise relative difference of each function over the states.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,21 +65,14 @@ pub fn cross_check(
             .collect()
     };
     for _ in 0..states {
-        let q = random_configuration(a, &mut rng);
-        let qd: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
-        let qdd: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
-        let tau: Vec<f64> = (0..n).map(|_| rng.range(-5.0, 5.0)).collect();
+        let state = CaseInput {
+            q: random_configuration(a, &mut rng),
+            qd: (0..n).map(|_| rng.range(-1.0, 1.0)).collect(),
+            qdd: (0..n).map(|_| rng.range(-1.0, 1.0)).collect(),
+            tau_in: (0..n).map(|_| rng.range(-5.0, 5.0)).collect(),
+        };
         for (f, w) in FUNCTIONS.iter().zip(&mut worst) {
-            let inputs: Vec<&[f64]> = f
-                .inputs
-                .iter()
-                .map(|k| match k {
-                    Input::Q => &q[..],
-                    Input::Qd => &qd[..],
-                    Input::Qdd => &qdd[..],
-                    Input::Tau => &tau[..],
-                })
-                .collect();
+            let inputs: Vec<&[f64]> = f.inputs.iter().map(|&k| state.get(k)).collect();
             let eval = |kd: &mut dyn Kinodynamics| -> Result<Vec<f64>, String> {
                 let mut out = buffers(f);
                 let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
