@@ -1,5 +1,5 @@
 //! A `udq` binary copied into an empty directory, far from the checkout it was built in,
-//! still runs `track`, `crosscheck --robot` and `eval --robot`: generated robots carry
+//! still runs `track`, `crosscheck --robot`, `eval --robot` and `tune`: generated robots carry
 //! their constant model as code, and the tuning cache is data inside the binary (or a
 //! file the user names with `--cache`). Nothing is read from the source tree.
 
@@ -134,5 +134,38 @@ fn track_reads_the_cache_that_tune_writes_where_the_user_says() {
         &["track", "--duration", "1", "--hold", "0", "--no-plots"],
     );
     assert_eq!(kp_kv_row(&String::from_utf8_lossy(&o.stdout))[2], "444/11");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tune_writes_its_cache_where_the_user_says_and_track_reads_it() {
+    let dir = fresh_dir("tune");
+    let exe = copied_udq(&dir);
+    let short = ["--duration", "3", "--hold", "0", "--no-plots"];
+    let args: Vec<&str> = ["tune"]
+        .iter()
+        .chain(&short)
+        .chain(&["--cache", "sub/mine.toml"])
+        .copied()
+        .collect();
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    run(&exe, &dir, &args);
+    let text = std::fs::read_to_string(dir.join("sub/mine.toml")).unwrap();
+    let cache: toml::Value = toml::from_str(&text).unwrap();
+    let (kp, kv) = (
+        cache["decoupled"]["kp"].as_float().unwrap(),
+        cache["decoupled"]["kv"].as_float().unwrap(),
+    );
+    // nothing else was written: not tuning/ here, not the checkout's tuning/
+    assert!(!dir.join("tuning").exists());
+    let args: Vec<&str> = ["track"]
+        .iter()
+        .chain(&short)
+        .chain(&["--cache", "sub/mine.toml"])
+        .copied()
+        .collect();
+    let o = run(&exe, &dir, &args);
+    let row = kp_kv_row(&String::from_utf8_lossy(&o.stdout));
+    assert_eq!(row[2], format!("{kp}/{kv}"), "{row:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
