@@ -211,7 +211,9 @@ fn bench_ticks<K: Kinodynamics + Clone>(
 
 fn bench_control_tick(c: &mut Criterion, robot: &str) {
     let (_, model) = udq::generated_robot(robot).expect("generated robot");
-    let cfg = udq::experiment::ExperimentConfig::default();
+    let Ok(cfg) = udq::experiment::default_config_for(robot) else {
+        return;
+    };
     let Ok(setup) = udq::experiment::setup(robot, model, cfg) else {
         return;
     };

@@ -36,6 +36,9 @@ pub struct TrajectoryConfig {
     pub start_position: Option<[f64; 3]>,
     /// Start orientation, rotation matrix by rows.
     pub start_rotation: Option<[[f64; 3]; 3]>,
+    /// Start orientation as a unit quaternion `(w, x, y, z)` (instead of
+    /// `start_rotation`).
+    pub start_quaternion: Option<[f64; 4]>,
     /// The IK seed (joint angles near the start pose).
     pub seed: Option<Vec<f64>>,
     /// Total angle (rad), default pi/2.
@@ -46,6 +49,10 @@ pub struct TrajectoryConfig {
     pub hold: Option<f64>,
     /// Start the robot this far (m, base frame) from the trajectory's start instead of on it.
     pub start_offset: Option<[f64; 3]>,
+    /// Start the robot at this pose instead (position, m, and unit quaternion `(w, x, y,
+    /// z)`, both given), reached by inverse kinematics from the on-path configuration.
+    pub robot_start_position: Option<[f64; 3]>,
+    pub robot_start_quaternion: Option<[f64; 4]>,
 }
 
 /// Null-space and damping parameters (see `udq_runtime::control::Redundancy`).
@@ -74,6 +81,9 @@ impl Default for RedundancyConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExperimentConfig {
+    /// The robot the experiment is written for, if it is for one (a bundled experiment
+    /// is picked by it; running it on another robot is an error).
+    pub robot: Option<String>,
     pub trajectory: TrajectoryConfig,
     /// Controller rate (Hz), default 200.
     pub control_rate: f64,
@@ -84,8 +94,8 @@ pub struct ExperimentConfig {
     pub transient: f64,
     pub coupled: Gains,
     pub decoupled_same: Gains,
-    /// Tuned gains of the decoupled law; default: the tuning cache, else 270 / 7.5.
-    pub decoupled_opt: Option<Gains>,
+    /// The paper's tuned gains of the decoupled law (Decoup_opt), default 270 / 7.5.
+    pub decoupled_opt: Gains,
     pub plant: PlantConfig,
     pub redundancy: RedundancyConfig,
     /// Evaluate the torque at the state predicted half a control period ahead
@@ -96,13 +106,14 @@ pub struct ExperimentConfig {
 impl Default for ExperimentConfig {
     fn default() -> Self {
         Self {
+            robot: None,
             trajectory: TrajectoryConfig::default(),
             control_rate: 200.0,
             sim_rate: 1000.0,
             transient: 2.0,
             coupled: Gains { kp: 190.0, kv: 6.0 },
             decoupled_same: Gains { kp: 190.0, kv: 6.0 },
-            decoupled_opt: None,
+            decoupled_opt: Gains { kp: 270.0, kv: 7.5 },
             plant: PlantConfig::default(),
             redundancy: RedundancyConfig::default(),
             hold_compensation: true,
@@ -124,23 +135,33 @@ pub struct Setup {
     pub config: ExperimentConfig,
 }
 
-/// The defaults of the paper's Baxter setup: the base z axis shifted to (0.15, -0.50),
-/// start at (0.15, -0.90, 0.15) with rotation diag(-1, 1, -1) (its y axis points at the
-/// line, radius 0.40 m), seed q0 of the right arm.
-pub fn baxter_right_defaults() -> TrajectoryConfig {
-    TrajectoryConfig {
-        line_point: Some([0.15, -0.50, 0.0]),
-        line_direction: Some([0.0, 0.0, 1.0]),
-        start_position: Some([0.15, -0.90, 0.15]),
-        start_rotation: Some([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]),
-        seed: Some(vec![
-            -0.3321, -0.7317, -0.5357, 1.1298, 0.2911, 1.0684, -1.6456,
-        ]),
-        angle: Some(std::f64::consts::FRAC_PI_2),
-        duration: Some(18.0),
-        hold: Some(2.0),
-        start_offset: None,
+/// The experiments bundled with udq (`experiments/`): `(file name, TOML text)`.
+pub const BUNDLED_EXPERIMENTS: &[(&str, &str)] = &[(
+    "baxter_paper.toml",
+    include_str!("../experiments/baxter_paper.toml"),
+)];
+
+/// Parses an experiment configuration (TOML); `origin` names it in errors.
+pub fn parse_config(text: &str, origin: &str) -> Result<ExperimentConfig, String> {
+    toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
+}
+
+/// The bundled experiment written for `robot`, if there is one: what `udq track` runs
+/// without `--config`.
+pub fn bundled_for(robot: &str) -> Result<Option<(&'static str, ExperimentConfig)>, String> {
+    for (name, text) in BUNDLED_EXPERIMENTS {
+        let cfg = parse_config(text, &format!("bundled experiment {name}"))?;
+        if cfg.robot.as_deref() == Some(robot) {
+            return Ok(Some((name, cfg)));
+        }
     }
+    Ok(None)
+}
+
+/// The bundled experiment for `robot`, else the default configuration (a trajectory
+/// derived from the arm's workspace).
+pub fn default_config_for(robot: &str) -> Result<ExperimentConfig, String> {
+    Ok(bundled_for(robot)?.map(|(_, c)| c).unwrap_or_default())
 }
 
 fn smallest_singular_value(kd: &mut dyn Kinodynamics, q: &[f64]) -> f64 {
@@ -207,7 +228,7 @@ pub fn derived_defaults(model: &ChainModel) -> Result<TrajectoryConfig, String> 
             angle: Some(std::f64::consts::FRAC_PI_2),
             duration: Some(18.0),
             hold: Some(2.0),
-            start_offset: None,
+            ..Default::default()
         };
         let Ok(traj) = trajectory_from(&cfg) else {
             continue;
@@ -231,30 +252,57 @@ pub fn derived_defaults(model: &ChainModel) -> Result<TrajectoryConfig, String> 
     Err("no well-conditioned start pose with a reachable quarter turn found; give the trajectory in a config file".into())
 }
 
-fn trajectory_from(cfg: &TrajectoryConfig) -> Result<ScrewTrajectory, String> {
-    let (Some(lp), Some(ld), Some(sp), Some(sr)) = (
-        cfg.line_point,
-        cfg.line_direction,
-        cfg.start_position,
-        cfg.start_rotation,
-    ) else {
-        return Err(
-            "the trajectory needs line_point, line_direction, start_position and start_rotation"
-                .into(),
-        );
-    };
-    let rot = Quat::from_rotation_matrix(&Mat3 { m: sr });
-    // the rotation must be a rotation
+fn rotation_from_matrix(what: &str, m: [[f64; 3]; 3]) -> Result<Quat<f64>, String> {
+    let rot = Quat::from_rotation_matrix(&Mat3 { m });
+    // the matrix must be a rotation
     let back = rot.to_rotation_matrix();
     let dev = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
-        .map(|(i, j)| (back.m[i][j] - sr[i][j]).abs())
+        .map(|(i, j)| (back.m[i][j] - m[i][j]).abs())
         .fold(0.0, f64::max);
     if dev.is_nan() || dev >= 1e-6 {
         return Err(format!(
-            "start_rotation is not a rotation matrix (off by {dev:.1e})"
+            "{what} is not a rotation matrix (off by {dev:.1e})"
         ));
     }
+    Ok(rot)
+}
+
+/// A unit quaternion `(w, x, y, z)` given to 6 digits or so: its norm must be 1 within
+/// 1e-4 (then it is normalised).
+fn rotation_from_quaternion(what: &str, q: [f64; 4]) -> Result<Quat<f64>, String> {
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !norm.is_finite() || (norm - 1.0).abs() > 1e-4 {
+        return Err(format!(
+            "{what} must be a unit quaternion (w, x, y, z); its norm is {norm}"
+        ));
+    }
+    Ok(Quat::new(
+        q[0] / norm,
+        q[1] / norm,
+        q[2] / norm,
+        q[3] / norm,
+    ))
+}
+
+fn trajectory_from(cfg: &TrajectoryConfig) -> Result<ScrewTrajectory, String> {
+    let (Some(lp), Some(ld), Some(sp)) = (cfg.line_point, cfg.line_direction, cfg.start_position)
+    else {
+        return Err(
+            "the trajectory needs line_point, line_direction, start_position and start_rotation (or start_quaternion)"
+                .into(),
+        );
+    };
+    let rot = match (cfg.start_rotation, cfg.start_quaternion) {
+        (Some(_), Some(_)) => {
+            return Err("give start_rotation or start_quaternion, not both".into());
+        }
+        (Some(sr), None) => rotation_from_matrix("start_rotation", sr)?,
+        (None, Some(q)) => rotation_from_quaternion("start_quaternion", q)?,
+        (None, None) => {
+            return Err("the trajectory needs start_rotation or start_quaternion".into());
+        }
+    };
     let start = UnitDualQuat::from_rotation_translation(rot, Vec3::from_f64(sp));
     ScrewTrajectory::new(
         Vec3::from_f64(lp),
@@ -269,31 +317,41 @@ fn trajectory_from(cfg: &TrajectoryConfig) -> Result<ScrewTrajectory, String> {
 /// Fills the missing trajectory fields with the robot's defaults, solves the start
 /// configuration, and checks the rates.
 pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result<Setup, String> {
-    let defaults = if robot == "baxter_right" {
-        baxter_right_defaults()
-    } else {
-        let t = &config.trajectory;
-        if t.line_point.is_some()
-            && t.line_direction.is_some()
-            && t.start_position.is_some()
-            && t.start_rotation.is_some()
-        {
-            TrajectoryConfig::default()
-        } else {
-            derived_defaults(&model)?
+    if let Some(r) = &config.robot {
+        if r != robot {
+            return Err(format!(
+                "the experiment is written for robot '{r}', not '{robot}'"
+            ));
         }
+    }
+    let t = &config.trajectory;
+    let defaults = if t.line_point.is_some()
+        && t.line_direction.is_some()
+        && t.start_position.is_some()
+        && (t.start_rotation.is_some() || t.start_quaternion.is_some())
+    {
+        TrajectoryConfig::default()
+    } else {
+        derived_defaults(&model)?
     };
     let t = &config.trajectory;
     let merged = TrajectoryConfig {
         line_point: t.line_point.or(defaults.line_point),
         line_direction: t.line_direction.or(defaults.line_direction),
         start_position: t.start_position.or(defaults.start_position),
-        start_rotation: t.start_rotation.or(defaults.start_rotation),
+        start_rotation: t.start_rotation.or(if t.start_quaternion.is_some() {
+            None
+        } else {
+            defaults.start_rotation
+        }),
+        start_quaternion: t.start_quaternion.or(defaults.start_quaternion),
         seed: t.seed.clone().or(defaults.seed),
         angle: t.angle.or(defaults.angle),
         duration: t.duration.or(defaults.duration),
         hold: t.hold.or(defaults.hold),
         start_offset: t.start_offset.or(defaults.start_offset),
+        robot_start_position: t.robot_start_position,
+        robot_start_quaternion: t.robot_start_quaternion,
     };
     for (what, v) in [
         ("control_rate", config.control_rate),
@@ -325,8 +383,26 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
     }
     let mut kd = GenericChain::new(model.clone());
     let q_on = solve_ik(&mut kd, &trajectory.start, &seed, 1e-12).map_err(|e| e.to_string())?;
-    let q_start = match merged.start_offset {
-        Some(off) if off.iter().any(|v| *v != 0.0) => {
+    let robot_start = match (merged.robot_start_position, merged.robot_start_quaternion) {
+        (Some(p), Some(q)) => Some(UnitDualQuat::from_rotation_translation(
+            rotation_from_quaternion("robot_start_quaternion", q)?,
+            Vec3::from_f64(p),
+        )),
+        (None, None) => None,
+        _ => {
+            return Err(
+                "give both robot_start_position and robot_start_quaternion, or neither".into(),
+            )
+        }
+    };
+    let q_start = match (robot_start, merged.start_offset) {
+        (Some(_), Some(off)) if off.iter().any(|v| *v != 0.0) => {
+            return Err("give robot_start_* or start_offset, not both".into());
+        }
+        (Some(x), _) => {
+            solve_ik(&mut kd, &x, &q_on, 1e-12).map_err(|e| format!("robot start pose: {e}"))?
+        }
+        (None, Some(off)) if off.iter().any(|v| *v != 0.0) => {
             let x0 = trajectory.start;
             let moved = UnitDualQuat::from_rotation_translation(
                 x0.rotation(),
@@ -334,7 +410,7 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
             );
             solve_ik(&mut kd, &moved, &q_on, 1e-12).map_err(|e| format!("start offset: {e}"))?
         }
-        _ => q_on.clone(),
+        (None, _) => q_on.clone(),
     };
     Ok(Setup {
         robot: robot.to_string(),

@@ -87,7 +87,7 @@ fn run_tune(a: &TuneArgs) -> Result<(), String> {
         std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     }
     let text = format!(
-        "# Written by `udq tune` (plant: {}); Decoup_opt of `udq track` reads `decoupled`.\n{}",
+        "# Written by `udq tune` (plant: {}); the tuned columns of `udq track` read it.\n{}",
         if setup.config.plant.is_ideal() {
             "ideal"
         } else {
@@ -130,6 +130,10 @@ struct TrackArgs {
     /// Start this far (m, "dx,dy,dz" in the base frame) off the trajectory.
     #[arg(long, value_delimiter = ',', num_args = 3)]
     start_offset: Option<Vec<f64>>,
+    /// Start the robot on the trajectory (drop the experiment's robot start pose and start
+    /// offset).
+    #[arg(long, conflicts_with = "start_offset")]
+    start_on_path: bool,
     /// Controller rate (Hz) [default: 200, or the config's control_rate]. The
     /// simulator's rate (sim_rate) must be a whole multiple of it.
     #[arg(long)]
@@ -160,9 +164,9 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
         Some(p) => {
             let t = std::fs::read_to_string(p)
                 .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-            toml::from_str(&t).map_err(|e| format!("{}: {e}", p.display()))?
+            udq::experiment::parse_config(&t, &p.display().to_string())?
         }
-        None => udq::experiment::ExperimentConfig::default(),
+        None => udq::experiment::default_config_for(&a.robot)?,
     };
     if a.ideal {
         cfg.plant = udq::runtime::sim::PlantConfig::ideal();
@@ -183,8 +187,16 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
     if let Some(h) = a.hold {
         cfg.trajectory.hold = Some(h);
     }
+    if a.start_on_path {
+        cfg.trajectory.start_offset = None;
+        cfg.trajectory.robot_start_position = None;
+        cfg.trajectory.robot_start_quaternion = None;
+    }
     if let Some(o) = &a.start_offset {
         cfg.trajectory.start_offset = Some([o[0], o[1], o[2]]);
+        // an offset from the path replaces the experiment's own start pose
+        cfg.trajectory.robot_start_position = None;
+        cfg.trajectory.robot_start_quaternion = None;
     }
     Ok(cfg)
 }
@@ -200,28 +212,26 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
     use udq::experiment;
     use udq::track;
     let (_, model) = udq::generated_robot(&a.robot)?;
-    let mut cfg = experiment_config(a)?;
+    let cfg = experiment_config(a)?;
     let cache_path = a
         .cache
         .clone()
         .unwrap_or_else(|| track::tune_cache_path(&a.robot));
-    let opt = match (
-        cfg.decoupled_opt,
-        track::find_tune_cache(&cache_path, &a.robot)?,
-    ) {
-        (Some(g), _) => g,
-        (None, Some((c, _))) => c.decoupled,
-        (None, None) => {
-            eprintln!(
-                "note: no tuning cache at {}; Decoup_opt uses Kp 270, Kv 7.5 (run `udq tune`)",
-                cache_path.display()
-            );
-            experiment::Gains { kp: 270.0, kv: 7.5 }
+    let tuned = track::find_tune_cache(&cache_path, &a.robot)?;
+    match &tuned {
+        Some((_, track::CacheSource::File(p))) => {
+            eprintln!("tuned columns: gains from {}", p.display())
         }
-    };
-    cfg.decoupled_opt = Some(opt);
+        Some((_, track::CacheSource::Bundled)) => {
+            eprintln!("tuned columns: gains from the tuning cache bundled with udq")
+        }
+        None => eprintln!(
+            "note: no tuning cache at {}; no tuned columns (run `udq tune`)",
+            cache_path.display()
+        ),
+    }
     let setup = experiment::setup(&a.robot, model, cfg)?;
-    let cols = track::columns(&setup.config, opt);
+    let cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
     let plant = if setup.config.plant.is_ideal() {
         "ideal plant"
     } else {
@@ -260,10 +270,7 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
     }
     let mut json = serde_json::Map::new();
     for (c, s) in cols.iter().zip(&sums) {
-        json.insert(
-            c.key.to_string(),
-            serde_json::to_value(s).map_err(|e| e.to_string())?,
-        );
+        json.insert(c.key.to_string(), track::column_json(c, s));
     }
     let json = serde_json::Value::Object(json);
     std::fs::write(

@@ -1,5 +1,5 @@
-//! `udq track`: the three runs of the paper's Table 1, the table, CSV logs, figures and
-//! JSON; and the tuning cache that feeds the Decoupled-opt column.
+//! `udq track`: the runs of the paper's Table 1 and the columns it did not have, the
+//! table, CSV logs, figures and JSON; and the tuning cache that feeds the tuned columns.
 
 use crate::experiment::{self, ExperimentConfig, Gains, Path as DynPath, RunLog, Setup, Summary};
 use serde::{Deserialize, Serialize};
@@ -29,9 +29,8 @@ pub fn tune_cache_path(robot: &str) -> PathBuf {
 }
 
 /// The tuning caches compiled into the binary (`tuning/` of the repository), used when
-/// there is no cache file: `(robot, TOML text)`.
-pub const BUNDLED_TUNE_CACHES: &[(&str, &str)] =
-    &[("baxter_right", include_str!("../tuning/baxter_right.toml"))];
+/// there is no cache file; each names its robot.
+pub const BUNDLED_TUNE_CACHES: &[&str] = &[include_str!("../tuning/baxter_right.toml")];
 
 fn parse_tune_cache(text: &str, origin: &str) -> Result<TuneCache, String> {
     toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
@@ -62,39 +61,42 @@ pub fn find_tune_cache(
     if let Some(c) = load_tune_cache(path)? {
         return Ok(Some((c, CacheSource::File(path.to_path_buf()))));
     }
-    match BUNDLED_TUNE_CACHES.iter().find(|(r, _)| *r == robot) {
-        Some((_, text)) => {
-            let c = parse_tune_cache(text, "the bundled tuning cache")?;
-            Ok(Some((c, CacheSource::Bundled)))
+    for text in BUNDLED_TUNE_CACHES {
+        let c = parse_tune_cache(text, "the bundled tuning cache")?;
+        if c.robot == robot {
+            return Ok(Some((c, CacheSource::Bundled)));
         }
-        None => Ok(None),
     }
+    Ok(None)
 }
 
 /// One column of the table.
 pub struct Column {
+    /// Its key in the JSON output (and the name of its CSV log).
     pub key: &'static str,
     pub title: &'static str,
     pub law: TaskLaw,
 }
 
-/// The three columns: Coupled, Decoupled with the coupled gains, Decoupled with tuned gains.
-pub fn columns(cfg: &ExperimentConfig, opt: Gains) -> Vec<Column> {
-    vec![
+/// The columns: the paper's three (Coupled, Decoup_same with the coupled gains, Decoup_opt
+/// with the paper's tuned gains), then Decoup_matched (eq 39 with the orientation gain
+/// doubled, `Kp_o = 2 Kp`, whose small-error stiffness equals the coupled law's) and,
+/// when there is a tuning cache, each law with the gains `udq tune` found on this
+/// simulation.
+pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column> {
+    let (c, same, opt) = (cfg.coupled, cfg.decoupled_same, cfg.decoupled_opt);
+    let mut cols = vec![
         Column {
             key: "coupled",
             title: "Coupled",
-            law: TaskLaw::Coupled {
-                kp: cfg.coupled.kp,
-                kv: cfg.coupled.kv,
-            },
+            law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
         },
         Column {
             key: "decoupled_same",
             title: "Decoup_same",
             law: TaskLaw::Decoupled {
-                kp: cfg.decoupled_same.kp,
-                kv: cfg.decoupled_same.kv,
+                kp: same.kp,
+                kv: same.kv,
             },
         },
         Column {
@@ -105,29 +107,91 @@ pub fn columns(cfg: &ExperimentConfig, opt: Gains) -> Vec<Column> {
                 kv: opt.kv,
             },
         },
-    ]
+        Column {
+            key: "decoupled_matched",
+            title: "Decoup_matched",
+            law: TaskLaw::DecoupledSeparate {
+                kp: c.kp,
+                kv: c.kv,
+                kp_orient: 2.0 * c.kp,
+                kv_orient: c.kv,
+            },
+        },
+    ];
+    if let Some(t) = tuned {
+        cols.push(Column {
+            key: "coupled_tuned",
+            title: "Coup_tuned*",
+            law: TaskLaw::Coupled {
+                kp: t.coupled.kp,
+                kv: t.coupled.kv,
+            },
+        });
+        cols.push(Column {
+            key: "decoupled_tuned",
+            title: "Decoup_tuned*",
+            law: TaskLaw::Decoupled {
+                kp: t.decoupled.kp,
+                kv: t.decoupled.kv,
+            },
+        });
+    }
+    cols
 }
 
-/// Runs the columns (in parallel, one thread per column, at most the number of cores).
+/// One column of the JSON table: its gains (`kp`, `kv`, and `kp_orient` / `kv_orient`
+/// where the orientation gains differ) beside the statistics.
+pub fn column_json(c: &Column, s: &Summary) -> serde_json::Value {
+    let mut m = serde_json::Map::new();
+    let (kp, kv) = c.law.gains();
+    m.insert("law".into(), c.law.name().into());
+    m.insert("kp".into(), kp.into());
+    m.insert("kv".into(), kv.into());
+    let (kp_o, kv_o) = c.law.orientation_gains();
+    if (kp_o, kv_o) != (kp, kv) {
+        m.insert("kp_orient".into(), kp_o.into());
+        m.insert("kv_orient".into(), kv_o.into());
+    }
+    if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(s) {
+        m.extend(stats);
+    }
+    serde_json::Value::Object(m)
+}
+
+/// Runs the columns in parallel on at most as many threads as there are cores, so that
+/// the tick timings of one run are not taken while another run holds its core.
 pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<RunLog>, String> {
     let started = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(cols.len())
+        .max(1);
+    let slots: Vec<std::sync::Mutex<Option<Result<RunLog, String>>>> =
+        cols.iter().map(|_| std::sync::Mutex::new(None)).collect();
     let results: Vec<Result<RunLog, String>> = std::thread::scope(|s| {
-        let handles: Vec<_> = cols
-            .iter()
-            .map(|c| {
-                let done = &done;
-                s.spawn(move || {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                let (done, next, slots) = (&done, &next, &slots);
+                s.spawn(move || loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(c) = cols.get(k) else { break };
                     let r = experiment::run(setup, c.key, c.law, path);
+                    if let Ok(mut slot) = slots[k].lock() {
+                        *slot = Some(r);
+                    }
                     done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    r
                 })
             })
             .collect();
         // a progress line once the runs take more than a second
         s.spawn(|| {
             let mut last = 0;
-            while done.load(std::sync::atomic::Ordering::SeqCst) < cols.len() {
+            while done.load(std::sync::atomic::Ordering::SeqCst) < cols.len()
+                && !stop.load(std::sync::atomic::Ordering::SeqCst)
+            {
                 std::thread::sleep(std::time::Duration::from_millis(100));
                 let secs = started.elapsed().as_secs();
                 if secs >= 1 && secs != last {
@@ -143,11 +207,17 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
                 eprintln!();
             }
         });
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("a simulation thread panicked".into()))
+        let mut panicked = false;
+        for h in handles {
+            panicked |= h.join().is_err();
+        }
+        stop.store(true, std::sync::atomic::Ordering::SeqCst);
+        slots
+            .iter()
+            .map(|slot| match slot.lock().ok().and_then(|mut s| s.take()) {
+                Some(r) => r,
+                None if panicked => Err("a simulation thread panicked".into()),
+                None => Err("a simulation did not run".into()),
             })
             .collect()
     });
@@ -164,16 +234,29 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
 /// The Table-1 layout.
 pub fn table(cols: &[Column], sums: &[Summary]) -> String {
     let mut s = String::new();
-    let head: Vec<String> = cols.iter().map(|c| format!("{:>12}", c.title)).collect();
+    let head: Vec<String> = cols.iter().map(|c| format!("{:>15}", c.title)).collect();
     s.push_str(&format!("{:<24}{}\n", "", head.join("")));
     let gains: Vec<String> = cols
         .iter()
         .map(|c| {
             let (kp, kv) = c.law.gains();
-            format!("{:>12}", format!("{kp}/{kv}"))
+            format!("{:>15}", format!("{kp}/{kv}"))
         })
         .collect();
     s.push_str(&format!("{:<24}{}\n", "Kp/Kv", gains.join("")));
+    if cols
+        .iter()
+        .any(|c| c.law.orientation_gains() != c.law.gains())
+    {
+        let orient: Vec<String> = cols
+            .iter()
+            .map(|c| {
+                let (kp, kv) = c.law.orientation_gains();
+                format!("{:>15}", format!("{kp}/{kv}"))
+            })
+            .collect();
+        s.push_str(&format!("{:<24}{}\n", "Kp/Kv orient", orient.join("")));
+    }
     let g = |v: f64, digits: usize| {
         if v != 0.0 && v.abs() < 10f64.powi(-(digits as i32) + 1) {
             format!("{v:.2e}")
@@ -182,7 +265,7 @@ pub fn table(cols: &[Column], sums: &[Summary]) -> String {
         }
     };
     let line = |name: &str, f: &dyn Fn(&Summary) -> String| {
-        let v: Vec<String> = sums.iter().map(|x| format!("{:>12}", f(x))).collect();
+        let v: Vec<String> = sums.iter().map(|x| format!("{:>15}", f(x))).collect();
         format!("{name:<24}{}\n", v.join(""))
     };
     s.push_str(&line("RMSE orient (rad)", &|x| g(x.rmse_orient_rad, 4)));
@@ -202,5 +285,8 @@ pub fn table(cols: &[Column], sums: &[Summary]) -> String {
     }));
     s.push_str(&line("tick p99 (us)", &|x| format!("{:.2}", x.tick_us_p99)));
     s.push_str(&line("tick max (us)", &|x| format!("{:.2}", x.tick_us_max)));
+    if cols.iter().any(|c| c.title.ends_with('*')) {
+        s.push_str("* gains tuned by `udq tune` on this simulation, not the paper's\n");
+    }
     s
 }

@@ -30,6 +30,9 @@ fn track_writes_table_json_csv_and_figures() {
         "Coupled",
         "Decoup_same",
         "Decoup_opt",
+        "Decoup_matched",
+        "Decoup_tuned*",
+        "Kp/Kv orient",
         "RMSE orient (rad)",
         "StD pos (m)",
         "tick median (us)",
@@ -40,7 +43,26 @@ fn track_writes_table_json_csv_and_figures() {
     }
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for col in ["coupled", "decoupled_same", "decoupled_opt"] {
+    // every column carries its gains: the paper's three, the matched one, the tuned ones
+    let gains = |col: &str| (v[col]["kp"].as_f64(), v[col]["kv"].as_f64());
+    assert_eq!(gains("coupled"), (Some(190.0), Some(6.0)));
+    assert_eq!(gains("decoupled_same"), (Some(190.0), Some(6.0)));
+    assert_eq!(gains("decoupled_opt"), (Some(270.0), Some(7.5)));
+    assert_eq!(gains("decoupled_matched"), (Some(190.0), Some(6.0)));
+    assert_eq!(v["decoupled_matched"]["kp_orient"].as_f64(), Some(380.0));
+    assert_eq!(v["decoupled_matched"]["kv_orient"].as_f64(), Some(6.0));
+    assert!(v["decoupled_opt"].get("kp_orient").is_none());
+    for col in ["coupled_tuned", "decoupled_tuned"] {
+        assert!(gains(col).0.is_some() && gains(col).1.is_some(), "{col}");
+    }
+    for col in [
+        "coupled",
+        "decoupled_same",
+        "decoupled_opt",
+        "decoupled_matched",
+        "coupled_tuned",
+        "decoupled_tuned",
+    ] {
         for key in [
             "rmse_orient_rad",
             "std_orient_rad",
@@ -62,7 +84,12 @@ fn track_writes_table_json_csv_and_figures() {
             "{col}: tick quantiles out of order"
         );
     }
-    for f in ["coupled.csv", "decoupled_same.csv", "decoupled_opt.csv"] {
+    for f in [
+        "coupled.csv",
+        "decoupled_same.csv",
+        "decoupled_opt.csv",
+        "decoupled_matched.csv",
+    ] {
         let csv = std::fs::read_to_string(dir.join(f)).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(
@@ -95,6 +122,7 @@ fn ideal_track_on_the_generic_path() {
         .args([
             "track",
             "--ideal",
+            "--start-on-path",
             "--dynamics",
             "generic",
             "--no-plots",
@@ -175,6 +203,7 @@ fn track_at_1_khz() {
         .args([
             "track",
             "--ideal",
+            "--start-on-path",
             "--control-rate",
             "1000",
             "--no-plots",

@@ -13,8 +13,17 @@ use udq::runtime::control::{
 use udq::runtime::sim::{Plant, PlantConfig, SimError};
 use udq::runtime::{GenericChain, Kinodynamics};
 
+/// The paper's experiment (`experiments/baxter_paper.toml`) with the robot started on the
+/// trajectory.
+fn paper_on_path() -> ExperimentConfig {
+    let mut c = experiment::default_config_for("baxter_right").unwrap();
+    c.trajectory.robot_start_position = None;
+    c.trajectory.robot_start_quaternion = None;
+    c
+}
+
 fn short_config(ideal: bool) -> ExperimentConfig {
-    let mut c = ExperimentConfig::default();
+    let mut c = paper_on_path();
     c.trajectory.duration = Some(6.0);
     c.trajectory.hold = Some(1.0);
     if ideal {
@@ -29,10 +38,10 @@ fn baxter_setup(cfg: ExperimentConfig) -> experiment::Setup {
 
 #[test]
 fn ideal_plant_both_laws_track_below_1e_6_after_the_transient() {
-    // the experiment as specified (T = 18 s, 2 s hold), ideal plant
+    // the experiment as specified (T = 20 s), started on the path, ideal plant
     let s = baxter_setup(ExperimentConfig {
         plant: PlantConfig::ideal(),
-        ..Default::default()
+        ..paper_on_path()
     });
     for law in [
         TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
@@ -352,27 +361,28 @@ fn non_finite_state_desired_pose_or_gain_is_rejected() {
 
 #[test]
 fn the_trajectory_is_the_papers() {
-    let s = baxter_setup(ExperimentConfig::default());
+    let s = baxter_setup(paper_on_path());
     let tr = &s.trajectory;
     assert_eq!(tr.angle_at(0.0), (0.0, 0.0, 0.0));
-    let (th, thd, _) = tr.angle_at(18.0);
+    let (th, thd, _) = tr.angle_at(20.0);
     assert!((th - std::f64::consts::FRAC_PI_2).abs() < 1e-15 && thd == 0.0);
     assert_eq!(tr.angle_at(25.0).0, std::f64::consts::FRAC_PI_2);
     let axis = Vec3::new(0.15, -0.50, 0.0);
     for k in 0..=20 {
-        let t = 18.0 * k as f64 / 20.0;
+        let t = 20.0 * k as f64 / 20.0;
         let d = tr.sample(t);
         let p = d.pose.translation();
-        // on a circle of radius 0.40 about the line, at z = 0.15
+        // on a circle of radius 0.40 about the line, at z = 0.15 (to the 6 digits the logs
+        // give the start pose in)
         let r = ((p.x - axis.x).powi(2) + (p.y - axis.y).powi(2)).sqrt();
         assert!(
-            (r - 0.40).abs() < 1e-12 && (p.z - 0.15).abs() < 1e-12,
+            (r - 0.40).abs() < 1e-6 && (p.z - 0.15).abs() < 1e-12,
             "t {t}: r {r}"
         );
         // the end effector's y axis points at the line
         let y = d.pose.rotation_matrix().col(1);
         let to_line = Vec3::new(axis.x - p.x, axis.y - p.y, 0.0).scale(1.0 / r);
-        assert!((y.dot(to_line) - 1.0).abs() < 1e-12, "t {t}");
+        assert!((y.dot(to_line) - 1.0).abs() < 1e-9, "t {t}");
         // the twist is the derivative of the pose: x_dot = 1/2 omega x
         let h = 1e-5;
         let (xp, xm) = (
@@ -387,7 +397,7 @@ fn the_trajectory_is_the_papers() {
         let pred = (d.twist.to_dual_quat() * *d.pose.as_dual_quat())
             .scale(0.5)
             .to_array();
-        if t > 0.0 && t < 18.0 {
+        if t > 0.0 && t < 20.0 {
             assert!(common::max_abs_diff(&dx, &pred) < 1e-8, "t {t}");
         }
     }
@@ -445,7 +455,11 @@ fn a_start_offset_is_corrected() {
 #[test]
 fn other_arms_get_a_reachable_default_experiment() {
     for robot in ["panda", "ur5"] {
-        let s = experiment::setup(robot, common::model(robot), short_config(true)).unwrap();
+        let mut c = ExperimentConfig::default();
+        c.trajectory.duration = Some(6.0);
+        c.trajectory.hold = Some(1.0);
+        c.plant = PlantConfig::ideal();
+        let s = experiment::setup(robot, common::model(robot), c).unwrap();
         let log = experiment::run(
             &s,
             "coupled",

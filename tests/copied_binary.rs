@@ -66,8 +66,27 @@ fn a_copied_binary_runs_track_crosscheck_and_eval() {
         &["track", "--duration", "2", "--hold", "0", "--no-plots"],
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
-    // no cache file under this directory: the bundled cache's Decoup_opt gains
-    assert_eq!(kp_kv_row(&stdout), ["190/6", "190/6", "800/40"], "{stdout}");
+    // no cache file under this directory: the tuned columns have the bundled cache's gains
+    let bundled: toml::Value = toml::from_str(
+        &std::fs::read_to_string(common::repo().join("tuning/baxter_right.toml")).unwrap(),
+    )
+    .unwrap();
+    let g = |law: &str| {
+        let (kp, kv) = (bundled[law]["kp"].as_float(), bundled[law]["kv"].as_float());
+        format!("{}/{}", kp.unwrap(), kv.unwrap())
+    };
+    assert_eq!(
+        kp_kv_row(&stdout),
+        [
+            "190/6".to_string(),
+            "190/6".into(),
+            "270/7.5".into(),
+            "190/6".into(),
+            g("coupled"),
+            g("decoupled")
+        ],
+        "{stdout}"
+    );
     assert!(dir.join("out/track-baxter_right/table.json").is_file());
 
     let o = run(
@@ -120,7 +139,7 @@ fn track_reads_the_cache_that_tune_writes_where_the_user_says() {
         ],
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(kp_kv_row(&stdout)[2], "333/11", "{stdout}");
+    assert_eq!(kp_kv_row(&stdout)[5], "333/11", "{stdout}");
     // the default place is tuning/ROBOT.toml under the current directory
     std::fs::create_dir_all(dir.join("tuning")).unwrap();
     std::fs::write(
@@ -133,7 +152,7 @@ fn track_reads_the_cache_that_tune_writes_where_the_user_says() {
         &dir,
         &["track", "--duration", "1", "--hold", "0", "--no-plots"],
     );
-    assert_eq!(kp_kv_row(&String::from_utf8_lossy(&o.stdout))[2], "444/11");
+    assert_eq!(kp_kv_row(&String::from_utf8_lossy(&o.stdout))[5], "444/11");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -166,6 +185,6 @@ fn tune_writes_its_cache_where_the_user_says_and_track_reads_it() {
         .collect();
     let o = run(&exe, &dir, &args);
     let row = kp_kv_row(&String::from_utf8_lossy(&o.stdout));
-    assert_eq!(row[2], format!("{kp}/{kv}"), "{row:?}");
+    assert_eq!(row[5], format!("{kp}/{kv}"), "{row:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,7 +4,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use udq::experiment::{self, ExperimentConfig};
+use udq::experiment;
 use udq::runtime::control::{Redundancy, ResolvedAcceleration, TaskLaw};
 use udq::runtime::{FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
@@ -46,7 +46,8 @@ fn the_counter_counts() {
 
 fn setup() -> experiment::Setup {
     let (_, model) = udq::generated_robot("baxter_right").unwrap();
-    experiment::setup("baxter_right", model, ExperimentConfig::default()).unwrap()
+    let cfg = experiment::default_config_for("baxter_right").unwrap();
+    experiment::setup("baxter_right", model, cfg).unwrap()
 }
 
 fn ticks_allocate<K: Kinodynamics>(kd: K, law: TaskLaw, s: &experiment::Setup) -> u64 {

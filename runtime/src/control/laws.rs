@@ -22,34 +22,61 @@ pub struct TaskState {
 pub enum TaskLaw {
     /// Coupled UDQ resolved acceleration (eq 35).
     Coupled { kp: f64, kv: f64 },
-    /// Decoupled position + quaternion resolved acceleration (eq 39).
+    /// Decoupled position + quaternion resolved acceleration (eq 39), the same gains for
+    /// position and orientation, as in the paper.
     Decoupled { kp: f64, kv: f64 },
+    /// Eq 39 with its own orientation gains. Its small-error rotational stiffness is
+    /// `kp_orient / 2` (`vec(q_e) = sin(theta / 2) n ~ theta n / 2`), where the coupled
+    /// law's `2 Kp ln x_e` gives `Kp`: `kp_orient = 2 kp` (and `kv_orient = kv`) matches
+    /// the coupled law's linearised orientation dynamics.
+    DecoupledSeparate {
+        kp: f64,
+        kv: f64,
+        kp_orient: f64,
+        kv_orient: f64,
+    },
 }
 
 impl TaskLaw {
+    /// The position gains (for the coupled law, the gains of both parts).
     pub fn gains(&self) -> (f64, f64) {
         match *self {
-            TaskLaw::Coupled { kp, kv } | TaskLaw::Decoupled { kp, kv } => (kp, kv),
+            TaskLaw::Coupled { kp, kv }
+            | TaskLaw::Decoupled { kp, kv }
+            | TaskLaw::DecoupledSeparate { kp, kv, .. } => (kp, kv),
+        }
+    }
+    /// The orientation gains (equal to [`gains`](Self::gains) but for
+    /// [`TaskLaw::DecoupledSeparate`]).
+    pub fn orientation_gains(&self) -> (f64, f64) {
+        match *self {
+            TaskLaw::DecoupledSeparate {
+                kp_orient,
+                kv_orient,
+                ..
+            } => (kp_orient, kv_orient),
+            _ => self.gains(),
         }
     }
     pub fn name(&self) -> &'static str {
         match self {
             TaskLaw::Coupled { .. } => "coupled",
-            TaskLaw::Decoupled { .. } => "decoupled",
+            TaskLaw::Decoupled { .. } | TaskLaw::DecoupledSeparate { .. } => "decoupled",
         }
     }
     /// Gains must be finite and non-negative.
     pub fn check(&self) -> Result<(), ControlError> {
-        let (kp, kv) = self.gains();
-        if !kp.is_finite() || !kv.is_finite() {
-            return Err(ControlError::NonFinite(format!(
-                "gains Kp = {kp}, Kv = {kv}"
-            )));
-        }
-        if kp < 0.0 || kv < 0.0 {
-            return Err(ControlError::Invalid(format!(
-                "negative gain Kp = {kp}, Kv = {kv}"
-            )));
+        for (kp, kv) in [self.gains(), self.orientation_gains()] {
+            if !kp.is_finite() || !kv.is_finite() {
+                return Err(ControlError::NonFinite(format!(
+                    "gains Kp = {kp}, Kv = {kv}"
+                )));
+            }
+            if kp < 0.0 || kv < 0.0 {
+                return Err(ControlError::Invalid(format!(
+                    "negative gain Kp = {kp}, Kv = {kv}"
+                )));
+            }
         }
         Ok(())
     }
@@ -58,6 +85,12 @@ impl TaskLaw {
         match *self {
             TaskLaw::Coupled { kp, kv } => coupled(kp, kv, cur, des).accel,
             TaskLaw::Decoupled { kp, kv } => decoupled(kp, kv, cur, des),
+            TaskLaw::DecoupledSeparate {
+                kp,
+                kv,
+                kp_orient,
+                kv_orient,
+            } => decoupled_separate([kp, kv], [kp_orient, kv_orient], cur, des),
         }
     }
 }
@@ -119,6 +152,16 @@ pub fn quaternion_error(q_d: Quat<f64>, q_c: Quat<f64>) -> Vec3<f64> {
 /// `w_dot* = w_dot_d + Kv (w_d - w) + Kp vec(q_d q_c*)`, turned into the spatial
 /// acceleration at the current state by eq 23-24.
 pub fn decoupled(kp: f64, kv: f64, cur: &TaskState, des: &Desired) -> Twist<f64> {
+    decoupled_separate([kp, kv], [kp, kv], cur, des)
+}
+
+/// Eq 39 with position gains `[kp, kv]` and orientation gains `[kp_o, kv_o]`.
+pub fn decoupled_separate(
+    [kp, kv]: [f64; 2],
+    [kp_o, kv_o]: [f64; 2],
+    cur: &TaskState,
+    des: &Desired,
+) -> Twist<f64> {
     let p_d = des.pose.translation();
     let p = cur.pose.translation();
     let (pd_d, pdd_d) = spatial_to_conventional(p_d, &des.twist, &des.accel);
@@ -126,7 +169,7 @@ pub fn decoupled(kp: f64, kv: f64, cur: &TaskState, des: &Desired) -> Twist<f64>
     let (w_d, wd_d, w) = (des.twist.re, des.accel.re, cur.twist.re);
     let e_o = quaternion_error(des.pose.rotation(), cur.pose.rotation());
     let pdd_cmd = pdd_d + (pd_d - pd).scale(kv) + (p_d - p).scale(kp);
-    let wd_cmd = wd_d + (w_d - w).scale(kv) + e_o.scale(kp);
+    let wd_cmd = wd_d + (w_d - w).scale(kv_o) + e_o.scale(kp_o);
     let (_, accel) = conventional_to_spatial(p, w, pd, wd_cmd, pdd_cmd);
     accel
 }

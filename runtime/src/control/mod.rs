@@ -10,8 +10,8 @@ pub mod trajectory;
 pub use dls::{DampedLeastSquares, DlsError, DlsInfo};
 pub use ik::solve_ik;
 pub use laws::{
-    coupled, decoupled, pose_error, quaternion_error, tracking_errors, CoupledTerms, TaskLaw,
-    TaskState,
+    coupled, decoupled, decoupled_separate, pose_error, quaternion_error, tracking_errors,
+    CoupledTerms, TaskLaw, TaskState,
 };
 pub use resolved::{twist_of, Redundancy, ResolvedAcceleration, Tick};
 pub use trajectory::{Desired, ScrewTrajectory};
