@@ -499,3 +499,53 @@ fn statistics_follow_the_papers_recipe() {
     s.clipped_fraction = 0.05;
     assert_eq!(udq::tune::cost(&s, 10.0), None);
 }
+
+/// The factor of two between the laws' orientation stiffness: for a small rotation error
+/// theta n at rest, the coupled law's `2 Kp ln x_e` commands `Kp theta n`, eq 39's
+/// `Kp vec(q_e)` commands `Kp sin(theta / 2) n ~ Kp theta n / 2`, so eq 39 with `Kp_o = 2 Kp`
+/// (the Decoup_matched column) commands what the coupled law does, to O(theta^3).
+#[test]
+fn the_decoupled_orientation_stiffness_is_half_the_coupled_one() {
+    let (kp, kv) = (190.0, 6.0);
+    let n = Vec3::new(1.0, 2.0, 3.0).scale(1.0 / 14f64.sqrt());
+    for theta in [1e-3, 1e-2, 0.05] {
+        let (s, c) = (0.5 * theta as f64).sin_cos();
+        let x_d = UnitDualQuat::from_rotation(Quat::new(c, s * n.x, s * n.y, s * n.z));
+        let cur = TaskState {
+            pose: UnitDualQuat::identity(),
+            twist: Twist::zero(),
+        };
+        let des = Desired::at_rest(x_d);
+        let w = |law: TaskLaw| law.acceleration(&cur, &des).re;
+        let coupled = w(TaskLaw::Coupled { kp, kv });
+        assert!((coupled - n.scale(kp * theta)).norm() < 1e-12 * kp);
+        let same = w(TaskLaw::Decoupled { kp, kv });
+        let matched = w(TaskLaw::DecoupledSeparate {
+            kp,
+            kv,
+            kp_orient: 2.0 * kp,
+            kv_orient: kv,
+        });
+        let rel = |a: Vec3<f64>, b: Vec3<f64>| (a - b).norm() / b.norm();
+        // sin(theta / 2) / (theta / 2) = 1 - theta^2 / 24 + ...
+        let bound = theta * theta / 24.0 * 1.01;
+        assert!(rel(same.scale(2.0), coupled) <= bound, "theta {theta}");
+        assert!(rel(matched, coupled) <= bound, "theta {theta}");
+        // with equal gains the separate form is eq 39 itself
+        let equal = w(TaskLaw::DecoupledSeparate {
+            kp,
+            kv,
+            kp_orient: kp,
+            kv_orient: kv,
+        });
+        assert_eq!(equal.to_array(), same.to_array());
+    }
+    assert!(TaskLaw::DecoupledSeparate {
+        kp,
+        kv,
+        kp_orient: -1.0,
+        kv_orient: kv
+    }
+    .check()
+    .is_err());
+}
