@@ -508,8 +508,8 @@ fn statistics_follow_the_papers_recipe() {
 fn the_decoupled_orientation_stiffness_is_half_the_coupled_one() {
     let (kp, kv) = (190.0, 6.0);
     let n = Vec3::new(1.0, 2.0, 3.0).scale(1.0 / 14f64.sqrt());
-    for theta in [1e-3, 1e-2, 0.05] {
-        let (s, c) = (0.5 * theta as f64).sin_cos();
+    for theta in [1e-3f64, 1e-2, 0.05] {
+        let (s, c) = (0.5 * theta).sin_cos();
         let x_d = UnitDualQuat::from_rotation(Quat::new(c, s * n.x, s * n.y, s * n.z));
         let cur = TaskState {
             pose: UnitDualQuat::identity(),
