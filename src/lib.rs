@@ -9,6 +9,7 @@ pub mod crosscheck;
 pub mod experiment;
 pub mod paper;
 pub mod plots;
+pub mod sweep;
 pub mod track;
 pub mod tune;
 

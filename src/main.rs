@@ -33,6 +33,9 @@ enum Command {
     Track(TrackArgs),
     /// Search the gains of both laws for the experiment and cache the optimum.
     Tune(TuneArgs),
+    /// Each law over a grid of Kp at a fixed damping ratio: the orientation / position
+    /// trade-off curves (table, JSON, sweep.svg).
+    Sweep(SweepArgs),
     /// Table 1 from the authors' hardware logs (a folder with their three CSV files).
     PaperTable {
         #[arg(long)]
@@ -50,6 +53,59 @@ struct TuneArgs {
     /// Parallel simulations [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    #[command(flatten)]
+    track: TrackArgs,
+    /// Smallest Kp of the grid.
+    #[arg(long, default_value_t = 50.0)]
+    kp_min: f64,
+    /// Largest Kp of the grid.
+    #[arg(long, default_value_t = 800.0)]
+    kp_max: f64,
+    /// Number of stiffnesses (log-spaced).
+    #[arg(long, default_value_t = 9)]
+    points: usize,
+    /// Damping ratio Kv / (2 sqrt(Kp)) [default: the paper's 190 / 6, 0.218].
+    #[arg(long)]
+    zeta: Option<f64>,
+}
+
+fn run_sweep(a: &SweepArgs) -> Result<(), String> {
+    let t = &a.track;
+    let (_, model) = udq::generated_robot(&t.robot)?;
+    let cfg = experiment_config(t)?;
+    let setup = udq::experiment::setup(&t.robot, model, cfg)?;
+    let kps = udq::sweep::log_grid(a.kp_min, a.kp_max, a.points)?;
+    let zeta = a.zeta.unwrap_or_else(udq::sweep::paper_damping_ratio);
+    eprintln!(
+        "udq sweep: {} laws x {} stiffnesses, damping ratio {zeta:.4}, t >= {} s ...",
+        udq::sweep::SweepLaw::ALL.len(),
+        kps.len(),
+        setup.config.transient
+    );
+    let curves = udq::sweep::sweep(&setup, &kps, zeta, dyn_path(t.dynamics))?;
+    print!("{}", udq::sweep::table(&curves));
+    let out = t
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(format!("sweep-{}", t.robot)));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let json = serde_json::to_string_pretty(&udq::sweep::to_json(&curves, zeta))
+        .unwrap_or_default()
+        + "\n";
+    std::fs::write(out.join("sweep.json"), &json).map_err(|e| e.to_string())?;
+    if let Some(j) = &t.json {
+        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
+    }
+    if !t.no_plots {
+        udq::plots::sweep_figure(&out.join("sweep.svg"), &curves, zeta)
+            .map_err(|e| format!("figure: {e}"))?;
+    }
+    println!("wrote sweep.json and sweep.svg to {}", out.display());
+    Ok(())
 }
 
 fn run_tune(a: &TuneArgs) -> Result<(), String> {
@@ -581,6 +637,7 @@ fn main() -> ExitCode {
         Some(Command::Crosscheck(a)) => run_crosscheck(a),
         Some(Command::Track(a)) => run_track(a),
         Some(Command::Tune(a)) => run_tune(a),
+        Some(Command::Sweep(a)) => run_sweep(a),
         Some(Command::PaperTable { logs }) => {
             udq::paper::table_from_logs(logs).map(|t| print!("{t}"))
         }

@@ -189,3 +189,111 @@ pub fn figures(out: &Path, logs: &[RunLog], joints: &[String]) -> Result<(), Str
     }
     Ok(())
 }
+
+/// A tick label: up to three decimals, trailing zeros dropped.
+fn tidy(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+/// `sweep.svg`: each law's trade-off curve, RMSE orientation (degrees) against RMSE
+/// position (mm) on log axes, one marker per stiffness at which the run stayed stable,
+/// labelled with its Kp; the legend sits in headroom kept free above the data.
+pub fn sweep_figure(
+    file: &Path,
+    curves: &[(crate::sweep::SweepLaw, Vec<crate::sweep::SweepPoint>)],
+    zeta: f64,
+) -> Result<(), String> {
+    let pts: Vec<(String, Vec<(f64, f64, f64)>)> = curves
+        .iter()
+        .map(|(l, v)| {
+            let p = v
+                .iter()
+                .filter(|p| p.stable())
+                .filter_map(|p| {
+                    let s = p.result.as_ref().ok()?;
+                    Some((1e3 * s.rmse_pos_m, s.rmse_orient_rad.to_degrees(), p.kp))
+                })
+                .filter(|(x, y, _)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
+                .collect();
+            (l.key().to_string(), p)
+        })
+        .collect();
+    let all = pts.iter().flat_map(|(_, p)| p.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
+    for &(x, y, _) in all {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !(x0.is_finite() && x1 > x0) {
+        (x0, x1) = (0.1, 10.0);
+    }
+    if !(y0.is_finite() && y1 > y0) {
+        (y0, y1) = (0.1, 10.0);
+    }
+    let root = SVGBackend::new(file, (900, 650)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("trade-off of each law over Kp, damping ratio {zeta:.3} (t >= transient)"),
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            ((0.8 * x0).min(1.0)..1.25 * x1).log_scale(),
+            (0.8 * y0..2.5 * y1).log_scale(),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("RMSE position (mm)")
+        .y_desc("RMSE orientation (deg)")
+        .x_labels(20)
+        .y_labels(20)
+        .x_label_formatter(&|v| tidy(*v))
+        .y_label_formatter(&|v| tidy(*v))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (i, (name, p)) in pts.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        // the first curve wide and pale, so that a curve drawn over it stays visible
+        let style = if i == 0 {
+            c.mix(0.45).stroke_width(7)
+        } else {
+            c.stroke_width(2)
+        };
+        chart
+            .draw_series(LineSeries::new(p.iter().map(|&(x, y, _)| (x, y)), style))
+            .map_err(|e| e.to_string())?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
+        chart
+            .draw_series(
+                p.iter()
+                    .map(|&(x, y, _)| Circle::new((x, y), 3, c.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        if i == 0 {
+            chart
+                .draw_series(p.iter().map(|&(x, y, kp)| {
+                    Text::new(
+                        format!("Kp {kp:.0}"),
+                        (x, y),
+                        ("sans-serif", 11).into_font(),
+                    )
+                }))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
