@@ -205,7 +205,9 @@ pub fn sweep_figure(
     curves: &[(crate::sweep::SweepLaw, Vec<crate::sweep::SweepPoint>)],
     zeta: f64,
 ) -> Result<(), String> {
-    let pts: Vec<(String, Vec<(f64, f64, f64)>)> = curves
+    // per law: (name, [(position mm, orientation deg, Kp)])
+    type Curve = (String, Vec<(f64, f64, f64)>);
+    let pts: Vec<Curve> = curves
         .iter()
         .map(|(l, v)| {
             let p = v
