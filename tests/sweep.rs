@@ -27,10 +27,10 @@ fn at_matched_stiffness_the_laws_track_alike_and_eq_39_at_equal_gains_is_twice_o
         assert!((p.kv - 2.0 * zeta * p.kp.sqrt()).abs() < 1e-12);
         p.result.as_ref().unwrap().rmse_orient_rad
     };
-    for k in 0..kps.len() {
+    for (k, kp) in kps.iter().enumerate() {
         let (c, d, m) = (orient(0, k), orient(1, k), orient(2, k));
-        assert!((1.7..2.3).contains(&(d / c)), "Kp {}: {d} / {c}", kps[k]);
-        assert!((m / c - 1.0).abs() < 0.02, "Kp {}: {m} / {c}", kps[k]);
+        assert!((1.7..2.3).contains(&(d / c)), "Kp {kp}: {d} / {c}");
+        assert!((m / c - 1.0).abs() < 0.02, "Kp {kp}: {m} / {c}");
     }
     // stiffer is better in this range, for every law
     for law in 0..3 {
