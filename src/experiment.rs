@@ -101,6 +101,9 @@ pub struct ExperimentConfig {
     /// Evaluate the torque at the state predicted half a control period ahead
     /// (sample-and-hold compensation), default true.
     pub hold_compensation: bool,
+    /// Hardware logs of the experiment, by column key (`coupled`, `decoupled_same`, ...):
+    /// file names in the folder `udq track --logs DIR` names.
+    pub logs: std::collections::BTreeMap<String, String>,
 }
 
 impl Default for ExperimentConfig {
@@ -117,6 +120,7 @@ impl Default for ExperimentConfig {
             plant: PlantConfig::default(),
             redundancy: RedundancyConfig::default(),
             hold_compensation: true,
+            logs: Default::default(),
         }
     }
 }

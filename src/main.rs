@@ -205,6 +205,11 @@ struct TrackArgs {
     /// Skip the figures.
     #[arg(long)]
     no_plots: bool,
+    /// A folder with the hardware logs the experiment names (its `[logs]` table): their
+    /// statistics go into the table beside the simulation's, their error curves into the
+    /// figures, and their desired poses are checked against the experiment's trajectory.
+    #[arg(long, value_name = "DIR")]
+    logs: Option<PathBuf>,
 }
 
 impl TrackArgs {
@@ -311,8 +316,45 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         .iter()
         .map(|l| experiment::summarize(l, setup.config.transient))
         .collect();
+    // the hardware logs of the columns that have one
+    let mut hw: Vec<Option<udq::paper::HardwareLog>> = cols.iter().map(|_| None).collect();
+    if let Some(dir) = &a.logs {
+        if setup.config.logs.is_empty() {
+            return Err("--logs: the experiment names no logs (its [logs] table)".into());
+        }
+        for (slot, c) in hw.iter_mut().zip(&cols) {
+            let Some(file) = setup.config.logs.get(c.key) else {
+                continue;
+            };
+            let log = udq::paper::read_log(&dir.join(file))?;
+            let d = udq::paper::check_desired(&setup, &log);
+            println!(
+                "{file}: desired pose vs the experiment's trajectory over {} samples: max {:.2} mm, {:.1e} rad (at t = {:.2} s)",
+                d.samples,
+                1e3 * d.max_pos_m,
+                d.max_orient_rad,
+                d.worst_t
+            );
+            *slot = Some(log);
+        }
+        for k in setup.config.logs.keys() {
+            if !cols.iter().any(|c| c.key == k) {
+                return Err(format!(
+                    "[logs] names a column '{k}' that the table does not have"
+                ));
+            }
+        }
+    }
+    let hw_stats: Vec<Option<udq::paper::LogStats>> = hw
+        .iter()
+        .map(|l| {
+            l.as_ref()
+                .map(|l| l.stats(setup.config.transient))
+                .transpose()
+        })
+        .collect::<Result<_, _>>()?;
     println!("Table 1 (simulation, t >= {} s):", setup.config.transient);
-    print!("{}", track::table(&cols, &sums));
+    print!("{}", track::table(&cols, &sums, &hw_stats));
     let out = a
         .out
         .clone()
@@ -325,8 +367,8 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
             .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
     }
     let mut json = serde_json::Map::new();
-    for (c, s) in cols.iter().zip(&sums) {
-        json.insert(c.key.to_string(), track::column_json(c, s));
+    for ((c, s), h) in cols.iter().zip(&sums).zip(&hw_stats) {
+        json.insert(c.key.to_string(), track::column_json(c, s, h.as_ref()));
     }
     let json = serde_json::Value::Object(json);
     std::fs::write(
@@ -342,7 +384,8 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         .map_err(|e| format!("cannot write {}: {e}", j.display()))?;
     }
     if !a.no_plots {
-        udq::plots::figures(&out, &logs, &names).map_err(|e| format!("figures: {e}"))?;
+        udq::plots::figures(&out, &setup, &logs, &hw, &names)
+            .map_err(|e| format!("figures: {e}"))?;
     }
     println!(
         "wrote CSV logs, table.json and figures to {}",

@@ -1,23 +1,92 @@
-//! Table 1 from the authors' hardware logs (`../shared/paper-data`), by their recipe:
-//! `e_p = |p_desired - p_current|`, `e_o = 2 acos |w|` of `q_desired q_current*`, RMSE and
-//! population standard deviation over the samples with `time >= 2 s`.
+//! The authors' hardware logs (`../shared/paper-data`, not shipped: they carry no
+//! licence): reading them, Table 1 by their recipe (`e_p = |p_desired - p_current|`,
+//! `e_o = 2 acos |w|` of `q_desired q_current*`, RMSE and population standard deviation
+//! over the samples with `time >= 2 s`), and the comparison of a simulated experiment's
+//! desired trajectory with the logged one.
 
-use crate::experiment::rmse_std;
+use crate::experiment::{rmse_std, Setup};
 use std::path::Path;
-use udq_runtime::algebra::Quat;
+use udq_runtime::algebra::{Quat, UnitDualQuat, Vec3};
+use udq_runtime::control::tracking_errors;
 
-/// The statistics of one log.
+/// One logged sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LogStats {
-    pub samples: usize,
-    pub rmse_orient_rad: f64,
-    pub std_orient_rad: f64,
-    pub rmse_pos_m: f64,
-    pub std_pos_m: f64,
+pub struct LogSample {
+    pub t: f64,
+    pub p_c: [f64; 3],
+    /// `(w, x, y, z)`.
+    pub q_c: [f64; 4],
+    pub p_d: [f64; 3],
+    pub q_d: [f64; 4],
+    /// End-effector point linear and angular velocity, measured and desired (base
+    /// frame); zero when the log has no velocity columns.
+    pub v_c: [f64; 3],
+    pub w_c: [f64; 3],
+    pub v_d: [f64; 3],
+    pub w_d: [f64; 3],
 }
 
-/// Reads one log (CSV with a header; rows may end with a comma).
-pub fn log_stats(text: &str, transient: f64) -> Result<LogStats, String> {
+impl LogSample {
+    /// `|p_d - p_c|` (m) and `2 acos |w|` of `q_d q_c*` (rad), the recipe of Table 1.
+    pub fn errors(&self) -> (f64, f64) {
+        let d: Vec<f64> = (0..3).map(|k| self.p_d[k] - self.p_c[k]).collect();
+        let ep = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let qd = Quat::new(self.q_d[0], self.q_d[1], self.q_d[2], self.q_d[3]);
+        let qc = Quat::new(self.q_c[0], self.q_c[1], self.q_c[2], self.q_c[3]);
+        let w = qd.dot(qc); // the scalar part of q_d q_c*
+        (ep, 2.0 * w.abs().min(1.0).acos())
+    }
+    /// `|v_d - v_c|` (m/s) and `|w_d - w_c|` (rad/s).
+    pub fn velocity_errors(&self) -> (f64, f64) {
+        let n = |a: [f64; 3], b: [f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        (n(self.v_d, self.v_c), n(self.w_d, self.w_c))
+    }
+}
+
+/// A whole log.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HardwareLog {
+    pub samples: Vec<LogSample>,
+}
+
+const POSE_COLUMNS: [&str; 15] = [
+    "time",
+    "x_current",
+    "y_current",
+    "z_current",
+    "qw_current",
+    "qx_current",
+    "qy_current",
+    "qz_current",
+    "x_desired",
+    "y_desired",
+    "z_desired",
+    "qw_desired",
+    "qx_desired",
+    "qy_desired",
+    "qz_desired",
+];
+
+const VELOCITY_COLUMNS: [&str; 12] = [
+    "x_curr_transVel",
+    "y_curr_transVel",
+    "z_curr_transVel",
+    "x_curr_rotVel",
+    "y_curr_rotVel",
+    "z_curr_rotVel",
+    "x_des_transVel",
+    "y_des_transVel",
+    "z_des_transVel",
+    "x_des_rotVel",
+    "y_des_rotVel",
+    "z_des_rotVel",
+];
+
+/// Reads one log (CSV with a header; rows may end with a comma). The pose columns are
+/// required; the velocity columns are read when all of them are there.
+pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines
         .next()
@@ -31,67 +100,97 @@ pub fn log_stats(text: &str, transient: f64) -> Result<LogStats, String> {
             .position(|h| *h == name)
             .ok_or_else(|| format!("the log has no column '{name}'"))
     };
-    let names = [
-        "time",
-        "x_desired",
-        "y_desired",
-        "z_desired",
-        "x_current",
-        "y_current",
-        "z_current",
-        "qw_desired",
-        "qx_desired",
-        "qy_desired",
-        "qz_desired",
-        "qw_current",
-        "qx_current",
-        "qy_current",
-        "qz_current",
-    ];
-    let idx: Vec<usize> = names.iter().map(|n| col(n)).collect::<Result<_, _>>()?;
-    let (mut ep, mut eo) = (Vec::new(), Vec::new());
+    let pose: Vec<usize> = POSE_COLUMNS
+        .iter()
+        .map(|n| col(n))
+        .collect::<Result<_, _>>()?;
+    let vel: Option<Vec<usize>> = VELOCITY_COLUMNS.iter().map(|n| col(n).ok()).collect();
+    let mut samples = Vec::new();
     for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
         }
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let v: Vec<f64> = idx
+        let num = |i: usize| {
+            f.get(i)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    format!(
+                        "row {}: column '{}' is not a finite number",
+                        k + 2,
+                        header[i]
+                    )
+                })
+        };
+        let v: Vec<f64> = pose.iter().map(|&i| num(i)).collect::<Result<_, _>>()?;
+        let w: Vec<f64> = match &vel {
+            Some(idx) => idx.iter().map(|&i| num(i)).collect::<Result<_, _>>()?,
+            None => vec![0.0; 12],
+        };
+        let a3 = |s: &[f64]| [s[0], s[1], s[2]];
+        samples.push(LogSample {
+            t: v[0],
+            p_c: a3(&v[1..4]),
+            q_c: [v[4], v[5], v[6], v[7]],
+            p_d: a3(&v[8..11]),
+            q_d: [v[11], v[12], v[13], v[14]],
+            v_c: a3(&w[0..3]),
+            w_c: a3(&w[3..6]),
+            v_d: a3(&w[6..9]),
+            w_d: a3(&w[9..12]),
+        });
+    }
+    if samples.is_empty() {
+        return Err("the log has no samples".into());
+    }
+    Ok(HardwareLog { samples })
+}
+
+/// The statistics of one log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogStats {
+    pub samples: usize,
+    pub rmse_orient_rad: f64,
+    pub std_orient_rad: f64,
+    pub rmse_pos_m: f64,
+    pub std_pos_m: f64,
+}
+
+impl HardwareLog {
+    /// Table 1's statistics over `t >= transient`.
+    pub fn stats(&self, transient: f64) -> Result<LogStats, String> {
+        let (ep, eo): (Vec<f64>, Vec<f64>) = self
+            .samples
             .iter()
-            .map(|&i| {
-                f.get(i)
-                    .and_then(|s| s.parse::<f64>().ok())
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        format!(
-                            "row {}: column '{}' is not a finite number",
-                            k + 2,
-                            header[i]
-                        )
-                    })
-            })
-            .collect::<Result<_, _>>()?;
-        if v[0] < transient {
-            continue;
+            .filter(|s| s.t >= transient)
+            .map(LogSample::errors)
+            .unzip();
+        if ep.is_empty() {
+            return Err(format!("no samples with time >= {transient} s"));
         }
-        let d = [(v[1] - v[4]), (v[2] - v[5]), (v[3] - v[6])];
-        ep.push((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
-        let qd = Quat::new(v[7], v[8], v[9], v[10]);
-        let qc = Quat::new(v[11], v[12], v[13], v[14]);
-        let w = qd.dot(qc); // the scalar part of q_d q_c*
-        eo.push(2.0 * w.abs().min(1.0).acos());
+        let (ro, so) = rmse_std(&eo);
+        let (rp, sp) = rmse_std(&ep);
+        Ok(LogStats {
+            samples: ep.len(),
+            rmse_orient_rad: ro,
+            std_orient_rad: so,
+            rmse_pos_m: rp,
+            std_pos_m: sp,
+        })
     }
-    if ep.is_empty() {
-        return Err(format!("no samples with time >= {transient} s"));
-    }
-    let (ro, so) = rmse_std(&eo);
-    let (rp, sp) = rmse_std(&ep);
-    Ok(LogStats {
-        samples: ep.len(),
-        rmse_orient_rad: ro,
-        std_orient_rad: so,
-        rmse_pos_m: rp,
-        std_pos_m: sp,
-    })
+}
+
+/// Reads one log and takes Table 1's statistics over `t >= transient`.
+pub fn log_stats(text: &str, transient: f64) -> Result<LogStats, String> {
+    parse_log(text)?.stats(transient)
+}
+
+/// Reads a log file.
+pub fn read_log(path: &Path) -> Result<HardwareLog, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_log(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The three logs of Table 1, by file name.
@@ -109,13 +208,49 @@ pub fn table_from_logs(dir: &Path) -> Result<String, String> {
     );
     for (title, file) in LOGS {
         let p = dir.join(file);
-        let text =
-            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-        let s = log_stats(&text, 2.0).map_err(|e| format!("{}: {e}", p.display()))?;
+        let s = read_log(&p)?
+            .stats(2.0)
+            .map_err(|e| format!("{}: {e}", p.display()))?;
         out.push_str(&format!(
             "{title:<12} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
             s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
         ));
     }
     Ok(out)
+}
+
+/// How far the experiment's desired trajectory is from a log's desired pose: the largest
+/// position (m) and orientation (rad) difference over every logged sample, and the time
+/// of the largest orientation difference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesiredCheck {
+    pub samples: usize,
+    pub max_pos_m: f64,
+    pub max_orient_rad: f64,
+    pub worst_t: f64,
+}
+
+pub fn check_desired(setup: &Setup, log: &HardwareLog) -> DesiredCheck {
+    let mut c = DesiredCheck {
+        samples: 0,
+        max_pos_m: 0.0,
+        max_orient_rad: 0.0,
+        worst_t: 0.0,
+    };
+    for s in &log.samples {
+        let q = s.q_d;
+        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let logged = UnitDualQuat::from_rotation_translation(
+            Quat::new(q[0] / n, q[1] / n, q[2] / n, q[3] / n),
+            Vec3::from_f64(s.p_d),
+        );
+        let (ep, eo) = tracking_errors(&logged, &setup.trajectory.sample(s.t).pose);
+        c.samples += 1;
+        c.max_pos_m = c.max_pos_m.max(ep);
+        if eo > c.max_orient_rad {
+            c.max_orient_rad = eo;
+            c.worst_t = s.t;
+        }
+    }
+    c
 }

@@ -1,8 +1,12 @@
 //! Figures of a tracking experiment as SVG (plotters' SVG backend: no system library, no
-//! font file), one per figure of the paper (Figs 2-5): pose error, velocity error, error
-//! norms and joint torques, one panel per controller.
+//! font file), after the paper's: the trajectory (Fig 1), pose error per controller
+//! (Fig 2), error norms and velocity error norms of all controllers in the same axes, with
+//! the hardware logs overlaid when given (Figs 3-4), joint torques, and the per-joint
+//! torque standard deviations (Fig 5). Positions in mm, angles in degrees; each legend
+//! sits in headroom kept free above the data.
 
-use crate::experiment::RunLog;
+use crate::experiment::{RunLog, Setup};
+use crate::paper::HardwareLog;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -16,13 +20,35 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(227, 119, 194),
 ];
 
-type Series<'a> = Vec<(String, Vec<(f64, f64)>)>;
+/// One curve: its legend, its style, its points.
+struct Curve {
+    name: String,
+    style: ShapeStyle,
+    points: Vec<(f64, f64)>,
+}
+
+fn sim_style(i: usize) -> ShapeStyle {
+    COLORS[i % COLORS.len()].stroke_width(1)
+}
+
+/// A hardware curve: the simulated column's colour, paler and wider, drawn under it.
+fn hw_style(i: usize) -> ShapeStyle {
+    COLORS[i % COLORS.len()].mix(0.35).stroke_width(3)
+}
+
+/// Keeps at most about 2000 points of a curve (every k-th), so that figures of long runs
+/// stay small.
+fn thin(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let k = points.len().div_ceil(2000).max(1);
+    points.into_iter().step_by(k).collect()
+}
 
 fn panel(
     area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
     title: &str,
+    xlabel: &str,
     ylabel: &str,
-    series: &Series,
+    curves: &[Curve],
 ) -> Result<(), String> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -30,164 +56,420 @@ fn panel(
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    for (_, s) in series {
-        for &(x, y) in s {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
+    for c in curves {
+        for &(x, y) in &c.points {
+            if x.is_finite() && y.is_finite() {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
         }
     }
-    if x0.is_nan() || x0 >= x1 {
-        x1 = x0 + 1.0;
+    if !(x0.is_finite() && x1 > x0) {
+        (x0, x1) = (0.0, 1.0);
     }
-    if y0.is_nan() || y0 >= y1 {
-        y0 -= 1e-9;
-        y1 += 1e-9;
+    if !(y0.is_finite() && y1 > y0) {
+        let m = if y0.is_finite() { y0 } else { 0.0 };
+        (y0, y1) = (m - 1e-9, m + 1e-9);
     }
-    let pad = 0.05 * (y1 - y0);
+    // headroom for the legend: 30 % of the range above the data
+    let (lo, hi) = (
+        y0 - 0.03 * (y1 - y0),
+        y1 + 0.3 * (y1 - y0) + 0.05 * (y1 - y0),
+    );
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 16))
         .margin(8)
         .x_label_area_size(32)
         .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .build_cartesian_2d(x0..x1, lo..hi)
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc("t (s)")
+        .x_desc(xlabel)
         .y_desc(ylabel)
-        .y_label_formatter(&|v| format!("{v:.2e}"))
+        .y_label_formatter(&|v| {
+            if v.abs() >= 1e-2 || *v == 0.0 {
+                tidy(*v)
+            } else {
+                format!("{v:.1e}")
+            }
+        })
         .draw()
         .map_err(|e| e.to_string())?;
-    for (i, (name, s)) in series.iter().enumerate() {
-        let c = COLORS[i % COLORS.len()];
+    for c in curves {
+        let style = c.style;
         chart
-            .draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(1)))
+            .draw_series(LineSeries::new(c.points.iter().copied(), style))
             .map_err(|e| e.to_string())?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
+            .label(c.name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style));
     }
     chart
         .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())?;
     Ok(())
 }
 
-fn components(
+fn time_curve(
+    name: String,
+    style: ShapeStyle,
     log: &RunLog,
-    f: impl Fn(&crate::experiment::Row) -> [f64; 3],
-    names: [&str; 3],
-) -> Series<'static> {
-    (0..3)
-        .map(|k| {
-            (
-                names[k].to_string(),
-                log.rows.iter().map(|r| (r.t, f(r)[k])).collect(),
-            )
-        })
-        .collect()
+    f: impl Fn(&crate::experiment::Row) -> f64,
+) -> Curve {
+    Curve {
+        name,
+        style,
+        points: thin(log.rows.iter().map(|r| (r.t, f(r))).collect()),
+    }
 }
 
-/// Writes `pose_error.svg`, `velocity_error.svg`, `error_norms.svg`, `joint_torques.svg`.
-pub fn figures(out: &Path, logs: &[RunLog], joints: &[String]) -> Result<(), String> {
+fn hw_curve(
+    name: String,
+    style: ShapeStyle,
+    log: &HardwareLog,
+    f: impl Fn(&crate::paper::LogSample) -> f64,
+) -> Curve {
+    Curve {
+        name,
+        style,
+        points: thin(log.samples.iter().map(|s| (s.t, f(s))).collect()),
+    }
+}
+
+fn svg(file: &Path, size: (u32, u32)) -> DrawingArea<SVGBackend<'_>, plotters::coord::Shift> {
+    SVGBackend::new(file, size).into_drawing_area()
+}
+
+/// Norms of all columns in two stacked panels, hardware first (underneath).
+#[allow(clippy::too_many_arguments)]
+fn norm_figure(
+    file: &Path,
+    logs: &[RunLog],
+    hw: &[Option<HardwareLog>],
+    titles: [(&str, &str); 2],
+    sim: [fn(&crate::experiment::Row) -> f64; 2],
+    hard: [fn(&crate::paper::LogSample) -> f64; 2],
+) -> Result<(), String> {
+    let root = svg(file, (1100, 720));
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let grid = root.split_evenly((2, 1));
+    for k in 0..2 {
+        let mut curves = Vec::new();
+        for (i, (l, h)) in logs.iter().zip(hw).enumerate() {
+            if let Some(h) = h {
+                curves.push(hw_curve(
+                    format!("{} (hardware)", l.name),
+                    hw_style(i),
+                    h,
+                    hard[k],
+                ));
+            }
+        }
+        for (i, l) in logs.iter().enumerate() {
+            curves.push(time_curve(l.name.clone(), sim_style(i), l, sim[k]));
+        }
+        panel(&grid[k], titles[k].0, "t (s)", titles[k].1, &curves)?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `trajectory.svg`, `pose_error.svg`, `error_norms.svg`, `velocity_error.svg`,
+/// `joint_torques.svg` and `torque_std.svg`; `hw` holds the hardware log of each column
+/// that has one.
+pub fn figures(
+    out: &Path,
+    setup: &Setup,
+    logs: &[RunLog],
+    hw: &[Option<HardwareLog>],
+    joints: &[String],
+) -> Result<(), String> {
+    trajectory_figure(&out.join("trajectory.svg"), setup, logs)?;
     let rows = logs.len().max(1);
-    let size = (1100u32, 330 * rows as u32);
-    type Pick = fn(&crate::experiment::Row) -> [f64; 3];
-    type Panel<'a> = (&'a str, &'a str, Pick);
-    let two_column: [(&str, [Panel; 2]); 2] = [
-        (
-            "pose_error.svg",
-            [
-                ("position error p_d - p", "m", |r| r.pos_err),
-                (
-                    "orientation error (rotation vector of q_d q*)",
-                    "rad",
-                    |r| r.orient_err,
-                ),
-            ],
-        ),
-        (
-            "velocity_error.svg",
-            [
-                ("linear velocity error", "m/s", |r| r.lin_vel_err),
-                ("angular velocity error", "rad/s", |r| r.ang_vel_err),
-            ],
-        ),
-    ];
-    for (name, panels) in two_column {
-        let file = out.join(name);
-        let root = SVGBackend::new(&file, size).into_drawing_area();
+    {
+        let file = out.join("pose_error.svg");
+        let root = svg(&file, (1100, 300 * rows as u32));
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let grid = root.split_evenly((rows, 2));
+        let names = ["x", "y", "z"];
         for (i, l) in logs.iter().enumerate() {
-            for (k, (title, unit, pick)) in panels.iter().enumerate() {
-                panel(
-                    &grid[2 * i + k],
-                    &format!("{}: {title}", l.name),
-                    unit,
-                    &components(l, pick, ["x", "y", "z"]),
-                )?;
-            }
+            let pos: Vec<Curve> = (0..3)
+                .map(|k| time_curve(names[k].into(), sim_style(k), l, |r| 1e3 * r.pos_err[k]))
+                .collect();
+            let ori: Vec<Curve> = (0..3)
+                .map(|k| {
+                    time_curve(names[k].into(), sim_style(k), l, |r| {
+                        r.orient_err[k].to_degrees()
+                    })
+                })
+                .collect();
+            panel(
+                &grid[2 * i],
+                &format!("{}: position error p_d - p", l.name),
+                "t (s)",
+                "mm",
+                &pos,
+            )?;
+            panel(
+                &grid[2 * i + 1],
+                &format!("{}: orientation error (rotation vector of q_d q*)", l.name),
+                "t (s)",
+                "deg",
+                &ori,
+            )?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
-    let file = out.join("error_norms.svg");
+    norm_figure(
+        &out.join("error_norms.svg"),
+        logs,
+        hw,
+        [
+            ("position error |p_d - p|", "mm"),
+            ("orientation error 2 acos|w| of q_d q*", "deg"),
+        ],
+        [|r| 1e3 * r.e_pos, |r| r.e_orient.to_degrees()],
+        [|s| 1e3 * s.errors().0, |s| s.errors().1.to_degrees()],
+    )?;
+    norm_figure(
+        &out.join("velocity_error.svg"),
+        logs,
+        hw,
+        [
+            (
+                "linear velocity error |v_d - v| (end-effector point)",
+                "mm/s",
+            ),
+            ("angular velocity error |w_d - w|", "deg/s"),
+        ],
+        [
+            |r| 1e3 * norm3(r.lin_vel_err),
+            |r| norm3(r.ang_vel_err).to_degrees(),
+        ],
+        [
+            |s| 1e3 * s.velocity_errors().0,
+            |s| s.velocity_errors().1.to_degrees(),
+        ],
+    )?;
     {
-        let root = SVGBackend::new(&file, (1100, 660)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let grid = root.split_evenly((2, 1));
-        let pos: Series = logs
-            .iter()
-            .map(|l| {
-                (
-                    l.name.clone(),
-                    l.rows.iter().map(|r| (r.t, r.e_pos)).collect(),
-                )
-            })
-            .collect();
-        let ori: Series = logs
-            .iter()
-            .map(|l| {
-                (
-                    l.name.clone(),
-                    l.rows.iter().map(|r| (r.t, r.e_orient)).collect(),
-                )
-            })
-            .collect();
-        panel(&grid[0], "position error |p_d - p|", "m", &pos)?;
-        panel(
-            &grid[1],
-            "orientation error 2 acos|w| of q_d q*",
-            "rad",
-            &ori,
-        )?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    let file = out.join("joint_torques.svg");
-    {
-        let root = SVGBackend::new(&file, (1100, 330 * rows as u32)).into_drawing_area();
+        let file = out.join("joint_torques.svg");
+        let root = svg(&file, (1100, 300 * rows as u32));
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let grid = root.split_evenly((rows, 1));
         for (i, l) in logs.iter().enumerate() {
-            let s: Series = joints
+            let curves: Vec<Curve> = joints
                 .iter()
                 .enumerate()
-                .map(|(j, name)| {
-                    (
-                        name.clone(),
-                        l.rows.iter().map(|r| (r.t, r.tau[j])).collect(),
-                    )
-                })
+                .map(|(j, name)| time_curve(name.clone(), sim_style(j), l, |r| r.tau[j]))
                 .collect();
-            panel(&grid[i], &format!("{}: joint torques", l.name), "N m", &s)?;
+            panel(
+                &grid[i],
+                &format!("{}: joint torques", l.name),
+                "t (s)",
+                "N m",
+                &curves,
+            )?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
-    Ok(())
+    torque_std_figure(
+        &out.join("torque_std.svg"),
+        logs,
+        joints,
+        setup.config.transient,
+    )
+}
+
+fn norm3(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// The standard deviation of each joint's torque over `t >= transient`, per column.
+pub fn torque_std(log: &RunLog, joint: usize, transient: f64) -> f64 {
+    let v: Vec<f64> = log
+        .rows
+        .iter()
+        .filter(|r| r.t >= transient - 1e-9)
+        .map(|r| r.tau[joint])
+        .collect();
+    crate::experiment::rmse_std(&v).1
+}
+
+/// `torque_std.svg` (the paper's Fig 5): per joint, one bar per column, the standard
+/// deviation of its torque over `t >= transient`.
+fn torque_std_figure(
+    file: &Path,
+    logs: &[RunLog],
+    joints: &[String],
+    transient: f64,
+) -> Result<(), String> {
+    let n = joints.len();
+    let m = logs.len().max(1);
+    let stds: Vec<Vec<f64>> = logs
+        .iter()
+        .map(|l| (0..n).map(|j| torque_std(l, j, transient)).collect())
+        .collect();
+    let top = stds.iter().flatten().copied().fold(0.0, f64::max).max(1e-9);
+    let root = svg(file, (1100, 500));
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("standard deviation of each joint torque, t >= {transient} s"),
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..n as f64, 0.0..1.45 * top)
+        .map_err(|e| e.to_string())?;
+    let names = joints.to_vec();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(2 * n + 1)
+        .x_label_formatter(&|x| {
+            let j = x.floor() as usize;
+            if (x - j as f64 - 0.5).abs() < 1e-6 {
+                names.get(j).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("N m")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let w = 0.8 / m as f64;
+    for (i, (l, s)) in logs.iter().zip(&stds).enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        chart
+            .draw_series(s.iter().enumerate().map(|(j, &v)| {
+                let x = j as f64 + 0.1 + w * i as f64;
+                Rectangle::new([(x, 0.0), (x + w, v)], c.filled())
+            }))
+            .map_err(|e| e.to_string())?
+            .label(l.name.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// `trajectory.svg` (the paper's Fig 1): the desired and actual paths in the x-y plane of
+/// the base frame (mm), the line (a point, when it is vertical), and the end effector's y
+/// axis at a few instants of the desired motion.
+fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), String> {
+    let tr = &setup.trajectory;
+    let total = tr.duration + setup.hold;
+    let desired: Vec<(f64, f64)> = (0..=400)
+        .map(|k| {
+            let p = tr.sample(total * k as f64 / 400.0).pose.translation();
+            (1e3 * p.x, 1e3 * p.y)
+        })
+        .collect();
+    let line = tr.line.re; // direction
+    let moment = tr.line.du; // p x l
+                             // the point of the line nearest the base origin: l x (p x l)
+    let c = line.cross(moment);
+    let center = (1e3 * c.x, 1e3 * c.y);
+    let mut pts: Vec<(f64, f64)> = desired.clone();
+    pts.push(center);
+    for l in logs {
+        pts.extend(l.rows.iter().map(|r| (1e3 * r.p_c[0], 1e3 * r.p_c[1])));
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in &pts {
+        if x.is_finite() && y.is_finite() {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+    }
+    // equal scales on both axes, with a margin and room for the legend
+    let span = (x1 - x0).max(y1 - y0).max(1.0) * 1.25;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let root = svg(file, (800, 800));
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "the trajectory in the x-y plane of the base frame",
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (cx - 0.5 * span)..(cx + 0.5 * span),
+            (cy - 0.5 * span)..(cy + 0.6 * span),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("x (mm)")
+        .y_desc("y (mm)")
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let black = BLACK.stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(desired.iter().copied(), black))
+        .map_err(|e| e.to_string())?
+        .label("desired")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], black));
+    for (i, l) in logs.iter().enumerate() {
+        let st = sim_style(i);
+        chart
+            .draw_series(LineSeries::new(
+                thin(
+                    l.rows
+                        .iter()
+                        .map(|r| (1e3 * r.p_c[0], 1e3 * r.p_c[1]))
+                        .collect(),
+                ),
+                st,
+            ))
+            .map_err(|e| e.to_string())?
+            .label(l.name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], st));
+    }
+    // the line, and the y axis of the desired pose at five instants, drawn as far as the line
+    let red = RGBColor(200, 0, 0);
+    chart
+        .draw_series([Cross::new(center, 6, red.stroke_width(2))])
+        .map_err(|e| e.to_string())?
+        .label("the line (vertical)")
+        .legend(move |(x, y)| Cross::new((x + 8, y), 5, red.stroke_width(2)));
+    let grey = RGBColor(110, 110, 110).stroke_width(1);
+    for k in 0..=4 {
+        let d = tr.sample(tr.duration * k as f64 / 4.0);
+        let p = d.pose.translation();
+        let y = d.pose.rotation_matrix().col(1);
+        let to_line = ((c.x - p.x).powi(2) + (c.y - p.y).powi(2)).sqrt();
+        let end = (1e3 * (p.x + to_line * y.x), 1e3 * (p.y + to_line * y.y));
+        chart
+            .draw_series([PathElement::new(vec![(1e3 * p.x, 1e3 * p.y), end], grey)])
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series([Circle::new((1e3 * p.x, 1e3 * p.y), 3, BLACK.filled())])
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
 }
 
 /// A tick label: up to three decimals, trailing zeros dropped.

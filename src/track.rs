@@ -141,7 +141,11 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
 
 /// One column of the JSON table: its gains (`kp`, `kv`, and `kp_orient` / `kv_orient`
 /// where the orientation gains differ) beside the statistics.
-pub fn column_json(c: &Column, s: &Summary) -> serde_json::Value {
+pub fn column_json(
+    c: &Column,
+    s: &Summary,
+    hw: Option<&crate::paper::LogStats>,
+) -> serde_json::Value {
     let mut m = serde_json::Map::new();
     let (kp, kv) = c.law.gains();
     m.insert("law".into(), c.law.name().into());
@@ -154,6 +158,18 @@ pub fn column_json(c: &Column, s: &Summary) -> serde_json::Value {
     }
     if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(s) {
         m.extend(stats);
+    }
+    if let Some(h) = hw {
+        m.insert(
+            "hardware".into(),
+            serde_json::json!({
+                "samples": h.samples,
+                "rmse_orient_rad": h.rmse_orient_rad,
+                "std_orient_rad": h.std_orient_rad,
+                "rmse_pos_m": h.rmse_pos_m,
+                "std_pos_m": h.std_pos_m,
+            }),
+        );
     }
     serde_json::Value::Object(m)
 }
@@ -231,8 +247,9 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
     results.into_iter().collect()
 }
 
-/// The Table-1 layout.
-pub fn table(cols: &[Column], sums: &[Summary]) -> String {
+/// The Table-1 layout; with hardware logs (`hw`, per column), their statistics in rows
+/// beside the simulation's.
+pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogStats>]) -> String {
     let mut s = String::new();
     let head: Vec<String> = cols.iter().map(|c| format!("{:>15}", c.title)).collect();
     s.push_str(&format!("{:<24}{}\n", "", head.join("")));
@@ -272,6 +289,24 @@ pub fn table(cols: &[Column], sums: &[Summary]) -> String {
     s.push_str(&line("StD orient (rad)", &|x| g(x.std_orient_rad, 4)));
     s.push_str(&line("RMSE pos (m)", &|x| g(x.rmse_pos_m, 5)));
     s.push_str(&line("StD pos (m)", &|x| g(x.std_pos_m, 5)));
+    if hw.iter().any(Option::is_some) {
+        type Pick = fn(&crate::paper::LogStats) -> f64;
+        let rows: [(&str, Pick, usize); 4] = [
+            ("hardware RMSE orient", |x| x.rmse_orient_rad, 4),
+            ("hardware StD orient", |x| x.std_orient_rad, 4),
+            ("hardware RMSE pos", |x| x.rmse_pos_m, 5),
+            ("hardware StD pos", |x| x.std_pos_m, 5),
+        ];
+        for (name, pick, digits) in rows {
+            let v: Vec<String> = (0..cols.len())
+                .map(|i| match hw.get(i).copied().flatten() {
+                    Some(x) => format!("{:>15}", g(pick(&x), digits)),
+                    None => format!("{:>15}", "-"),
+                })
+                .collect();
+            s.push_str(&format!("{name:<24}{}\n", v.join("")));
+        }
+    }
     s.push_str(&line("max orient (rad)", &|x| g(x.max_orient_rad, 4)));
     s.push_str(&line("max pos (m)", &|x| g(x.max_pos_m, 5)));
     s.push_str(&line("RMS torque (N m)", &|x| {

@@ -104,6 +104,7 @@ fn track_writes_table_json_csv_and_figures() {
         "velocity_error.svg",
         "error_norms.svg",
         "joint_torques.svg",
+        "trajectory.svg",
     ] {
         let svg = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(
@@ -111,6 +112,97 @@ fn track_writes_table_json_csv_and_figures() {
             "{f}"
         );
     }
+    // Fig 5: one bar per joint and column
+    let bars = std::fs::read_to_string(dir.join("torque_std.svg")).unwrap();
+    assert!(bars.matches("<rect").count() >= 7 * 4, "torque_std.svg");
+    // units as the paper draws them
+    let norms = std::fs::read_to_string(dir.join("error_norms.svg")).unwrap();
+    assert!(norms.contains("\nmm\n") && norms.contains("\ndeg\n"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--logs DIR`: hardware statistics beside the simulation's, the desired trajectory
+/// checked against every logged sample, hardware curves in the figures. The authors' logs
+/// are not shipped, so the test writes logs in their format: the experiment's own desired
+/// trajectory, and a measured pose 10 mm off it along x.
+#[test]
+fn track_with_hardware_logs() {
+    let dir = std::env::temp_dir().join(format!("udq-track-logs-{}", std::process::id()));
+    let logs = dir.join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    let mut cfg = udq::experiment::default_config_for("baxter_right").unwrap();
+    cfg.trajectory.duration = Some(3.0);
+    let files: Vec<(String, String)> = cfg.logs.clone().into_iter().collect();
+    assert_eq!(files.len(), 3);
+    let setup = udq::experiment::setup("baxter_right", common::model("baxter_right"), cfg).unwrap();
+    let mut csv = String::from("time,x_current,y_current,z_current,qw_current,qx_current,qy_current,qz_current,x_desired,y_desired,z_desired,qw_desired,qx_desired,qy_desired,qz_desired,normError,\n");
+    for k in 0..=400 {
+        let t = 0.05 * k as f64;
+        let x = setup.trajectory.sample(t).pose;
+        let (p, q) = (x.translation(), x.rotation());
+        csv.push_str(&format!(
+            "{t},{},{},{},{},{},{},{},{},{},{},{},{},{},{},0,\n",
+            p.x + 0.01,
+            p.y,
+            p.z,
+            q.w,
+            q.v.x,
+            q.v.y,
+            q.v.z,
+            p.x,
+            p.y,
+            p.z,
+            q.w,
+            q.v.x,
+            q.v.y,
+            q.v.z
+        ));
+    }
+    for (_, f) in &files {
+        std::fs::write(logs.join(f), &csv).unwrap();
+    }
+    let json = dir.join("t.json");
+    let o = udq()
+        .args(["track", "--duration", "3", "--logs"])
+        .arg(&logs)
+        .arg("--out")
+        .arg(&dir)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("over 401 samples: max 0.00 mm"), "{stdout}");
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("hardware RMSE pos"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let cells: Vec<&str> = row.split_whitespace().skip(3).collect();
+    assert_eq!(cells[..4], ["0.01000", "0.01000", "0.01000", "-"], "{row}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let h = &v["decoupled_opt"]["hardware"];
+    assert!((h["rmse_pos_m"].as_f64().unwrap() - 0.01).abs() < 1e-12);
+    assert!(h["rmse_orient_rad"].as_f64().unwrap() < 1e-6);
+    assert!(v["decoupled_matched"].get("hardware").is_none());
+    let norms = std::fs::read_to_string(dir.join("error_norms.svg")).unwrap();
+    assert!(norms.contains("coupled (hardware)"));
+    // a missing log is an error naming the file
+    std::fs::remove_file(logs.join(&files[0].1)).unwrap();
+    let o = udq()
+        .args(["track", "--duration", "1", "--no-plots", "--logs"])
+        .arg(&logs)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&files[0].1));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -192,7 +284,7 @@ fn paper_table_follows_the_recipe() {
     assert!((s.rmse_orient_rad - 0.1).abs() < 1e-12 && s.std_orient_rad < 1e-12);
     assert!(udq::paper::log_stats("time,x\n0,1\n", 0.0)
         .unwrap_err()
-        .contains("no column 'x_desired'"));
+        .contains("no column 'x_current'"));
 }
 
 #[test]
