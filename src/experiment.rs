@@ -597,6 +597,7 @@ pub fn run_with<K: Kinodynamics>(
         ctrl.set_lookahead(0.5 / cfg.control_rate)
             .map_err(|e| e.to_string())?;
     }
+    ctrl.set_gravity_compensated(cfg.plant.gravity_compensation);
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
     let dt = 1.0 / cfg.control_rate;
     let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
@@ -605,9 +606,11 @@ pub fn run_with<K: Kinodynamics>(
     // before the first tick takes effect the robot holds itself against gravity; the
     // torques in flight are a ring of `delay_ticks` buffers
     let mut hold = vec![0.0; n];
-    ctrl.kinodynamics()
-        .gravity(&setup.q_start, &mut hold)
-        .map_err(|e| e.to_string())?;
+    if !cfg.plant.gravity_compensation {
+        ctrl.kinodynamics()
+            .gravity(&setup.q_start, &mut hold)
+            .map_err(|e| e.to_string())?;
+    }
     let mut queue: VecDeque<Vec<f64>> = (0..cfg.plant.delay_ticks).map(|_| hold.clone()).collect();
     let mut tick = ctrl.new_tick();
     let mut applied = hold.clone();

@@ -36,6 +36,9 @@ enum Command {
     /// Each law over a grid of Kp at a fixed damping ratio: the orientation / position
     /// trade-off curves (table, JSON, sweep.svg).
     Sweep(SweepArgs),
+    /// Fit the plant's free parameters to one hardware log (the coupled run) and predict
+    /// the others' Table-1 rows with it (needs --logs).
+    Calibrate(CalibrateArgs),
     /// Table 1 from the authors' hardware logs (a folder with their three CSV files).
     PaperTable {
         #[arg(long)]
@@ -53,6 +56,100 @@ struct TuneArgs {
     /// Parallel simulations [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct CalibrateArgs {
+    #[command(flatten)]
+    track: TrackArgs,
+    /// The column whose log the fit uses; the other logged columns are held out.
+    #[arg(long, default_value = "coupled")]
+    fit: String,
+    /// Simulations the fit may run.
+    #[arg(long, default_value_t = 400)]
+    evaluations: usize,
+    /// Where to write the fitted plant (TOML; `udq track --plant FILE` reads it).
+    #[arg(long, default_value = "plant-fitted.toml")]
+    write: PathBuf,
+}
+
+fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
+    use udq::calibrate;
+    let t = &a.track;
+    let Some(dir) = &t.logs else {
+        return Err("udq calibrate needs --logs DIR (the hardware logs to fit)".into());
+    };
+    let (_, model) = udq::generated_robot(&t.robot)?;
+    let cfg = experiment_config(t)?;
+    let setup = udq::experiment::setup(&t.robot, model, cfg)?;
+    let cols = udq::track::columns(&setup.config, None);
+    let logged: Vec<(&udq::track::Column, udq::paper::HardwareLog)> = cols
+        .iter()
+        .filter_map(|c| setup.config.logs.get(c.key).map(|f| (c, f)))
+        .map(|(c, f)| udq::paper::read_log(&dir.join(f)).map(|l| (c, l)))
+        .collect::<Result<_, _>>()?;
+    let Some((fit_col, fit_log)) = logged.iter().find(|(c, _)| c.key == a.fit) else {
+        return Err(format!(
+            "--fit {}: the experiment has no log for that column",
+            a.fit
+        ));
+    };
+    eprintln!(
+        "udq calibrate: fitting {} plant parameters to the {} log ({} samples), at most {} simulations ...",
+        calibrate::PARAMETERS.len(),
+        fit_col.key,
+        fit_log.samples.len(),
+        a.evaluations
+    );
+    let base = setup.config.plant.clone();
+    let started = std::time::Instant::now();
+    let before = calibrate::cost(&setup, &base, fit_col.law, fit_log);
+    let mut f =
+        |x: &[f64]| calibrate::cost(&setup, &calibrate::plant_at(&base, x), fit_col.law, fit_log);
+    let (x, best, evals) =
+        calibrate::nelder_mead(&mut f, &calibrate::point_of(&base), a.evaluations);
+    let fitted = calibrate::plant_at(&base, &x);
+    println!(
+        "misfit to the {} log: {before:.4} with the experiment's plant, {best:.4} fitted ({evals} simulations, {:.0} s)",
+        fit_col.key,
+        started.elapsed().as_secs_f64()
+    );
+    for p in &calibrate::PARAMETERS {
+        println!(
+            "  {:<28} {:.4}  (range {} to {})",
+            p.name,
+            p.value(&fitted),
+            p.range.0,
+            p.range.1
+        );
+    }
+    let mut rows = Vec::new();
+    for (c, log) in &logged {
+        let mut s = setup.clone();
+        s.config.plant = fitted.clone();
+        let run = udq::experiment::run(&s, c.key, c.law, udq::experiment::Path::Generated)?;
+        rows.push(calibrate::Comparison {
+            key: c.key.to_string(),
+            fitted: c.key == fit_col.key,
+            hardware: log.stats(setup.config.transient)?,
+            simulated: udq::experiment::summarize(&run, setup.config.transient),
+        });
+    }
+    print!("{}", calibrate::comparison_table(&rows));
+    let text = format!(
+        "# The plant fitted by `udq calibrate --fit {}` to the {} hardware log only ({} simulations,\n# misfit {best:.4}, {before:.4} before); `udq track --plant FILE` runs it.\n{}",
+        a.fit,
+        fit_col.key,
+        evals,
+        toml::to_string(&fitted).map_err(|e| e.to_string())?
+    );
+    if let Some(d) = a.write.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(d).map_err(|e| e.to_string())?;
+    }
+    std::fs::write(&a.write, text)
+        .map_err(|e| format!("cannot write {}: {e}", a.write.display()))?;
+    println!("wrote the fitted plant to {}", a.write.display());
+    Ok(())
 }
 
 #[derive(Args)]
@@ -210,6 +307,10 @@ struct TrackArgs {
     /// figures, and their desired poses are checked against the experiment's trajectory.
     #[arg(long, value_name = "DIR")]
     logs: Option<PathBuf>,
+    /// A plant file (TOML, the keys of the config's [plant] table, as `udq calibrate`
+    /// writes it) that replaces the experiment's plant.
+    #[arg(long, value_name = "FILE")]
+    plant: Option<PathBuf>,
 }
 
 impl TrackArgs {
@@ -229,6 +330,11 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
         }
         None => udq::experiment::default_config_for(&a.robot)?,
     };
+    if let Some(p) = &a.plant {
+        let t =
+            std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        cfg.plant = toml::from_str(&t).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
     if a.ideal {
         cfg.plant = udq::runtime::sim::PlantConfig::ideal();
     }
@@ -681,6 +787,7 @@ fn main() -> ExitCode {
         Some(Command::Track(a)) => run_track(a),
         Some(Command::Tune(a)) => run_tune(a),
         Some(Command::Sweep(a)) => run_sweep(a),
+        Some(Command::Calibrate(a)) => run_calibrate(a),
         Some(Command::PaperTable { logs }) => {
             udq::paper::table_from_logs(logs).map(|t| print!("{t}"))
         }

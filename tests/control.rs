@@ -549,3 +549,65 @@ fn the_decoupled_orientation_stiffness_is_half_the_coupled_one() {
     .check()
     .is_err());
 }
+
+/// A plant that compensates gravity itself (Baxter's firmware): with an exact
+/// compensation model it holds any posture under zero command; the controller then
+/// commands RNEA minus its model's gravity; and a run with both tracks as well as without.
+#[test]
+fn gravity_compensation_by_the_plant() {
+    let model = common::model("baxter_right");
+    let q0 = [0.3, -0.6, 0.2, 1.2, -0.4, 0.8, 0.1];
+    let exact = PlantConfig {
+        gravity_compensation: true,
+        gravity_compensation_error: 0.0,
+        ..PlantConfig::ideal()
+    };
+    let mut plant = Plant::new(&model, exact, &q0);
+    for k in 0..200 {
+        plant
+            .step(&[0.0; 7], 0.005, 5, k, 0.005 * k as f64)
+            .unwrap();
+    }
+    let drift = plant
+        .q
+        .iter()
+        .zip(&q0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(drift < 1e-9, "{drift}");
+    // without the compensation the arm falls
+    let mut falls = Plant::new(&model, PlantConfig::ideal(), &q0);
+    falls.step(&[0.0; 7], 0.005, 5, 0, 0.0).unwrap();
+    assert!(falls.qd.iter().map(|v| v.abs()).fold(0.0, f64::max) > 1e-2);
+    // the command is RNEA - g
+    let s = baxter_setup(short_config(true));
+    let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
+    let red = Redundancy::new(s.q_start_on_path.clone());
+    let mut a =
+        ResolvedAcceleration::new(GenericChain::new(model.clone()), law, red.clone()).unwrap();
+    let mut b = ResolvedAcceleration::new(GenericChain::new(model.clone()), law, red).unwrap();
+    b.set_gravity_compensated(true);
+    assert!(b.gravity_compensated() && !a.gravity_compensated());
+    let (mut ta, mut tb) = (a.new_tick(), b.new_tick());
+    let qd = [0.05; 7];
+    let des = s.trajectory.sample(1.0);
+    a.tick(&q0, &qd, &des, &mut ta).unwrap();
+    b.tick(&q0, &qd, &des, &mut tb).unwrap();
+    let mut g = vec![0.0; 7];
+    GenericChain::new(model.clone())
+        .gravity(&q0, &mut g)
+        .unwrap();
+    for (i, gi) in g.iter().enumerate() {
+        let d = ta.tau_unclipped[i] - tb.tau_unclipped[i] - gi;
+        assert!(d.abs() < 1e-9, "joint {i}: {d}");
+    }
+    // closed loop, default plant with the compensation: tracks like the plain plant
+    let mut c = short_config(false);
+    c.plant.gravity_compensation = true;
+    let log = experiment::run(&baxter_setup(c), "c", law, DynPath::Generated).unwrap();
+    let sum = experiment::summarize(&log, 2.0);
+    assert!(
+        sum.rmse_pos_m < 0.01 && sum.rmse_orient_rad < 0.1,
+        "{sum:?}"
+    );
+}

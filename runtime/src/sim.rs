@@ -2,6 +2,7 @@
 //! optional model error, joint friction, encoder noise and actuation delay, so that a
 //! controller built on the nominal model meets a robot that is not quite that model.
 
+use crate::algebra::{RigidInertia, Sym3};
 use crate::generic::GenericChain;
 use crate::interface::Kinodynamics;
 use crate::model::ChainModel;
@@ -91,6 +92,19 @@ pub struct PlantConfig {
     /// torque: the finite torque bandwidth of series-elastic actuators such as Baxter's.
     pub actuator_time_constant: f64,
     pub seed: u64,
+    /// The plant compensates gravity itself, as Baxter's firmware does (and the paper's
+    /// controller relied on): it adds the gravity torque of its own model, whose masses
+    /// differ from the nominal ones by `U[-e, e]`, `e = gravity_compensation_error`, drawn
+    /// independently of the plant's. The controller then commands `RNEA - g` of its model
+    /// and its effort limits bound that command. Default off.
+    pub gravity_compensation: bool,
+    pub gravity_compensation_error: f64,
+    /// Coulomb friction (N m) of the last three joints (a wrist), where it differs from
+    /// `coulomb`; `None` (the default): `coulomb` everywhere.
+    pub coulomb_wrist: Option<f64>,
+    /// An unmodelled point mass (kg) at the tip frame's origin, carried by the plant only
+    /// (a gripper or tool the URDF and the gravity compensation do not know). Default 0.
+    pub payload_mass: f64,
 }
 
 impl Default for PlantConfig {
@@ -109,6 +123,10 @@ impl Default for PlantConfig {
             delay_ticks: 1,
             actuator_time_constant: ACTUATOR_LAG,
             seed: 2020,
+            gravity_compensation: false,
+            gravity_compensation_error: 0.05,
+            payload_mass: 0.0,
+            coulomb_wrist: None,
         }
     }
 }
@@ -126,6 +144,10 @@ impl PlantConfig {
             delay_ticks: 0,
             actuator_time_constant: 0.0,
             seed: 0,
+            gravity_compensation: false,
+            gravity_compensation_error: 0.0,
+            payload_mass: 0.0,
+            coulomb_wrist: None,
         }
     }
     pub fn is_ideal(&self) -> bool {
@@ -136,6 +158,9 @@ impl PlantConfig {
             && self.velocity_noise == 0.0
             && self.delay_ticks == 0
             && self.actuator_time_constant == 0.0
+            && (!self.gravity_compensation || self.gravity_compensation_error == 0.0)
+            && self.payload_mass == 0.0
+            && self.coulomb_wrist.unwrap_or(0.0) == 0.0
     }
 }
 
@@ -151,6 +176,9 @@ pub enum SimError {
 /// The simulated robot.
 pub struct Plant {
     chain: GenericChain,
+    /// The plant's own gravity compensation (its own model), if it has one.
+    firmware: Option<GenericChain>,
+    gravity: Vec<f64>,
     pub config: PlantConfig,
     rng: Rng,
     pub q: Vec<f64>,
@@ -168,8 +196,26 @@ impl Plant {
             let s = 1.0 + config.mass_error * (2.0 * rng.uniform() - 1.0);
             j.inertia = j.inertia.map(|v| v * s);
         }
+        if config.payload_mass != 0.0 {
+            let tip = model.params.tip.trans;
+            if let Some(last) = model.params.joints.last_mut() {
+                let point = RigidInertia::from_com(config.payload_mass, tip, Sym3::zeros());
+                last.inertia = last.inertia.add(&point);
+            }
+        }
+        let firmware = config.gravity_compensation.then(|| {
+            let mut fw_rng = Rng::new(config.seed ^ 0x6772_6176_6974_7900);
+            let mut fw = nominal.clone();
+            for j in &mut fw.params.joints {
+                let s = 1.0 + config.gravity_compensation_error * (2.0 * fw_rng.uniform() - 1.0);
+                j.inertia = j.inertia.map(|v| v * s);
+            }
+            GenericChain::new(fw)
+        });
         Self {
             chain: GenericChain::new(model),
+            firmware,
+            gravity: vec![0.0; q0.len()],
             config,
             rng,
             q: q0.to_vec(),
@@ -193,11 +239,24 @@ impl Plant {
         tau: &[f64],
         out: &mut [f64],
     ) -> Result<(), String> {
+        if let Some(fw) = &mut self.firmware {
+            fw.gravity(q, &mut self.gravity)
+                .map_err(|e| e.to_string())?;
+        }
         let c = &self.config;
+        let n = tau.len();
         let net: Vec<f64> = tau
             .iter()
             .zip(qd)
-            .map(|(t, v)| t - c.viscous * v - c.coulomb * (v / c.coulomb_velocity).tanh())
+            .zip(&self.gravity)
+            .enumerate()
+            .map(|(i, ((t, v), g))| {
+                let coulomb = match c.coulomb_wrist {
+                    Some(w) if i + 3 >= n => w,
+                    _ => c.coulomb,
+                };
+                t + g - c.viscous * v - coulomb * (v / c.coulomb_velocity).tanh()
+            })
             .collect();
         self.chain.aba(q, qd, &net, out).map_err(|e| e.to_string())
     }

@@ -163,6 +163,9 @@ pub struct ResolvedAcceleration<K> {
     effort: Vec<f64>,
     jac: Vec<f64>,
     qdd_0: Vec<f64>,
+    /// The plant compensates gravity itself: command `RNEA - g`.
+    gravity_compensated: bool,
+    gravity: Vec<f64>,
 }
 
 #[inline(always)]
@@ -196,7 +199,19 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             effort,
             jac: vec![0.0; 6 * n],
             qdd_0: vec![0.0; n],
+            gravity_compensated: false,
+            gravity: vec![0.0; n],
         })
+    }
+
+    /// Whether the plant compensates gravity itself (as Baxter's firmware does): the
+    /// command is then `RNEA(q, qd, qdd*) - g(q)` of the model, `M qdd* + C qd`, and the
+    /// effort limits bound that command. Default false.
+    pub fn set_gravity_compensated(&mut self, on: bool) {
+        self.gravity_compensated = on;
+    }
+    pub fn gravity_compensated(&self) -> bool {
+        self.gravity_compensated
     }
 
     pub fn dof(&self) -> usize {
@@ -348,6 +363,12 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         }
         self.kd
             .rnea(&out.dynamics_q, &out.dynamics_qd, &out.qdd, &mut out.tau)?;
+        if self.gravity_compensated {
+            self.kd.gravity(&out.dynamics_q, &mut self.gravity)?;
+            for (t, g) in out.tau.iter_mut().zip(&self.gravity) {
+                *t -= g;
+            }
+        }
         let mut clipped = 0;
         for ((t, u), &e) in out
             .tau
