@@ -143,7 +143,9 @@ fn svg(file: &Path, size: (u32, u32)) -> DrawingArea<SVGBackend<'_>, plotters::c
     SVGBackend::new(file, size).into_drawing_area()
 }
 
-/// Norms of all columns in two stacked panels, hardware first (underneath).
+/// Norms of all columns in two stacked panels, hardware first (underneath): the whole
+/// run on the left, `t >= transient` (the window of Table 1) on the right, where the
+/// start transient no longer sets the scale.
 #[allow(clippy::too_many_arguments)]
 fn norm_figure(
     file: &Path,
@@ -152,10 +154,11 @@ fn norm_figure(
     titles: [(&str, &str); 2],
     sim: [fn(&crate::experiment::Row) -> f64; 2],
     hard: [fn(&crate::paper::LogSample) -> f64; 2],
+    transient: f64,
 ) -> Result<(), String> {
-    let root = svg(file, (1100, 720));
+    let root = svg(file, (1400, 720));
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let grid = root.split_evenly((2, 1));
+    let grid = root.split_evenly((2, 2));
     for k in 0..2 {
         let mut curves = Vec::new();
         for (i, (l, h)) in logs.iter().zip(hw).enumerate() {
@@ -171,7 +174,21 @@ fn norm_figure(
         for (i, l) in logs.iter().enumerate() {
             curves.push(time_curve(l.name.clone(), sim_style(i), l, sim[k]));
         }
-        panel(&grid[k], titles[k].0, "t (s)", titles[k].1, &curves)?;
+        panel(&grid[2 * k], titles[k].0, "t (s)", titles[k].1, &curves)?;
+        let window: Vec<Curve> = curves
+            .into_iter()
+            .map(|c| Curve {
+                points: c.points.into_iter().filter(|p| p.0 >= transient).collect(),
+                ..c
+            })
+            .collect();
+        panel(
+            &grid[2 * k + 1],
+            &format!("{}, t >= {transient} s", titles[k].0),
+            "t (s)",
+            titles[k].1,
+            &window,
+        )?;
     }
     root.present().map_err(|e| e.to_string())
 }
@@ -232,6 +249,7 @@ pub fn figures(
         ],
         [|r| 1e3 * r.e_pos, |r| r.e_orient.to_degrees()],
         [|s| 1e3 * s.errors().0, |s| s.errors().1.to_degrees()],
+        setup.config.transient,
     )?;
     norm_figure(
         &out.join("velocity_error.svg"),
@@ -252,6 +270,7 @@ pub fn figures(
             |s| 1e3 * s.velocity_errors().0,
             |s| s.velocity_errors().1.to_degrees(),
         ],
+        setup.config.transient,
     )?;
     {
         let file = out.join("joint_torques.svg");
