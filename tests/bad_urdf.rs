@@ -301,3 +301,219 @@ fn error_messages_name_the_problem() {
         "the tip link 'hand' is not defined in the URDF"
     );
 }
+
+// ---- the whole link graph (not just the chain's path) ----
+
+#[test]
+fn a_closed_loop_is_not_a_tree() {
+    // base -> l1 -> l2 -> l3 -> base, and a branch from l1 to the tool: walking up from the
+    // tool reaches the base, but the loop makes the description no tree
+    let text = r#"<robot name="loop">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tool"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="b" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="c" type="revolute"><parent link="l2"/><child link="l3"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="d" type="fixed"><parent link="l3"/><child link="base"/></joint>
+  <joint name="t" type="revolute"><parent link="l1"/><child link="tool"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#;
+    let e = err(text, "base", "tool");
+    match &e {
+        ModelError::Cycle { links, joints } => {
+            for l in ["'base'", "'l1'", "'l2'", "'l3'"] {
+                assert!(links.contains(l), "{e}");
+            }
+            for j in ["'a'", "'b'", "'c'", "'d'"] {
+                assert!(joints.contains(j), "{e}");
+            }
+            assert!(!links.contains("tool"), "{e}");
+        }
+        _ => panic!("{e}"),
+    }
+    // a joint from a link to itself is a cycle of one
+    let e = err(
+        &arm(
+            "revolute",
+            LIMIT,
+            INERTIAL,
+            r#"<link name="x"/><joint name="self" type="fixed"><parent link="x"/><child link="x"/></joint>"#,
+        ),
+        "base",
+        "tool",
+    );
+    assert!(
+        matches!(&e, ModelError::Cycle { links, .. } if links == "'x'"),
+        "{e}"
+    );
+}
+
+#[test]
+fn duplicate_links_and_joints() {
+    let e = err(
+        &arm("revolute", LIMIT, INERTIAL, r#"<link name="l1"/>"#),
+        "base",
+        "tool",
+    );
+    assert!(
+        matches!(&e, ModelError::DuplicateLink { link } if link == "l1"),
+        "{e}"
+    );
+    let extra = r#"<link name="x"/><joint name="j1" type="fixed"><parent link="tool"/><child link="x"/></joint>"#;
+    let e = err(&arm("revolute", LIMIT, INERTIAL, extra), "base", "tool");
+    assert!(
+        matches!(&e, ModelError::DuplicateJoint { joint } if joint == "j1"),
+        "{e}"
+    );
+    assert_eq!(e.to_string(), "joint 'j1' is defined more than once");
+}
+
+#[test]
+fn more_than_one_root() {
+    let extra = r#"<link name="floating_a"/><link name="floating_b"/><link name="c"/>
+      <joint name="bc" type="fixed"><parent link="floating_b"/><child link="c"/></joint>"#;
+    let e = err(&arm("revolute", LIMIT, INERTIAL, extra), "base", "tool");
+    match &e {
+        ModelError::MultipleRoots { count, roots } => {
+            assert_eq!(*count, 3);
+            assert_eq!(roots, "'base', 'floating_a', 'floating_b'");
+        }
+        _ => panic!("{e}"),
+    }
+}
+
+#[test]
+fn a_joint_off_the_path_naming_a_missing_link() {
+    let extra = r#"<joint name="camera" type="fixed"><parent link="l1"/><child link="camera_link"/></joint>"#;
+    let e = err(&arm("revolute", LIMIT, INERTIAL, extra), "base", "tool");
+    assert!(
+        matches!(&e, ModelError::DanglingJoint { joint, role: "child", link } if joint == "camera" && link == "camera_link"),
+        "{e}"
+    );
+}
+
+// ---- bounded parsing ----
+
+use udq::runtime::model::{chain_from_urdf_file_with, chain_from_urdf_str_with};
+use udq::runtime::model::{UrdfOptions, XmlLimits};
+
+fn limited(text: &str, xml: XmlLimits) -> ModelError {
+    let opts = UrdfOptions {
+        xml,
+        ..UrdfOptions::default()
+    };
+    match chain_from_urdf_str_with(text, "base", "tool", &opts) {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn deep_nesting_is_refused_before_the_parser_sees_it() {
+    // 50,000 levels used to overflow the parser's stack and abort the process
+    let depth = 50_000;
+    let mut text = String::from("<robot name=\"deep\">\n<link name=\"base\"/>\n");
+    text.push_str(&"<a>".repeat(depth));
+    text.push_str(&"</a>".repeat(depth));
+    text.push_str("\n</robot>");
+    let e = err(&text, "base", "tool");
+    match &e {
+        ModelError::XmlLimit { what, limit, line } => {
+            assert_eq!(
+                (*what, *limit, *line),
+                ("levels of element nesting", 256, 3)
+            );
+        }
+        _ => panic!("{e}"),
+    }
+    assert!(
+        e.to_string().contains("256 levels of element nesting"),
+        "{e}"
+    );
+    // nesting at the limit is the parser's to judge (here: valid XML, not a valid chain)
+    let mut ok = String::from("<robot name=\"d\"><link name=\"base\"/><link name=\"tool\"/>");
+    ok.push_str(&"<a>".repeat(200));
+    ok.push_str(&"</a>".repeat(200));
+    ok.push_str("</robot>");
+    assert!(!matches!(
+        err(&ok, "base", "tool"),
+        ModelError::XmlLimit { .. }
+    ));
+}
+
+#[test]
+fn every_xml_limit_names_itself_and_its_line() {
+    let good = good();
+    let tight = |f: fn(&mut XmlLimits)| {
+        let mut l = XmlLimits::default();
+        f(&mut l);
+        l
+    };
+    let cases: [(XmlLimits, &str); 6] = [
+        (tight(|l| l.max_bytes = 100), "bytes of text"),
+        (tight(|l| l.max_depth = 2), "levels of element nesting"),
+        (tight(|l| l.max_elements = 10), "elements"),
+        (tight(|l| l.max_attributes = 3), "attributes on one element"),
+        (tight(|l| l.max_name_len = 4), "bytes in an element name"),
+        (
+            tight(|l| l.max_value_len = 3),
+            "bytes in an attribute value",
+        ),
+    ];
+    for (lim, what) in cases {
+        let e = limited(&good, lim);
+        assert!(
+            matches!(&e, ModelError::XmlLimit { what: w, .. } if *w == what),
+            "{what}: {e}"
+        );
+    }
+    // the default limits pass every bundled robot (and this one)
+    assert!(chain_from_urdf_str_with(&good, "base", "tool", &UrdfOptions::default()).is_ok());
+    // the line of the offending element: the 4th element (link l1) with at most 3 elements
+    let e = limited(&good, tight(|l| l.max_elements = 3));
+    assert!(matches!(e, ModelError::XmlLimit { line: 4, .. }), "{e}");
+    // comments, CDATA and declarations are not elements and may hold '<' and '>'
+    let commented = good.replace(
+        "<robot name=\"t\">",
+        "<robot name=\"t\"><!-- <a><b><c> --><![CDATA[<x><y>]]><?pi <z>?>",
+    );
+    assert!(chain_from_urdf_str_with(
+        &commented,
+        "base",
+        "tool",
+        &UrdfOptions {
+            xml: tight(|l| l.max_depth = 4),
+            ..UrdfOptions::default()
+        }
+    )
+    .is_ok());
+    // a quoted '>' does not end a tag
+    let quoted = good.replace("<robot name=\"t\">", "<robot name=\"a>b\">");
+    assert!(chain_from_urdf_str(&quoted, "base", "tool").is_ok());
+}
+
+#[test]
+fn an_oversized_file_is_refused_unread() {
+    let dir = std::env::temp_dir().join(format!("udq-bad-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("big.urdf");
+    std::fs::write(&p, good()).unwrap();
+    let opts = UrdfOptions {
+        xml: XmlLimits {
+            max_bytes: 200,
+            ..XmlLimits::default()
+        },
+        ..UrdfOptions::default()
+    };
+    let e = chain_from_urdf_file_with(&p, "base", "tool", &opts).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ModelError::XmlLimit {
+                what: "bytes of text",
+                limit: 200,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -193,6 +193,7 @@ impl RobotEntry {
             &self.tip,
             &UrdfOptions {
                 snap_angles: self.snap_angles,
+                ..UrdfOptions::default()
             },
         )
     }

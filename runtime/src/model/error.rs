@@ -14,6 +14,12 @@ pub enum ModelError {
     },
     #[error("malformed URDF: {0}")]
     Parse(String),
+    #[error("the URDF passes the limit of {limit} {what} (at line {line}); real robot descriptions stay far below it (UrdfOptions::xml raises it)")]
+    XmlLimit {
+        what: &'static str,
+        limit: usize,
+        line: usize,
+    },
     #[error("the {role} link '{link}' is not defined in the URDF")]
     UnknownLink { role: &'static str, link: String },
     #[error(
@@ -30,6 +36,14 @@ pub enum ModelError {
         first: String,
         second: String,
     },
+    #[error("link '{link}' is defined more than once")]
+    DuplicateLink { link: String },
+    #[error("joint '{joint}' is defined more than once")]
+    DuplicateJoint { joint: String },
+    #[error("the links {links} form a cycle (through the joints {joints}): a URDF must be a tree")]
+    Cycle { links: String, joints: String },
+    #[error("the URDF has {count} root links ({roots}): a URDF must be one tree")]
+    MultipleRoots { count: usize, roots: String },
     #[error("the tip link '{tip}' is not below the base link '{base}' in the URDF tree")]
     TipNotBelowBase { base: String, tip: String },
     #[error("joint '{joint}' on the path from base to tip is {kind}; only revolute, continuous, prismatic and fixed joints can be in a serial chain")]

@@ -8,6 +8,8 @@ pub mod error;
 pub mod joint;
 #[cfg(feature = "std")]
 pub mod urdf;
+#[cfg(feature = "std")]
+pub mod xml_limits;
 
 #[cfg(feature = "std")]
 pub use chain::{
@@ -23,3 +25,5 @@ pub use urdf::{
     chain_from_robot, chain_from_robot_with, chain_from_urdf_file, chain_from_urdf_file_with,
     chain_from_urdf_str, chain_from_urdf_str_with, UrdfOptions, GRAVITY,
 };
+#[cfg(feature = "std")]
+pub use xml_limits::XmlLimits;

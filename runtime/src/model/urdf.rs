@@ -12,6 +12,7 @@ use super::chain::{
     QUARTER_TURN_SNAP,
 };
 use super::error::ModelError;
+use super::xml_limits::{self, XmlLimits};
 use crate::algebra::{RigidInertia, Sym3, Transform, Vec3};
 use std::collections::{HashMap, VecDeque};
 use std::path::Path;
@@ -22,6 +23,9 @@ pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// How the URDF is read.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UrdfOptions {
+    /// Bounds on the XML checked before parsing ([`XmlLimits`]; the defaults are far above
+    /// any real robot).
+    pub xml: XmlLimits,
     /// Take every `<origin rpy>` angle within this distance (rad) of a multiple of pi/2 as
     /// exactly that multiple, so that the rotations between frames have exact zeros for
     /// the code generator to fold (Baxter writes quarter turns as `1.57079632679`, 4.9e-12
@@ -53,6 +57,16 @@ pub fn chain_from_urdf_file_with(
     opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
     let path = path.as_ref();
+    // refuse an oversized file before reading it
+    if let Ok(meta) = std::fs::metadata(path) {
+        if meta.len() > opts.xml.max_bytes as u64 {
+            return Err(ModelError::XmlLimit {
+                what: "bytes of text",
+                limit: opts.xml.max_bytes,
+                line: 1,
+            });
+        }
+    }
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
         source,
@@ -72,6 +86,7 @@ pub fn chain_from_urdf_str_with(
     tip: &str,
     opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
+    xml_limits::check(text, &opts.xml)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse(e.to_string()))?;
     chain_from_robot_with(&robot, base, tip, opts)
 }
@@ -146,6 +161,113 @@ pub fn chain_from_robot(
     chain_from_robot_with(robot, base, tip, &UrdfOptions::default())
 }
 
+/// Names, listed for an error: at most ten, then how many more.
+fn listed(names: &[&str]) -> String {
+    let mut s = names
+        .iter()
+        .take(10)
+        .map(|n| format!("'{n}'"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if names.len() > 10 {
+        s.push_str(&format!(" and {} more", names.len() - 10));
+    }
+    s
+}
+
+/// Checks the whole link graph, not just the path the chain takes: unique link and
+/// joint names, every joint's links defined, one parent per link, no cycle, one root.
+/// Linear in the size of the description.
+pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
+    let mut links: HashMap<&str, usize> = HashMap::with_capacity(robot.links.len());
+    for (i, l) in robot.links.iter().enumerate() {
+        if links.insert(l.name.as_str(), i).is_some() {
+            return Err(ModelError::DuplicateLink {
+                link: l.name.clone(),
+            });
+        }
+    }
+    let mut joint_names = std::collections::HashSet::with_capacity(robot.joints.len());
+    for j in &robot.joints {
+        if !joint_names.insert(j.name.as_str()) {
+            return Err(ModelError::DuplicateJoint {
+                joint: j.name.clone(),
+            });
+        }
+    }
+    let mut parent_of: HashMap<&str, (usize, &str)> = HashMap::with_capacity(robot.joints.len());
+    for (ji, j) in robot.joints.iter().enumerate() {
+        for (role, l) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains_key(l.as_str()) {
+                return Err(ModelError::DanglingJoint {
+                    joint: j.name.clone(),
+                    role,
+                    link: l.clone(),
+                });
+            }
+        }
+        if let Some(&(prev, _)) = parent_of.get(j.child.link.as_str()) {
+            return Err(ModelError::NotATree {
+                link: j.child.link.clone(),
+                first: robot.joints[prev].name.clone(),
+                second: j.name.clone(),
+            });
+        }
+        parent_of.insert(j.child.link.as_str(), (ji, j.parent.link.as_str()));
+    }
+    // cycles: walk up from every link; 1 = on the current walk, 2 = known to reach a root
+    let mut state: HashMap<&str, u8> = HashMap::with_capacity(robot.links.len());
+    for l in &robot.links {
+        let mut walk: Vec<&str> = Vec::new();
+        let mut cur = l.name.as_str();
+        loop {
+            match state.get(cur) {
+                Some(2) => break,
+                Some(_) => {
+                    // `cur` is on this walk: the links from it on form a cycle
+                    let start = walk.iter().position(|&x| x == cur).unwrap_or(0);
+                    let cycle: Vec<&str> = walk[start..].to_vec();
+                    let joints: Vec<&str> = cycle
+                        .iter()
+                        .filter_map(|c| {
+                            parent_of
+                                .get(c)
+                                .map(|&(ji, _)| robot.joints[ji].name.as_str())
+                        })
+                        .collect();
+                    return Err(ModelError::Cycle {
+                        links: listed(&cycle),
+                        joints: listed(&joints),
+                    });
+                }
+                None => {}
+            }
+            state.insert(cur, 1);
+            walk.push(cur);
+            match parent_of.get(cur) {
+                Some(&(_, parent)) => cur = parent,
+                None => break,
+            }
+        }
+        for w in walk {
+            state.insert(w, 2);
+        }
+    }
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !parent_of.contains_key(l))
+        .collect();
+    if roots.len() > 1 {
+        return Err(ModelError::MultipleRoots {
+            count: roots.len(),
+            roots: listed(&roots),
+        });
+    }
+    Ok(())
+}
+
 /// [`chain_from_robot`] with reading options.
 pub fn chain_from_robot_with(
     robot: &urdf_rs::Robot,
@@ -153,6 +275,7 @@ pub fn chain_from_robot_with(
     tip: &str,
     opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
+    validate_tree(robot)?;
     let links: HashMap<&str, usize> = robot
         .links
         .iter()
