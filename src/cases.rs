@@ -164,10 +164,13 @@ impl CaseInput {
     }
 }
 
-/// Every output key of the reference format for one case, in [`output_keys`] order.
+/// Every output key of the reference format for one case that could be computed, in
+/// [`output_keys`] order, and the functions that could not, with why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseOutput {
     pub values: Vec<(&'static str, Value)>,
+    /// `(function, its keys, the error)` for each function that failed at this case.
+    pub failed: Vec<(&'static str, Vec<&'static str>, EvalError)>,
 }
 
 impl CaseOutput {
@@ -204,10 +207,13 @@ pub fn output_keys() -> Vec<&'static str> {
 }
 
 /// Evaluates every quantity of the format at one case: each function of the table with an
-/// output the format has a key for.
-pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> Result<CaseOutput, EvalError> {
+/// output the format has a key for. A function that fails (forward dynamics of a
+/// kinematics-only chain, say) leaves its keys out and is listed in `failed`; the others
+/// are still computed.
+pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> CaseOutput {
     let n = kd.dof();
     let mut values = Vec::new();
+    let mut failed = Vec::new();
     for f in FUNCTIONS
         .iter()
         .filter(|f| f.outputs.iter().any(|o| o.case_key.is_some()))
@@ -219,7 +225,11 @@ pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> Result<CaseOutput, 
             .map(|o| vec![0.0; o.shape.len(n)])
             .collect();
         let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
-        kd.eval(f.id, &inputs, &mut refs)?;
+        if let Err(e) = kd.eval(f.id, &inputs, &mut refs) {
+            let keys = f.outputs.iter().filter_map(|o| o.case_key).collect();
+            failed.push((f.name, keys, e));
+            continue;
+        }
         for (o, v) in f.outputs.iter().zip(&out) {
             let Some(key) = o.case_key else { continue };
             let value = match o.shape {
@@ -241,19 +251,74 @@ pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> Result<CaseOutput, 
             values.push((key, value));
         }
     }
-    Ok(CaseOutput { values })
+    CaseOutput { values, failed }
 }
 
-/// Evaluates all cases, naming the failing case on error.
-pub fn evaluate_all(
+/// Evaluates all cases. Unlike [`evaluate_all_or_fail`], a function that fails leaves its
+/// keys out of that case and is reported in the case's `failed` list.
+pub fn evaluate_all(kd: &mut dyn Kinodynamics, cases: &[CaseInput]) -> Vec<CaseOutput> {
+    cases.iter().map(|c| evaluate(kd, c)).collect()
+}
+
+/// Evaluates all cases, naming the first case and function that failed.
+pub fn evaluate_all_or_fail(
     kd: &mut dyn Kinodynamics,
     cases: &[CaseInput],
 ) -> Result<Vec<CaseOutput>, CasesError> {
-    cases
-        .iter()
-        .enumerate()
-        .map(|(case, c)| evaluate(kd, c).map_err(|source| CasesError::Eval { case, source }))
+    let out = evaluate_all(kd, cases);
+    for (case, o) in out.iter().enumerate() {
+        if let Some((_, _, e)) = o.failed.first() {
+            return Err(CasesError::Eval {
+                case,
+                source: e.clone(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// What could not be computed, one line per function: its keys, in how many cases, and
+/// the first error, with joint numbers turned into the chain's joint names.
+pub fn failure_report(kd: &dyn Kinodynamics, outputs: &[CaseOutput]) -> Vec<String> {
+    let mut lines: Vec<(&str, Vec<&str>, usize, usize, String)> = Vec::new();
+    for (case, o) in outputs.iter().enumerate() {
+        for (f, keys, e) in &o.failed {
+            match lines.iter_mut().find(|l| l.0 == *f) {
+                Some(l) => l.2 += 1,
+                None => lines.push((f, keys.clone(), 1, case, describe(kd, e))),
+            }
+        }
+    }
+    lines
+        .into_iter()
+        .map(|(f, keys, count, first, why)| {
+            format!(
+                "not written: {} ({f}) in {count} of {} cases (first: case {first}): {why}",
+                keys.join(", "),
+                outputs.len()
+            )
+        })
         .collect()
+}
+
+/// An evaluation error in words, naming joints by name.
+pub fn describe(kd: &dyn Kinodynamics, e: &EvalError) -> String {
+    match e {
+        EvalError::Massless {
+            function,
+            first_joint,
+            dof,
+        } => {
+            let names: Vec<String> = (*first_joint..*dof)
+                .map(|i| format!("'{}'", kd.joint_name(i)))
+                .collect();
+            format!(
+                "{function}: the bodies moved by joints {} have no mass or inertia, so the mass matrix is singular (a kinematics-only URDF?)",
+                names.join(", ")
+            )
+        }
+        other => other.to_string(),
+    }
 }
 
 fn finite_or_null(x: f64) -> Value {

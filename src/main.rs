@@ -671,7 +671,11 @@ fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
     let (doc, inputs) = cases::parse_cases(&text, model.dof())
         .map_err(|e| format!("{}: {e}", a.cases.display()))?;
     let robot = doc["robot"].as_str().map(str::to_owned).unwrap_or(name);
-    let outputs = cases::evaluate_all(kd.as_mut(), &inputs).map_err(|e| e.to_string())?;
+    let outputs = cases::evaluate_all(kd.as_mut(), &inputs);
+    let failures = cases::failure_report(kd.as_ref(), &outputs);
+    for f in &failures {
+        eprintln!("udq eval: {f}");
+    }
     let out = cases::to_json(&robot, &file, &model, &inputs, &outputs);
     if verify {
         let diffs = cases::compare(&out, &doc);
@@ -697,18 +701,28 @@ fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
             return Err(format!("largest difference {worst:.3e} exceeds {tol:e}"));
         }
         println!("all within {tol:e}");
-        return Ok(());
+        return failures_to_result(&failures);
     }
     let s = serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?;
     match &a.out {
         Some(p) => {
-            std::fs::write(p, s + "\n").map_err(|e| format!("cannot write {}: {e}", p.display()))
+            std::fs::write(p, s + "\n").map_err(|e| format!("cannot write {}: {e}", p.display()))?
         }
-        None => {
-            println!("{s}");
-            Ok(())
-        }
+        None => println!("{s}"),
     }
+    failures_to_result(&failures)
+}
+
+/// Every key that could be computed is written, each function that could not be has been
+/// reported on stderr, and then the exit status is non-zero.
+fn failures_to_result(failures: &[String]) -> Result<(), String> {
+    if failures.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "{} function(s) could not be evaluated; every other key was written",
+        failures.len()
+    ))
 }
 
 fn run_robots() -> Result<(), String> {

@@ -178,3 +178,55 @@ fn cli_reports_bad_cases_file() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A kinematics-only URDF (no inertias): `udq eval` writes every key it can (pose,
+/// Jacobians, and the dynamics that need no inverse, zero for a massless chain), says on
+/// stderr which it could not and why, naming the massless bodies, and exits non-zero with
+/// a valid JSON file holding the computed keys.
+#[test]
+fn eval_on_a_kinematics_only_urdf_writes_what_it_can() {
+    let dir = std::env::temp_dir().join(format!("udq-eval-massless-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = dir.join("cases.json");
+    std::fs::write(
+        &cases,
+        r#"{"cases": [{"q": [0.4, -0.7], "qd": [0.2, 0.5], "qdd": [1, 2], "tau_in": [1, 1]},
+                      {"q": [0, 0], "qd": [0, 0], "qdd": [0, 0], "tau_in": [0, 0]}]}"#,
+    )
+    .unwrap();
+    let out = dir.join("out.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_udq"))
+        .args(["eval", "--base", "base", "--tip", "tool", "--urdf"])
+        .arg(common::repo().join("codegen/tests/data/massless_arm.urdf"))
+        .arg("--cases")
+        .arg(&cases)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "a missing key is a failure");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("not written: qdd_aba (aba) in 2 of 2 cases")
+            && stderr.contains("'shoulder', 'elbow' have no mass or inertia"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap())
+        .expect("the file is valid JSON");
+    let c0 = &v["cases"][0];
+    for key in [
+        "pose_udq",
+        "pose_matrix",
+        "jacobian",
+        "jacobian_dot",
+        "jdot_qd",
+        "tau",
+        "mass_matrix",
+        "gravity_torque",
+    ] {
+        assert!(c0.get(key).is_some(), "{key} missing");
+    }
+    assert!(c0.get("qdd_aba").is_none());
+    assert_eq!(c0["tau"], serde_json::json!([0.0, 0.0]));
+    std::fs::remove_dir_all(&dir).ok();
+}

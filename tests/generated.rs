@@ -50,7 +50,7 @@ fn generated_code_matches_pinocchio() {
         let text = std::fs::read_to_string(common::repo().join(format!("tests/data/{robot}.json")))
             .unwrap();
         let (doc, inputs) = cases::parse_cases(&text, kd.dof()).unwrap();
-        let outputs = cases::evaluate_all(kd.as_mut(), &inputs).unwrap();
+        let outputs = cases::evaluate_all_or_fail(kd.as_mut(), &inputs).unwrap();
         let out = cases::to_json(robot, "x", &model, &inputs, &outputs);
         let diffs = cases::compare(&out, &doc);
         assert_eq!(diffs.len(), cases::output_keys().len());

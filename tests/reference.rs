@@ -21,7 +21,7 @@ fn check(robot: &str) {
         .collect();
     assert_eq!(names, model.joint_names());
     let mut chain = GenericChain::new(model.clone());
-    let outputs = cases::evaluate_all(&mut chain, &inputs).unwrap();
+    let outputs = cases::evaluate_all_or_fail(&mut chain, &inputs).unwrap();
     let out = cases::to_json(robot, "x.urdf", &model, &inputs, &outputs);
     let diffs = cases::compare(&out, &doc);
     let keys: Vec<&str> = diffs.iter().map(|(k, _)| *k).collect();
@@ -75,7 +75,7 @@ fn comparison_detects_a_wrong_value() {
     let text = std::fs::read_to_string(common::repo().join("tests/data/ur5.json")).unwrap();
     let (mut doc, inputs) = cases::parse_cases(&text, model.dof()).unwrap();
     let mut chain = GenericChain::new(model.clone());
-    let outputs = cases::evaluate_all(&mut chain, &inputs).unwrap();
+    let outputs = cases::evaluate_all_or_fail(&mut chain, &inputs).unwrap();
     let out = cases::to_json("ur5", "ur5.urdf", &model, &inputs, &outputs);
     let t = doc["cases"][3]["tau"][2].as_f64().unwrap();
     doc["cases"][3]["tau"][2] = serde_json::json!(t + 1e-6);

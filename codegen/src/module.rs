@@ -116,6 +116,14 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
         .iter()
         .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
         .collect();
+    let name = f.name;
+    let massless = f.singular.map(|_| {
+        quote! {
+            if let Some(first_joint) = MASSLESS_FROM {
+                return Err(#rt::EvalError::Massless { function: #name, first_joint, dof: DOF });
+            }
+        }
+    });
     let check = f.singular.map(|what| {
         quote! {
             if !(#(#outs.iter().all(|v| v.is_finite()))&&*) {
@@ -130,6 +138,7 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
             };
             #(let #ins = #rt::input_array::<#nl>(#in_names, #ins)?;)*
             #(let #outs = #rt::output_array::<#out_lens>(#out_names, #outs)?;)*
+            #massless
             #fname(#(#ins,)* #(#outs),*);
             #check
         }
@@ -333,6 +342,13 @@ pub fn generate_module_with(
         .collect();
     let limits = limits_tokens(model, rt);
     let model_const = model_tokens(model, rt);
+    let massless = match model.massless_from() {
+        Some(k) => {
+            let k = proc_macro2::Literal::usize_unsuffixed(k);
+            quote!(Some(#k))
+        }
+        None => quote!(None),
+    };
     let count_tokens = |c: &OpCount| count_tokens(c, rt);
     let per_fn: Vec<TokenStream> = op_counts
         .iter()
@@ -404,6 +420,10 @@ pub fn generate_module_with(
         /// parameters), as data: `ChainModel::from_const(&MODEL)` is the generic path's
         /// model of the same chain.
         pub const MODEL: #rt::ConstChain = #model_const;
+        /// The first joint from which every body outward has no mass or inertia (`None`:
+        /// the mass matrix is regular); forward dynamics then returns
+        /// `EvalError::Massless`.
+        pub const MASSLESS_FROM: Option<usize> = #massless;
         #(#per_fn)*
         /// Operation count of every generated function.
         pub const OP_COUNTS: [(&str, #rt::OpCount); #n_fns] = [#(#table),*];

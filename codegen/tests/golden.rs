@@ -12,14 +12,19 @@ mod two_link {
     include!("data/two_link.rs");
 }
 
+#[allow(clippy::all, dead_code)]
+mod massless_arm {
+    include!("data/massless_arm.rs");
+}
+
 fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
 }
 
-fn generate(dir: &Path) -> String {
+fn generate_robot(dir: &Path, name: &str) -> String {
     let g = udq_codegen::configure()
         .base_dir(dir)
-        .robot("two_link", "two_link.urdf", "base", "tool")
+        .robot(name, format!("{name}.urdf"), "base", "tool")
         .emit_rerun_if_changed(false)
         .generate()
         .unwrap();
@@ -28,8 +33,17 @@ fn generate(dir: &Path) -> String {
 
 #[test]
 fn the_small_arm_generates_the_expected_module() {
-    let code = generate(&data());
-    let golden = data().join("two_link.rs");
+    compare_with_golden("two_link");
+}
+
+#[test]
+fn the_kinematics_only_arm_generates_the_expected_module() {
+    compare_with_golden("massless_arm");
+}
+
+fn compare_with_golden(name: &str) {
+    let code = generate_robot(&data(), name);
+    let golden = data().join(format!("{name}.rs"));
     if std::env::var_os("UDQ_BLESS").is_some() {
         std::fs::write(&golden, &code).unwrap();
     }
@@ -41,7 +55,7 @@ fn the_small_arm_generates_the_expected_module() {
             .position(|(a, b)| a != b)
             .unwrap_or(code.lines().count().min(expected.lines().count()));
         panic!(
-            "generated module differs from tests/data/two_link.rs at line {}:\n  got:      {:?}\n  expected: {:?}\n(UDQ_BLESS=1 accepts it)",
+            "generated module differs from tests/data/{name}.rs at line {}:\n  got:      {:?}\n  expected: {:?}\n(UDQ_BLESS=1 accepts it)",
             line + 1,
             code.lines().nth(line),
             expected.lines().nth(line)
@@ -158,4 +172,57 @@ fn builder_errors_name_the_robot_and_the_problem() {
         .generate()
         .unwrap_err();
     assert!(e.to_string().contains("snap_angles"), "{e}");
+}
+
+/// A kinematics-only URDF (no `<inertial>` anywhere): the generator emits its kinematics,
+/// equal to the generic path's; forward dynamics reports the massless bodies on both
+/// paths, with the same typed error; the dynamics that need no inverse (RNEA, M, h, g)
+/// are the zeros they are for a massless chain.
+#[test]
+fn a_kinematics_only_arm_has_kinematics_and_names_its_massless_bodies() {
+    use udq_runtime::{EvalError, FunctionId};
+    let model =
+        udq_runtime::model::chain_from_urdf_file(data().join("massless_arm.urdf"), "base", "tool")
+            .unwrap();
+    assert_eq!(model.massless_from(), Some(0));
+    assert_eq!(massless_arm::MASSLESS_FROM, Some(0));
+    let mut generic = GenericChain::new(model);
+    let mut gen = massless_arm::Robot;
+    let (q, qd) = ([0.4, -0.7], [0.2, 0.5]);
+    let (x, y) = (gen.fk(&q).unwrap(), generic.fk(&q).unwrap());
+    for (u, v) in x.to_array().iter().zip(y.to_array()) {
+        assert!((u - v).abs() <= 1e-14);
+    }
+    // the tip: the shoulder 0.3 m up, the elbow 0.4 m out, the tool 0.3 m beyond it
+    let p = x.translation();
+    let reach = 0.4 + 0.3 * (-0.7f64).cos();
+    assert!((p.x - reach * 0.4f64.cos()).abs() < 1e-12, "{p:?}");
+    assert!((p.z - (0.3 - 0.3 * (-0.7f64).sin())).abs() < 1e-12, "{p:?}");
+    let (mut ja, mut jb) = ([0.0; 12], [0.0; 12]);
+    gen.jacobian(&q, &mut ja).unwrap();
+    generic.jacobian(&q, &mut jb).unwrap();
+    assert!(ja.iter().zip(&jb).all(|(a, b)| (a - b).abs() <= 1e-14));
+    let expected = EvalError::Massless {
+        function: "aba",
+        first_joint: 0,
+        dof: 2,
+    };
+    let mut qdd = [0.0; 2];
+    assert_eq!(
+        gen.aba(&q, &qd, &[1.0, 1.0], &mut qdd).unwrap_err(),
+        expected
+    );
+    assert_eq!(
+        generic.aba(&q, &qd, &[1.0, 1.0], &mut qdd).unwrap_err(),
+        expected
+    );
+    assert!(expected.to_string().contains("joints 0 to 1"), "{expected}");
+    let mut tau = [1.0; 2];
+    gen.rnea(&q, &qd, &[1.0, 2.0], &mut tau).unwrap();
+    assert_eq!(tau, [0.0, 0.0]);
+    let mut out = [f64::NAN; 4];
+    generic
+        .eval(FunctionId::MassMatrix, &[&q], &mut [&mut out])
+        .unwrap();
+    assert_eq!(out, [0.0; 4]);
 }

@@ -12,13 +12,19 @@ use std::sync::Arc;
 pub struct GenericChain {
     model: Arc<ChainModel>,
     ws: Workspace<f64>,
+    massless_from: Option<usize>,
 }
 
 impl GenericChain {
     pub fn new(model: impl Into<Arc<ChainModel>>) -> Self {
         let model = model.into();
         let ws = Workspace::new(&model.params);
-        Self { model, ws }
+        let massless_from = model.massless_from();
+        Self {
+            model,
+            ws,
+            massless_from,
+        }
     }
     pub fn model(&self) -> &ChainModel {
         &self.model
@@ -52,6 +58,13 @@ impl Kinodynamics for GenericChain {
     ) -> Result<(), EvalError> {
         let spec = f.spec();
         spec.check_arguments(self.model.dof(), inputs, outputs)?;
+        if let (Some(_), Some(first)) = (spec.singular, self.massless_from) {
+            return Err(EvalError::Massless {
+                function: spec.name,
+                first_joint: first,
+                dof: self.model.dof(),
+            });
+        }
         evaluate(f, &self.model.params, &mut self.ws, inputs, outputs);
         spec.check_outputs(outputs)
     }

@@ -22,6 +22,13 @@ pub enum EvalError {
     Singular {
         what: &'static str,
     },
+    /// Forward dynamics of a chain whose bodies from joint `first_joint` outward have no
+    /// mass or inertia (a kinematics-only description): the mass matrix is singular.
+    Massless {
+        function: &'static str,
+        first_joint: usize,
+        dof: usize,
+    },
     /// A call through [`Kinodynamics::eval`] with the wrong number of input or output
     /// arrays: `(expected, got)` of each.
     Arity {
@@ -45,6 +52,15 @@ impl core::fmt::Display for EvalError {
             EvalError::Singular { what } => write!(
                 f,
                 "{what}: the result is not finite (a body with no inertia about its joint axis makes the mass matrix singular)"
+            ),
+            EvalError::Massless {
+                function,
+                first_joint,
+                dof,
+            } => write!(
+                f,
+                "{function}: the bodies of joints {first_joint} to {} (of {dof}) have no mass or inertia, so the mass matrix is singular (a kinematics-only URDF?)",
+                dof.saturating_sub(1)
             ),
             EvalError::Arity {
                 function,

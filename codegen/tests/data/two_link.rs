@@ -187,6 +187,10 @@ pub const MODEL: udq_runtime::ConstChain = udq_runtime::ConstChain {
     ],
     links_fixed_to_base: &["base"],
 };
+/// The first joint from which every body outward has no mass or inertia (`None`:
+/// the mass matrix is regular); forward dynamics then returns
+/// `EvalError::Massless`.
+pub const MASSLESS_FROM: Option<usize> = None;
 ///Operation count of [`fk`].
 pub const FK_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     adds: 36usize,
@@ -1022,6 +1026,13 @@ impl udq_runtime::Kinodynamics for Robot {
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let tau = udq_runtime::input_array::<2>("tau", tau)?;
                 let o0 = udq_runtime::output_array::<2>("qdd", o0)?;
+                if let Some(first_joint) = MASSLESS_FROM {
+                    return Err(udq_runtime::EvalError::Massless {
+                        function: "aba",
+                        first_joint,
+                        dof: DOF,
+                    });
+                }
                 aba(q, qd, tau, o0);
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {

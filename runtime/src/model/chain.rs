@@ -216,4 +216,26 @@ impl ChainModel {
     pub fn joint_names(&self) -> Vec<&str> {
         self.joints.iter().map(|j| j.name.as_str()).collect()
     }
+    /// The first joint from which every body outward has neither mass nor inertia (a
+    /// kinematics-only URDF: from joint 0). Each such joint's row of the mass matrix is
+    /// zero, so `M(q)` is singular at every `q` and forward dynamics is undefined.
+    pub fn massless_from(&self) -> Option<usize> {
+        let params = &self.params;
+        let is_massless = |i: &crate::algebra::RigidInertia<f64>| {
+            let o = &i.i_o;
+            i.mass == 0.0
+                && [i.h.x, i.h.y, i.h.z, o.xx, o.yy, o.zz, o.xy, o.xz, o.yz]
+                    .iter()
+                    .all(|v| *v == 0.0)
+        };
+        let mut first = None;
+        for (k, j) in params.joints.iter().enumerate().rev() {
+            if is_massless(&j.inertia) {
+                first = Some(k);
+            } else {
+                break;
+            }
+        }
+        first
+    }
 }
