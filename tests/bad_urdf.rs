@@ -517,3 +517,25 @@ fn an_oversized_file_is_refused_unread() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Found by fuzzing (`fuzz/`, target urdf_raw): the XML library behind urdf-rs panicked
+/// ("No namespace prefix bound") on a declaration of the reserved prefix `xmlns`. Now a
+/// typed error; and namespace variants around it are errors or models, never panics.
+#[test]
+fn fuzz_regression_reserved_namespace_prefix() {
+    let e = err(r#"<r xmlns:xmlns="t"/>"#, "base", "tool");
+    assert!(
+        matches!(&e, ModelError::Parse(m) if m.contains("reserved namespace prefix 'xmlns'")),
+        "{e}"
+    );
+    for text in [
+        r#"<robot xmlns:xmlns = "t" name="x"/>"#,
+        r#"<robot name="x" xmlns:a="u"><link a:b="c" name="base"/><link name="tool"/></robot>"#,
+        r#"<robot name="x"><link q:b="c" name="base"/></robot>"#,
+        r#"<robot name="x" xmlns="u" xmlns:xml="v"><link name="base"/></robot>"#,
+        r#"<a:robot xmlns:a="u" name="x"/>"#,
+    ] {
+        let r = std::panic::catch_unwind(|| chain_from_urdf_str(text, "base", "tool"));
+        assert!(matches!(r, Ok(Err(_))), "{text}: {r:?}");
+    }
+}

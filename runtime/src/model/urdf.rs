@@ -87,7 +87,18 @@ pub fn chain_from_urdf_str_with(
     opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
     xml_limits::check(text, &opts.xml)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse(e.to_string()))?;
+    // Defence in depth: the XML library behind urdf-rs has panicked on inputs the
+    // pre-scan now refuses; should it panic on another, that is a malformed file, not a
+    // crash of the caller (a build script, say). (Under the fuzzer a panic still aborts.)
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        ModelError::Parse(format!("the XML parser failed ({what})"))
+    })?;
+    let robot = parsed.map_err(|e| ModelError::Parse(e.to_string()))?;
     chain_from_robot_with(&robot, base, tip, opts)
 }
 

@@ -96,6 +96,7 @@ pub fn check(text: &str, lim: &XmlLimits) -> Result<(), ModelError> {
         // the rest of the tag: attributes, with quoted values that may hold '>'
         let (mut attrs, mut quote, mut value_start) = (0usize, None::<u8>, 0usize);
         let mut attr_name_len = 0usize;
+        let mut attr_start = j;
         let mut self_closing = false;
         while j < b.len() {
             let c = b[j];
@@ -120,6 +121,14 @@ pub fn check(text: &str, lim: &XmlLimits) -> Result<(), ModelError> {
                         value_start = j + 1;
                     }
                     b'=' => {
+                        // the XML parser behind urdf-rs panics on a declaration of the
+                        // reserved prefix `xmlns` (fuzzing found it): refuse it here
+                        let name = text[attr_start..j].trim();
+                        if name == "xmlns:xmlns" {
+                            return Err(ModelError::Parse(format!(
+                                "line {line}: attribute '{name}' declares the reserved namespace prefix 'xmlns'"
+                            )));
+                        }
                         attrs += 1;
                         if attrs > lim.max_attributes {
                             return Err(limit(
@@ -136,6 +145,7 @@ pub fn check(text: &str, lim: &XmlLimits) -> Result<(), ModelError> {
                             ));
                         }
                         attr_name_len = 0;
+                        attr_start = j + 1;
                     }
                     b'>' => {
                         self_closing = j > 0 && b[j - 1] == b'/';
