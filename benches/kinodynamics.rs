@@ -36,11 +36,7 @@ fn bench_robot(c: &mut Criterion, robot: &str, path: &str, kd: &mut dyn Kinodyna
             .iter()
             .map(|c| f.inputs.iter().map(|&k| c.get(k)).collect())
             .collect();
-        let mut bufs: Vec<Vec<f64>> = f
-            .outputs
-            .iter()
-            .map(|o| vec![0.0; o.shape.len(n)])
-            .collect();
+        let mut bufs: Vec<Vec<f64>> = f.output_buffers(n);
         let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|v| &mut v[..]).collect();
         let mut k = 0usize;
         c.bench_function(&format!("{}/{robot}/{path}", f.name), |b| {

@@ -219,11 +219,7 @@ pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> CaseOutput {
         .filter(|f| f.outputs.iter().any(|o| o.case_key.is_some()))
     {
         let inputs: Vec<&[f64]> = f.inputs.iter().map(|&k| c.get(k)).collect();
-        let mut out: Vec<Vec<f64>> = f
-            .outputs
-            .iter()
-            .map(|o| vec![0.0; o.shape.len(n)])
-            .collect();
+        let mut out: Vec<Vec<f64>> = f.output_buffers(n);
         let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
         if let Err(e) = kd.eval(f.id, &inputs, &mut refs) {
             let keys = f.outputs.iter().filter_map(|o| o.case_key).collect();

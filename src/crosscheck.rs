@@ -58,12 +58,7 @@ pub fn cross_check(
     }
     let mut rng = Rng::new(seed);
     let mut worst = [0.0f64; FUNCTIONS.len()];
-    let buffers = |f: &Function| -> Vec<Vec<f64>> {
-        f.outputs
-            .iter()
-            .map(|o| vec![0.0; o.shape.len(n)])
-            .collect()
-    };
+    let buffers = |f: &Function| -> Vec<Vec<f64>> { f.output_buffers(n) };
     for _ in 0..states {
         let state = CaseInput {
             q: random_configuration(a, &mut rng),

@@ -118,15 +118,7 @@ fn calls_allocate(kd: &mut dyn Kinodynamics) -> u64 {
 fn table_calls_allocate(kd: &mut dyn Kinodynamics) -> u64 {
     let n = kd.dof();
     let state = [vec![0.3; n], vec![-0.2; n], vec![0.1; n], vec![0.5; n]];
-    let mut bufs: Vec<Vec<Vec<f64>>> = FUNCTIONS
-        .iter()
-        .map(|f| {
-            f.outputs
-                .iter()
-                .map(|o| vec![0.0; o.shape.len(n)])
-                .collect()
-        })
-        .collect();
+    let mut bufs: Vec<Vec<Vec<f64>>> = FUNCTIONS.iter().map(|f| f.output_buffers(n)).collect();
     type Call<'a> = (FunctionId, Vec<&'a [f64]>, Vec<&'a mut [f64]>);
     let mut calls: Vec<Call> = FUNCTIONS
         .iter()

@@ -13,11 +13,7 @@ pub fn exercise(model: ChainModel) {
         let v: Vec<f64> = (0..n).map(|i| x * (1.0 + i as f64)).collect();
         for f in &FUNCTIONS {
             let inputs: Vec<&[f64]> = f.inputs.iter().map(|_| &v[..]).collect();
-            let mut bufs: Vec<Vec<f64>> = f
-                .outputs
-                .iter()
-                .map(|o| vec![0.0; o.shape.len(n)])
-                .collect();
+            let mut bufs: Vec<Vec<f64>> = f.output_buffers(n);
             let mut outs: Vec<&mut [f64]> = bufs.iter_mut().map(|b| &mut b[..]).collect();
             let _ = kd.eval(f.id, &inputs, &mut outs);
         }

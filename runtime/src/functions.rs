@@ -227,6 +227,15 @@ pub fn find(name: &str) -> Option<&'static Function> {
 }
 
 impl Function {
+    /// Zeroed output arrays of the right lengths for an `n`-joint chain.
+    #[cfg(feature = "std")]
+    pub fn output_buffers(&self, n: usize) -> std::vec::Vec<std::vec::Vec<f64>> {
+        self.outputs
+            .iter()
+            .map(|o| std::vec![0.0; o.shape.len(n)])
+            .collect()
+    }
+
     /// Checks the number, lengths and finiteness of the arguments of a call on an
     /// `n`-joint chain.
     pub fn check_arguments(

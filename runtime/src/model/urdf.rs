@@ -301,33 +301,14 @@ pub fn chain_from_robot_with(
             });
         }
     }
-    // child link -> the joint whose child it is; parent link -> its child joints.
+    // child link -> the joint whose child it is; parent link -> its child joints (the
+    // graph is a tree with defined links: `validate_tree` above)
     let mut parent_joint: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
     let mut children: HashMap<&str, Vec<usize>> = HashMap::new();
     for (ji, j) in robot.joints.iter().enumerate() {
-        if let Some(&prev) = parent_joint.get(j.child.link.as_str()) {
-            return Err(ModelError::NotATree {
-                link: j.child.link.clone(),
-                first: robot.joints[prev].name.clone(),
-                second: j.name.clone(),
-            });
-        }
         parent_joint.insert(j.child.link.as_str(), ji);
         children.entry(j.parent.link.as_str()).or_default().push(ji);
     }
-    let check_links = |ji: usize| -> Result<(), ModelError> {
-        let j = &robot.joints[ji];
-        for (role, l) in [("parent", &j.parent.link), ("child", &j.child.link)] {
-            if !links.contains_key(l.as_str()) {
-                return Err(ModelError::DanglingJoint {
-                    joint: j.name.clone(),
-                    role,
-                    link: l.clone(),
-                });
-            }
-        }
-        Ok(())
-    };
 
     // Walk up from the tip to the base (at most one step per joint: no hang on a cycle).
     let mut path = Vec::new();
@@ -345,7 +326,6 @@ pub fn chain_from_robot_with(
                 tip: tip.to_string(),
             });
         }
-        check_links(ji)?;
         path.push(ji);
         link = robot.joints[ji].parent.link.as_str();
     }
@@ -465,7 +445,6 @@ pub fn chain_from_robot_with(
         }
         if let Some(cj) = children.get(lname) {
             for &ji in cj {
-                check_links(ji)?;
                 let j = &robot.joints[ji];
                 let child = j.child.link.as_str();
                 if let Some(&mi) = movable_index.get(&ji) {
