@@ -22,13 +22,28 @@ fn copied_udq(dir: &Path) -> PathBuf {
     exe
 }
 
+/// "Text file busy" (Linux and macOS).
+const ETXTBSY: i32 = 26;
+
 fn run(exe: &Path, cwd: &Path, args: &[&str]) -> Output {
-    let o = Command::new(exe)
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("UDQ_ROBOTS")
-        .output()
-        .unwrap();
+    // A copy just written can be "busy" for a moment: while one test thread writes its
+    // copy, another may fork a child that inherits the open file until it execs
+    // (ETXTBSY). Retry then, as build tools do.
+    let mut tries = 0;
+    let o = loop {
+        match Command::new(exe)
+            .args(args)
+            .current_dir(cwd)
+            .env_remove("UDQ_ROBOTS")
+            .output()
+        {
+            Err(e) if e.raw_os_error() == Some(ETXTBSY) && tries < 50 => {
+                tries += 1;
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            r => break r.unwrap(),
+        }
+    };
     assert!(
         o.status.success(),
         "udq {args:?} failed:\n{}{}",
