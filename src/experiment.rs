@@ -459,6 +459,10 @@ pub struct RunLog {
     pub name: String,
     pub law: TaskLaw,
     pub rows: Vec<Row>,
+    /// Ticks after which the plant stood beyond a URDF position limit, and the first of
+    /// them: `(time, joint name, position)`.
+    pub limit_violations: usize,
+    pub first_limit_violation: Option<(f64, String, f64)>,
 }
 
 /// The Table-1 statistics of a run (and a few more).
@@ -477,6 +481,10 @@ pub struct Summary {
     pub tick_us_max: f64,
     /// Fraction of ticks in which at least one torque was clipped.
     pub clipped_fraction: f64,
+    /// Ticks after which a joint stood beyond its URDF position limit, and the time (s)
+    /// of the first (`None` when there was none).
+    pub limit_violation_ticks: usize,
+    pub first_limit_violation_s: Option<f64>,
 }
 
 /// RMSE and population standard deviation (the recipe of the paper's logs).
@@ -528,6 +536,8 @@ pub fn summarize(log: &RunLog, transient: f64) -> Summary {
         tick_us_p99: quantile(0.99),
         tick_us_max: quantile(1.0),
         clipped_fraction: clipped,
+        limit_violation_ticks: log.limit_violations,
+        first_limit_violation_s: log.first_limit_violation.as_ref().map(|v| v.0),
     }
 }
 
@@ -615,6 +625,17 @@ pub fn run_with<K: Kinodynamics>(
     let mut tick = ctrl.new_tick();
     let mut applied = hold.clone();
     let mut rows = Vec::with_capacity(ticks);
+    // the URDF position limits the plant must not pass silently (continuous joints have none)
+    let limits: Vec<(f64, f64)> = setup
+        .model
+        .joints
+        .iter()
+        .map(|j| match j.kind {
+            JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            _ => (j.limits.lower, j.limits.upper),
+        })
+        .collect();
+    let (mut limit_violations, mut first_limit_violation) = (0usize, None);
     for k in 0..ticks {
         let t = k as f64 * dt;
         let (qm, qdm) = plant.measure();
@@ -652,11 +673,20 @@ pub fn run_with<K: Kinodynamics>(
         plant
             .step(&applied, dt, substeps, k, t)
             .map_err(|e| format!("{name}: {e}"))?;
+        if let Some(i) = (0..n).find(|&i| plant.q[i] < limits[i].0 || plant.q[i] > limits[i].1) {
+            limit_violations += 1;
+            if first_limit_violation.is_none() {
+                let joint = setup.model.joints[i].name.clone();
+                first_limit_violation = Some((t + dt, joint, plant.q[i]));
+            }
+        }
     }
     Ok(RunLog {
         name: name.to_string(),
         law,
         rows,
+        limit_violations,
+        first_limit_violation,
     })
 }
 

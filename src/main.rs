@@ -422,6 +422,14 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         .iter()
         .map(|l| experiment::summarize(l, setup.config.transient))
         .collect();
+    for l in &logs {
+        if let Some((t, joint, q)) = &l.first_limit_violation {
+            eprintln!(
+                "warning: {}: joint '{joint}' passed its URDF position limit at t = {t:.3} s (q = {q:.4}); {} ticks beyond a limit in all",
+                l.name, l.limit_violations
+            );
+        }
+    }
     // the hardware logs of the columns that have one
     let mut hw: Vec<Option<udq::paper::HardwareLog>> = cols.iter().map(|_| None).collect();
     if let Some(dir) = &a.logs {

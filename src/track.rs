@@ -315,6 +315,13 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
     s.push_str(&line("ticks clipped", &|x| {
         format!("{:.1}%", 100.0 * x.clipped_fraction)
     }));
+    s.push_str(&line(
+        "ticks past a limit",
+        &|x| match x.first_limit_violation_s {
+            Some(t) => format!("{} (t {t:.2})", x.limit_violation_ticks),
+            None => "0".to_string(),
+        },
+    ));
     s.push_str(&line("tick median (us)", &|x| {
         format!("{:.2}", x.tick_us_median)
     }));

@@ -494,6 +494,8 @@ fn statistics_follow_the_papers_recipe() {
         tick_us_p99: 1.0,
         tick_us_max: 1.0,
         clipped_fraction: 0.0,
+        limit_violation_ticks: 0,
+        first_limit_violation_s: None,
     };
     assert_eq!(udq::tune::cost(&s, 10.0), Some(0.2));
     s.clipped_fraction = 0.05;
@@ -610,4 +612,36 @@ fn gravity_compensation_by_the_plant() {
         sum.rmse_pos_m < 0.01 && sum.rmse_orient_rad < 0.1,
         "{sum:?}"
     );
+}
+
+/// The plant never passes a URDF position limit silently: a limit tightened across the
+/// paper trajectory's wrist motion is counted, with the first tick and the joint, in the
+/// run and its statistics; the unmodified run has none.
+#[test]
+fn joint_limit_violations_are_reported() {
+    let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
+    let s = baxter_setup(short_config(true));
+    let clean = experiment::run(&s, "c", law, DynPath::Generic).unwrap();
+    assert_eq!(clean.limit_violations, 0);
+    assert_eq!(
+        experiment::summarize(&clean, 2.0).first_limit_violation_s,
+        None
+    );
+    // right_w2 turns from about -1.79 to -1.88 rad in the first 6 s of the turn
+    let mut tight = s.clone();
+    let w2 = tight
+        .model
+        .joints
+        .iter()
+        .position(|j| j.name == "right_w2")
+        .unwrap();
+    tight.model.joints[w2].limits.lower = -1.82;
+    let log = experiment::run(&tight, "c", law, DynPath::Generic).unwrap();
+    let (t, joint, q) = log.first_limit_violation.clone().expect("a violation");
+    assert_eq!(joint, "right_w2");
+    assert!(q < -1.82 && t > 0.5 && t < 6.0, "{t} {q}");
+    assert!(log.limit_violations > 10);
+    let sum = experiment::summarize(&log, 2.0);
+    assert_eq!(sum.limit_violation_ticks, log.limit_violations);
+    assert_eq!(sum.first_limit_violation_s, Some(t));
 }
