@@ -1,8 +1,8 @@
 //! `udq tune`: searches the gains of each law for the experiment, minimising
 //! `cost = RMSE orient (rad) + weight * RMSE pos (m)` over `t >= transient`, subject to:
 //! the run completes (a diverging run is rejected), the velocity stays bounded (max errors
-//! below 0.5 rad and 0.25 m), and no more than 1 % of ticks clip a torque at its effort
-//! limit. Gains stay in the box [`KP_RANGE`] x [`KV_RANGE`]. A coarse log-spaced grid
+//! below 0.5 rad and 0.25 m), no more than 1 % of ticks clip a torque at its effort
+//! limit, and no joint passes its position limit. Gains stay in the box [`KP_RANGE`] x [`KV_RANGE`]. A coarse log-spaced grid
 //! (10 x 8), then two rounds of local refinement around the best;
 //! simulations run in parallel across the cores.
 
@@ -19,7 +19,8 @@ pub fn cost(s: &Summary, weight: f64) -> Option<f64> {
     let ok = s.rmse_orient_rad.is_finite()
         && s.max_orient_rad < 0.5
         && s.max_pos_m < 0.25
-        && s.clipped_fraction <= 0.01;
+        && s.clipped_fraction <= 0.01
+        && s.limit_violation_ticks == 0;
     ok.then_some(s.rmse_orient_rad + weight * s.rmse_pos_m)
 }
 

@@ -500,6 +500,9 @@ fn statistics_follow_the_papers_recipe() {
     assert_eq!(udq::tune::cost(&s, 10.0), Some(0.2));
     s.clipped_fraction = 0.05;
     assert_eq!(udq::tune::cost(&s, 10.0), None);
+    s.clipped_fraction = 0.0;
+    s.limit_violation_ticks = 1;
+    assert_eq!(udq::tune::cost(&s, 10.0), None);
 }
 
 /// The factor of two between the laws' orientation stiffness: for a small rotation error
