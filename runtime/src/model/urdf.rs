@@ -59,13 +59,7 @@ pub fn chain_from_urdf_file_with(
     let path = path.as_ref();
     // refuse an oversized file before reading it
     if let Ok(meta) = std::fs::metadata(path) {
-        if meta.len() > opts.xml.max_bytes as u64 {
-            return Err(ModelError::XmlLimit {
-                what: "bytes of text",
-                limit: opts.xml.max_bytes,
-                line: 1,
-            });
-        }
+        opts.xml.check_size(meta.len())?;
     }
     let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         path: path.to_path_buf(),
@@ -186,10 +180,17 @@ fn listed(names: &[&str]) -> String {
     s
 }
 
+/// The link graph of a URDF that [`validate_tree`] has checked: link name -> index into
+/// `robot.links`, child link -> index of the joint whose child it is.
+pub struct LinkTree<'a> {
+    pub links: HashMap<&'a str, usize>,
+    pub parent_joint: HashMap<&'a str, usize>,
+}
+
 /// Checks the whole link graph, not just the path the chain takes: unique link and
 /// joint names, every joint's links defined, one parent per link, no cycle, one root.
-/// Linear in the size of the description.
-pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
+/// Linear in the size of the description. Returns the graph's maps for the caller.
+pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<LinkTree<'_>, ModelError> {
     let mut links: HashMap<&str, usize> = HashMap::with_capacity(robot.links.len());
     for (i, l) in robot.links.iter().enumerate() {
         if links.insert(l.name.as_str(), i).is_some() {
@@ -206,7 +207,7 @@ pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
             });
         }
     }
-    let mut parent_of: HashMap<&str, (usize, &str)> = HashMap::with_capacity(robot.joints.len());
+    let mut parent_of: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
     for (ji, j) in robot.joints.iter().enumerate() {
         for (role, l) in [("parent", &j.parent.link), ("child", &j.child.link)] {
             if !links.contains_key(l.as_str()) {
@@ -217,14 +218,14 @@ pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
                 });
             }
         }
-        if let Some(&(prev, _)) = parent_of.get(j.child.link.as_str()) {
+        if let Some(&prev) = parent_of.get(j.child.link.as_str()) {
             return Err(ModelError::NotATree {
                 link: j.child.link.clone(),
                 first: robot.joints[prev].name.clone(),
                 second: j.name.clone(),
             });
         }
-        parent_of.insert(j.child.link.as_str(), (ji, j.parent.link.as_str()));
+        parent_of.insert(j.child.link.as_str(), ji);
     }
     // cycles: walk up from every link; 1 = on the current walk, 2 = known to reach a root
     let mut state: HashMap<&str, u8> = HashMap::with_capacity(robot.links.len());
@@ -240,11 +241,7 @@ pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
                     let cycle: Vec<&str> = walk[start..].to_vec();
                     let joints: Vec<&str> = cycle
                         .iter()
-                        .filter_map(|c| {
-                            parent_of
-                                .get(c)
-                                .map(|&(ji, _)| robot.joints[ji].name.as_str())
-                        })
+                        .filter_map(|c| parent_of.get(c).map(|&ji| robot.joints[ji].name.as_str()))
                         .collect();
                     return Err(ModelError::Cycle {
                         links: listed(&cycle),
@@ -256,7 +253,7 @@ pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
             state.insert(cur, 1);
             walk.push(cur);
             match parent_of.get(cur) {
-                Some(&(_, parent)) => cur = parent,
+                Some(&ji) => cur = robot.joints[ji].parent.link.as_str(),
                 None => break,
             }
         }
@@ -276,7 +273,10 @@ pub fn validate_tree(robot: &urdf_rs::Robot) -> Result<(), ModelError> {
             roots: listed(&roots),
         });
     }
-    Ok(())
+    Ok(LinkTree {
+        links,
+        parent_joint: parent_of,
+    })
 }
 
 /// [`chain_from_robot`] with reading options.
@@ -286,13 +286,10 @@ pub fn chain_from_robot_with(
     tip: &str,
     opts: &UrdfOptions,
 ) -> Result<ChainModel, ModelError> {
-    validate_tree(robot)?;
-    let links: HashMap<&str, usize> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
+    let LinkTree {
+        links,
+        parent_joint,
+    } = validate_tree(robot)?;
     for (role, name) in [("base", base), ("tip", tip)] {
         if !links.contains_key(name) {
             return Err(ModelError::UnknownLink {
@@ -301,16 +298,13 @@ pub fn chain_from_robot_with(
             });
         }
     }
-    // child link -> the joint whose child it is; parent link -> its child joints (the
-    // graph is a tree with defined links: `validate_tree` above)
-    let mut parent_joint: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
+    // parent link -> its child joints
     let mut children: HashMap<&str, Vec<usize>> = HashMap::new();
     for (ji, j) in robot.joints.iter().enumerate() {
-        parent_joint.insert(j.child.link.as_str(), ji);
         children.entry(j.parent.link.as_str()).or_default().push(ji);
     }
 
-    // Walk up from the tip to the base (at most one step per joint: no hang on a cycle).
+    // Walk up from the tip to the base (it ends: the tree has no cycle).
     let mut path = Vec::new();
     let mut link = tip;
     while link != base {
@@ -320,12 +314,6 @@ pub fn chain_from_robot_with(
                 tip: tip.to_string(),
             });
         };
-        if path.len() > robot.joints.len() {
-            return Err(ModelError::TipNotBelowBase {
-                base: base.to_string(),
-                tip: tip.to_string(),
-            });
-        }
         path.push(ji);
         link = robot.joints[ji].parent.link.as_str();
     }

@@ -40,13 +40,21 @@ fn limit(what: &'static str, limit: usize, line: usize) -> ModelError {
     ModelError::XmlLimit { what, limit, line }
 }
 
+impl XmlLimits {
+    /// Checks a text's size in bytes (a file's, before reading it).
+    pub fn check_size(&self, bytes: u64) -> Result<(), ModelError> {
+        if bytes > self.max_bytes as u64 {
+            return Err(limit("bytes of text", self.max_bytes, 1));
+        }
+        Ok(())
+    }
+}
+
 /// Scans `text` and fails on the first limit it passes, naming the limit and the line.
 /// Well-formedness beyond what the limits need is left to the parser.
 pub fn check(text: &str, lim: &XmlLimits) -> Result<(), ModelError> {
     let b = text.as_bytes();
-    if b.len() > lim.max_bytes {
-        return Err(limit("bytes of text", lim.max_bytes, 1));
-    }
+    lim.check_size(b.len() as u64)?;
     let (mut i, mut line, mut depth, mut elements) = (0usize, 1usize, 0usize, 0usize);
     let find = |from: usize, pat: &[u8]| -> Option<usize> {
         b.get(from..)?
