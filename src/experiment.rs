@@ -541,6 +541,43 @@ pub fn summarize(log: &RunLog, transient: f64) -> Summary {
     }
 }
 
+/// `f` over `items` on at most `threads` worker threads (each takes the next item when it
+/// is done), results in `items` order; `None` for an item whose worker panicked. `done`
+/// counts the finished items, for a progress line.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    done: &std::sync::atomic::AtomicUsize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
+    use std::sync::atomic::Ordering::SeqCst;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<R>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, items.len().max(1)) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, SeqCst);
+                let Some(item) = items.get(k) else { break };
+                let r = f(item);
+                if let Ok(mut slot) = slots[k].lock() {
+                    *slot = Some(r);
+                }
+                done.fetch_add(1, SeqCst);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|s| s.into_inner().ok().flatten())
+        .collect()
+}
+
+/// The number of cores, for [`parallel_map`].
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// Which implementation the controller runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Path {

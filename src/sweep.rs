@@ -98,33 +98,15 @@ pub fn sweep(
         .iter()
         .flat_map(|&l| kps.iter().map(move |&kp| (l, kp, 2.0 * zeta * kp.sqrt())))
         .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let slots: Vec<std::sync::Mutex<Option<Result<Summary, String>>>> =
-        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        for _ in 0..threads.min(jobs.len()) {
-            s.spawn(|| loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                let Some(&(l, kp, kv)) = jobs.get(k) else {
-                    break;
-                };
-                let r = experiment::run(setup, l.key(), l.law(kp, kv), path)
-                    .map(|log| experiment::summarize(&log, setup.config.transient));
-                if let Ok(mut slot) = slots[k].lock() {
-                    *slot = Some(r);
-                }
-            });
-        }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(l, kp, kv)| {
+        experiment::run(setup, l.key(), l.law(kp, kv), path)
+            .map(|log| experiment::summarize(&log, setup.config.transient))
     });
     let mut out: Vec<(SweepLaw, Vec<SweepPoint>)> =
         SweepLaw::ALL.iter().map(|&l| (l, Vec::new())).collect();
-    for ((l, kp, kv), slot) in jobs.into_iter().zip(slots) {
-        let result = slot
-            .into_inner()
-            .ok()
-            .flatten()
-            .unwrap_or_else(|| Err("the simulation thread panicked".into()));
+    for ((l, kp, kv), result) in jobs.into_iter().zip(results) {
+        let result = result.unwrap_or_else(|| Err("the simulation thread panicked".into()));
         if let Some((_, v)) = out.iter_mut().find(|(x, _)| *x == l) {
             v.push(SweepPoint { kp, kv, result });
         }

@@ -177,44 +177,22 @@ pub fn column_json(
 /// Runs the columns in parallel on at most as many threads as there are cores, so that
 /// the tick timings of one run are not taken while another run holds its core.
 pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<RunLog>, String> {
+    use std::sync::atomic::Ordering::SeqCst;
     let started = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let next = std::sync::atomic::AtomicUsize::new(0);
     let stop = std::sync::atomic::AtomicBool::new(false);
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(cols.len())
-        .max(1);
-    let slots: Vec<std::sync::Mutex<Option<Result<RunLog, String>>>> =
-        cols.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    let results: Vec<Result<RunLog, String>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                let (done, next, slots) = (&done, &next, &slots);
-                s.spawn(move || loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                    let Some(c) = cols.get(k) else { break };
-                    let r = experiment::run(setup, c.key, c.law, path);
-                    if let Ok(mut slot) = slots[k].lock() {
-                        *slot = Some(r);
-                    }
-                    done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                })
-            })
-            .collect();
+    let results = std::thread::scope(|s| {
         // a progress line once the runs take more than a second
         s.spawn(|| {
             let mut last = 0;
-            while done.load(std::sync::atomic::Ordering::SeqCst) < cols.len()
-                && !stop.load(std::sync::atomic::Ordering::SeqCst)
-            {
+            while done.load(SeqCst) < cols.len() && !stop.load(SeqCst) {
                 std::thread::sleep(std::time::Duration::from_millis(100));
                 let secs = started.elapsed().as_secs();
                 if secs >= 1 && secs != last {
                     last = secs;
                     eprint!(
                         "\r  simulating: {} of {} runs done, {secs} s",
-                        done.load(std::sync::atomic::Ordering::SeqCst),
+                        done.load(SeqCst),
                         cols.len()
                     );
                 }
@@ -223,19 +201,11 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
                 eprintln!();
             }
         });
-        let mut panicked = false;
-        for h in handles {
-            panicked |= h.join().is_err();
-        }
-        stop.store(true, std::sync::atomic::Ordering::SeqCst);
-        slots
-            .iter()
-            .map(|slot| match slot.lock().ok().and_then(|mut s| s.take()) {
-                Some(r) => r,
-                None if panicked => Err("a simulation thread panicked".into()),
-                None => Err("a simulation did not run".into()),
-            })
-            .collect()
+        let r = experiment::parallel_map(cols, experiment::cores(), &done, |c| {
+            experiment::run(setup, c.key, c.law, path)
+        });
+        stop.store(true, SeqCst);
+        r
     });
     if started.elapsed().as_secs_f64() > 1.0 {
         eprintln!(
@@ -244,7 +214,10 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
             started.elapsed().as_secs_f64()
         );
     }
-    results.into_iter().collect()
+    results
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err("a simulation thread panicked".into())))
+        .collect()
 }
 
 /// The Table-1 layout; with hardware logs (`hw`, per column), their statistics in rows

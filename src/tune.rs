@@ -31,32 +31,15 @@ fn evaluate(
     path: DynPath,
     threads: usize,
 ) -> Vec<Option<f64>> {
-    let chunk = laws.len().div_ceil(threads.max(1));
-    std::thread::scope(|s| {
-        let handles: Vec<_> = laws
-            .chunks(chunk.max(1))
-            .map(|part| {
-                s.spawn(move || {
-                    part.iter()
-                        .map(|&law| {
-                            experiment::run(setup, "tune", law, path)
-                                .ok()
-                                .and_then(|log| {
-                                    cost(
-                                        &experiment::summarize(&log, setup.config.transient),
-                                        weight,
-                                    )
-                                })
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    experiment::parallel_map(laws, threads, &done, |&law| {
+        experiment::run(setup, "tune", law, path)
+            .ok()
+            .and_then(|log| cost(&experiment::summarize(&log, setup.config.transient), weight))
     })
+    .into_iter()
+    .map(Option::flatten)
+    .collect()
 }
 
 /// Searches the gains of one law; returns (gains, cost, evaluations).

@@ -173,6 +173,15 @@ pub enum SimError {
     Dynamics { tick: usize, message: String },
 }
 
+/// Scales each body's mass and inertia by `1 + e`, `e ~ U[-error, error]` drawn from `rng`
+/// (the centre of mass stays).
+fn scale_inertias(model: &mut ChainModel, error: f64, rng: &mut Rng) {
+    for j in &mut model.params.joints {
+        let s = 1.0 + error * (2.0 * rng.uniform() - 1.0);
+        j.inertia = j.inertia.map(|v| v * s);
+    }
+}
+
 /// The simulated robot.
 pub struct Plant {
     chain: GenericChain,
@@ -192,10 +201,7 @@ impl Plant {
     pub fn new(nominal: &ChainModel, config: PlantConfig, q0: &[f64]) -> Self {
         let mut rng = Rng::new(config.seed);
         let mut model = nominal.clone();
-        for j in &mut model.params.joints {
-            let s = 1.0 + config.mass_error * (2.0 * rng.uniform() - 1.0);
-            j.inertia = j.inertia.map(|v| v * s);
-        }
+        scale_inertias(&mut model, config.mass_error, &mut rng);
         if config.payload_mass != 0.0 {
             let tip = model.params.tip.trans;
             if let Some(last) = model.params.joints.last_mut() {
@@ -206,10 +212,7 @@ impl Plant {
         let firmware = config.gravity_compensation.then(|| {
             let mut fw_rng = Rng::new(config.seed ^ 0x6772_6176_6974_7900);
             let mut fw = nominal.clone();
-            for j in &mut fw.params.joints {
-                let s = 1.0 + config.gravity_compensation_error * (2.0 * fw_rng.uniform() - 1.0);
-                j.inertia = j.inertia.map(|v| v * s);
-            }
+            scale_inertias(&mut fw, config.gravity_compensation_error, &mut fw_rng);
             GenericChain::new(fw)
         });
         Self {
