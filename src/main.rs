@@ -79,15 +79,13 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
     let Some(dir) = &t.logs else {
         return Err("udq calibrate needs --logs DIR (the hardware logs to fit)".into());
     };
-    let (_, model) = udq::generated_robot(&t.robot)?;
-    let cfg = experiment_config(t)?;
-    let setup = udq::experiment::setup(&t.robot, model, cfg)?;
+    let setup = experiment_setup(t)?;
     let cols = udq::track::columns(&setup.config, None);
     let logged: Vec<(&udq::track::Column, udq::paper::HardwareLog)> = cols
         .iter()
-        .filter_map(|c| setup.config.logs.get(c.key).map(|f| (c, f)))
-        .map(|(c, f)| udq::paper::read_log(&dir.join(f)).map(|l| (c, l)))
-        .collect::<Result<_, _>>()?;
+        .zip(udq::track::read_column_logs(&setup.config, &cols, dir)?)
+        .filter_map(|(c, l)| l.map(|l| (c, l)))
+        .collect();
     let Some((fit_col, fit_log)) = logged.iter().find(|(c, _)| c.key == a.fit) else {
         return Err(format!(
             "--fit {}: the experiment has no log for that column",
@@ -172,9 +170,7 @@ struct SweepArgs {
 
 fn run_sweep(a: &SweepArgs) -> Result<(), String> {
     let t = &a.track;
-    let (_, model) = udq::generated_robot(&t.robot)?;
-    let cfg = experiment_config(t)?;
-    let setup = udq::experiment::setup(&t.robot, model, cfg)?;
+    let setup = experiment_setup(t)?;
     let kps = udq::sweep::log_grid(a.kp_min, a.kp_max, a.points)?;
     let zeta = a.zeta.unwrap_or_else(udq::sweep::paper_damping_ratio);
     eprintln!(
@@ -207,9 +203,7 @@ fn run_sweep(a: &SweepArgs) -> Result<(), String> {
 
 fn run_tune(a: &TuneArgs) -> Result<(), String> {
     let t = &a.track;
-    let (_, model) = udq::generated_robot(&t.robot)?;
-    let cfg = experiment_config(t)?;
-    let setup = udq::experiment::setup(&t.robot, model, cfg)?;
+    let setup = experiment_setup(t)?;
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -368,6 +362,13 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
     Ok(cfg)
 }
 
+/// The robot's experiment as the flags and config say, set up (start configuration
+/// solved, rates checked).
+fn experiment_setup(a: &TrackArgs) -> Result<udq::experiment::Setup, String> {
+    let (_, model) = udq::generated_robot(&a.robot)?;
+    udq::experiment::setup(&a.robot, model, experiment_config(a)?)
+}
+
 fn dyn_path(d: Dynamics) -> udq::experiment::Path {
     match d {
         Dynamics::Generic => udq::experiment::Path::Generic,
@@ -378,8 +379,6 @@ fn dyn_path(d: Dynamics) -> udq::experiment::Path {
 fn run_track(a: &TrackArgs) -> Result<(), String> {
     use udq::experiment;
     use udq::track;
-    let (_, model) = udq::generated_robot(&a.robot)?;
-    let cfg = experiment_config(a)?;
     let cache_path = a
         .cache
         .clone()
@@ -397,7 +396,7 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
             cache_path.display()
         ),
     }
-    let setup = experiment::setup(&a.robot, model, cfg)?;
+    let setup = experiment_setup(a)?;
     let cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
     let plant = if setup.config.plant.is_ideal() {
         "ideal plant"
@@ -431,33 +430,22 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         }
     }
     // the hardware logs of the columns that have one
-    let mut hw: Vec<Option<udq::paper::HardwareLog>> = cols.iter().map(|_| None).collect();
-    if let Some(dir) = &a.logs {
-        if setup.config.logs.is_empty() {
-            return Err("--logs: the experiment names no logs (its [logs] table)".into());
-        }
-        for (slot, c) in hw.iter_mut().zip(&cols) {
-            let Some(file) = setup.config.logs.get(c.key) else {
-                continue;
-            };
-            let log = udq::paper::read_log(&dir.join(file))?;
-            let d = udq::paper::check_desired(&setup, &log);
-            println!(
-                "{file}: desired pose vs the experiment's trajectory over {} samples: max {:.2} mm, {:.1e} rad (at t = {:.2} s)",
-                d.samples,
-                1e3 * d.max_pos_m,
-                d.max_orient_rad,
-                d.worst_t
-            );
-            *slot = Some(log);
-        }
-        for k in setup.config.logs.keys() {
-            if !cols.iter().any(|c| c.key == k) {
-                return Err(format!(
-                    "[logs] names a column '{k}' that the table does not have"
-                ));
-            }
-        }
+    let hw: Vec<Option<udq::paper::HardwareLog>> = match &a.logs {
+        Some(dir) => track::read_column_logs(&setup.config, &cols, dir)?,
+        None => cols.iter().map(|_| None).collect(),
+    };
+    for (c, log) in cols.iter().zip(&hw) {
+        let (Some(log), Some(file)) = (log, setup.config.logs.get(c.key)) else {
+            continue;
+        };
+        let d = udq::paper::check_desired(&setup, log);
+        println!(
+            "{file}: desired pose vs the experiment's trajectory over {} samples: max {:.2} mm, {:.1e} rad (at t = {:.2} s)",
+            d.samples,
+            1e3 * d.max_pos_m,
+            d.max_orient_rad,
+            d.worst_t
+        );
     }
     let hw_stats: Vec<Option<udq::paper::LogStats>> = hw
         .iter()

@@ -139,6 +139,32 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
     cols
 }
 
+/// The hardware log of each column that the experiment's `[logs]` table names, read from
+/// `dir` (`None` for the others). An experiment without logs, or naming a column the
+/// table does not have, is an error.
+pub fn read_column_logs(
+    cfg: &ExperimentConfig,
+    cols: &[Column],
+    dir: &Path,
+) -> Result<Vec<Option<crate::paper::HardwareLog>>, String> {
+    if cfg.logs.is_empty() {
+        return Err("--logs: the experiment names no logs (its [logs] table)".into());
+    }
+    if let Some(k) = cfg.logs.keys().find(|k| !cols.iter().any(|c| c.key == *k)) {
+        return Err(format!(
+            "[logs] names a column '{k}' that the table does not have"
+        ));
+    }
+    cols.iter()
+        .map(|c| {
+            cfg.logs
+                .get(c.key)
+                .map(|f| crate::paper::read_log(&dir.join(f)))
+                .transpose()
+        })
+        .collect()
+}
+
 /// One column of the JSON table: its gains (`kp`, `kv`, and `kp_orient` / `kv_orient`
 /// where the orientation gains differ) beside the statistics.
 pub fn column_json(
