@@ -173,13 +173,6 @@ pub struct CaseOutput {
     pub failed: Vec<(&'static str, Vec<&'static str>, EvalError)>,
 }
 
-impl CaseOutput {
-    /// The value written for `key`.
-    pub fn get(&self, key: &str) -> Option<&Value> {
-        self.values.iter().find(|(k, _)| *k == key).map(|(_, v)| v)
-    }
-}
-
 fn rows_of_col_major(v: &[f64], rows: usize, cols: usize) -> Vec<Vec<f64>> {
     (0..rows)
         .map(|r| (0..cols).map(|c| v[c * rows + r]).collect())

@@ -152,11 +152,11 @@ pub fn parse_config(text: &str, origin: &str) -> Result<ExperimentConfig, String
 
 /// The bundled experiment written for `robot`, if there is one: what `udq track` runs
 /// without `--config`.
-pub fn bundled_for(robot: &str) -> Result<Option<(&'static str, ExperimentConfig)>, String> {
+pub fn bundled_for(robot: &str) -> Result<Option<ExperimentConfig>, String> {
     for (name, text) in BUNDLED_EXPERIMENTS {
         let cfg = parse_config(text, &format!("bundled experiment {name}"))?;
         if cfg.robot.as_deref() == Some(robot) {
-            return Ok(Some((name, cfg)));
+            return Ok(Some(cfg));
         }
     }
     Ok(None)
@@ -165,7 +165,7 @@ pub fn bundled_for(robot: &str) -> Result<Option<(&'static str, ExperimentConfig
 /// The bundled experiment for `robot`, else the default configuration (a trajectory
 /// derived from the arm's workspace).
 pub fn default_config_for(robot: &str) -> Result<ExperimentConfig, String> {
-    Ok(bundled_for(robot)?.map(|(_, c)| c).unwrap_or_default())
+    Ok(bundled_for(robot)?.unwrap_or_default())
 }
 
 fn smallest_singular_value(kd: &mut dyn Kinodynamics, q: &[f64]) -> f64 {

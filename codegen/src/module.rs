@@ -324,8 +324,7 @@ pub fn generate_module_with(
     let mut fns = Vec::new();
     let mut op_counts = Vec::new();
     for t in &traced {
-        let doc = udq_runtime::functions::find(t.name).map_or("", |f| f.doc);
-        let (tokens, ops) = emit::function_tokens(t, n, doc, rt);
+        let (tokens, ops) = emit::function_tokens(t, n, t.doc, rt);
         fns.push(tokens);
         op_counts.push((t.name, ops));
     }

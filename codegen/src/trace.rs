@@ -17,6 +17,8 @@ pub struct Output {
 /// A traced function: its graph, the input arrays it takes (in order) and its outputs.
 pub struct Traced {
     pub name: &'static str,
+    /// The table entry's doc comment.
+    pub doc: &'static str,
     pub graph: Graph,
     pub inputs: Vec<InputKind>,
     pub outputs: Vec<Output>,
@@ -43,6 +45,7 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
     let graph = t.finish();
     Traced {
         name: f.name,
+        doc: f.doc,
         graph,
         inputs: f.inputs.to_vec(),
         outputs: f

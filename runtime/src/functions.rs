@@ -102,9 +102,6 @@ impl FunctionId {
     pub const fn spec(self) -> &'static Function {
         &FUNCTIONS[self as usize]
     }
-    pub const fn name(self) -> &'static str {
-        self.spec().name
-    }
 }
 
 /// One function udq computes for a chain.
