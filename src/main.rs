@@ -40,10 +40,8 @@ enum Command {
     /// the others' Table-1 rows with it (needs --logs).
     Calibrate(CalibrateArgs),
     /// Table 1 from the authors' hardware logs (a folder with their three CSV files).
-    PaperTable {
-        #[arg(long)]
-        logs: PathBuf,
-    },
+    /// `--logs DIR` and the experiment's `[logs]` table say which files.
+    PaperTable(TrackArgs),
 }
 
 #[derive(Args)]
@@ -798,9 +796,12 @@ fn main() -> ExitCode {
         Some(Command::Tune(a)) => run_tune(a),
         Some(Command::Sweep(a)) => run_sweep(a),
         Some(Command::Calibrate(a)) => run_calibrate(a),
-        Some(Command::PaperTable { logs }) => {
-            udq::paper::table_from_logs(logs).map(|t| print!("{t}"))
-        }
+        Some(Command::PaperTable(a)) => match &a.logs {
+            Some(dir) => experiment_config(a)
+                .and_then(|cfg| udq::paper::table_from_logs(&cfg, dir))
+                .map(|t| print!("{t}")),
+            None => Err("udq paper-table needs --logs DIR (the authors' hardware logs)".into()),
+        },
         None => {
             // the main job: `udq track` with its defaults (Baxter's right arm)
             let a = TrackArgs::parse_from(["track"]);

@@ -193,27 +193,26 @@ pub fn read_log(path: &Path) -> Result<HardwareLog, String> {
     parse_log(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// The three logs of Table 1, by file name.
-pub const LOGS: [(&str, &str); 3] = [
-    ("Coupled", "dq_190_6_20secs.csv"),
-    ("Decoup_same", "quat_190_6_20secs.csv"),
-    ("Decoup_opt", "quatBest_270_8_20secs.csv"),
-];
-
-/// Table 1 from a folder holding the three logs.
-pub fn table_from_logs(dir: &Path) -> Result<String, String> {
+/// Table 1 from the hardware logs the experiment's `[logs]` table names, read from `dir`:
+/// one row per logged column, over `t >= transient`.
+pub fn table_from_logs(
+    cfg: &crate::experiment::ExperimentConfig,
+    dir: &Path,
+) -> Result<String, String> {
+    let cols = crate::track::columns(cfg, None);
+    let logs = crate::track::read_column_logs(cfg, &cols, dir)?;
     let mut out = format!(
         "{:<12} {:>8} {:>12} {:>12} {:>12} {:>12}\n",
         "", "samples", "RMSE orient", "StD orient", "RMSE pos", "StD pos"
     );
-    for (title, file) in LOGS {
-        let p = dir.join(file);
-        let s = read_log(&p)?
-            .stats(2.0)
-            .map_err(|e| format!("{}: {e}", p.display()))?;
+    for (c, log) in cols.iter().zip(&logs) {
+        let Some(log) = log else { continue };
+        let s = log
+            .stats(cfg.transient)
+            .map_err(|e| format!("{}: {e}", c.key))?;
         out.push_str(&format!(
-            "{title:<12} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
-            s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
+            "{:<12} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
+            c.title, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
         ));
     }
     Ok(out)

@@ -192,6 +192,20 @@ fn track_with_hardware_logs() {
     assert!(v["decoupled_matched"].get("hardware").is_none());
     let norms = std::fs::read_to_string(dir.join("error_norms.svg")).unwrap();
     assert!(norms.contains("coupled (hardware)"));
+    // udq paper-table: Table 1 of the same logs, one row per logged column
+    let o = udq()
+        .args(["paper-table", "--logs"])
+        .arg(&logs)
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3, "{table}");
+    for (row, title) in rows.iter().zip(["Coupled", "Decoup_same", "Decoup_opt"]) {
+        let cells: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!((cells[0], cells[4]), (title, "0.0100"), "{table}");
+    }
     // a missing log is an error naming the file
     std::fs::remove_file(logs.join(&files[0].1)).unwrap();
     let o = udq()
