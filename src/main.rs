@@ -725,26 +725,19 @@ fn run_robots() -> Result<(), String> {
         println!("no generated robots (the manifest the build read lists none)");
     }
     for r in robots {
-        let ops = |f: &str| {
-            r.op_counts
-                .iter()
-                .find(|(k, _)| *k == f)
-                .map(|(_, c)| c.total())
-                .unwrap_or(0)
-        };
         println!(
-            "{:<14} {} joints  {} -> {}  ({})  ops: fk {} kinematics {} rnea {} mass_matrix {} aba {}",
-            r.name,
-            r.dof,
-            r.base,
-            r.tip,
-            r.urdf,
-            ops("fk"),
-            ops("kinematics"),
-            ops("rnea"),
-            ops("mass_matrix"),
-            ops("aba")
+            "{:<14} {} joints  {} -> {}  ({})",
+            r.name, r.dof, r.base, r.tip, r.urdf
         );
+        // operations per call of every generated function, in table order
+        let ops: Vec<String> = r
+            .op_counts
+            .iter()
+            .map(|(f, c)| format!("{f} {}", c.total()))
+            .collect();
+        for line in ops.chunks(5) {
+            println!("    ops: {}", line.join(", "));
+        }
     }
     Ok(())
 }

@@ -208,6 +208,8 @@ fn eval_on_a_kinematics_only_urdf_writes_what_it_can() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
         stderr.contains("not written: qdd_aba (aba) in 2 of 2 cases")
+            && stderr.contains("not written: aba_dq, aba_dqd (aba_derivatives) in 2 of 2 cases")
+            && stderr.contains("not written: mass_matrix_inverse (mass_matrix_inverse)")
             && stderr.contains("'shoulder', 'elbow' have no mass or inertia"),
         "{stderr}"
     );
@@ -223,10 +225,14 @@ fn eval_on_a_kinematics_only_urdf_writes_what_it_can() {
         "tau",
         "mass_matrix",
         "gravity_torque",
+        "rnea_dq",
+        "rnea_dqd",
     ] {
         assert!(c0.get(key).is_some(), "{key} missing");
     }
-    assert!(c0.get("qdd_aba").is_none());
+    for key in ["qdd_aba", "aba_dq", "aba_dqd", "mass_matrix_inverse"] {
+        assert!(c0.get(key).is_none(), "{key} written");
+    }
     assert_eq!(c0["tau"], serde_json::json!([0.0, 0.0]));
     std::fs::remove_dir_all(&dir).ok();
 }

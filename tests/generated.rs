@@ -16,7 +16,7 @@ fn every_generated_robot_matches_the_generic_path() {
         assert_eq!(generated.path(), "generated");
         let mut generic = GenericChain::new(common::model(info.name));
         let r = cross_check(generated.as_mut(), &mut generic, 1000, 42).unwrap();
-        assert_eq!(r.worst.len(), 10, "every function is compared");
+        assert_eq!(r.worst.len(), FUNCTIONS.len(), "every function is compared");
         for (f, d) in &r.worst {
             assert!(*d <= 1e-12, "{} {f}: {d:e}", info.name);
         }

@@ -87,7 +87,13 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     let o = Command::new(&udq).arg("robots").output().unwrap();
     let listing = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success());
-    assert_eq!(listing.lines().count(), 2, "{listing}");
+    // one line per robot, then its operation counts (indented), derivatives included
+    assert_eq!(
+        listing.lines().filter(|l| !l.starts_with(' ')).count(),
+        2,
+        "{listing}"
+    );
+    assert!(listing.contains("rnea_derivatives "), "{listing}");
     assert!(
         listing.starts_with("my_arm ") && listing.contains("3 joints"),
         "{listing}"

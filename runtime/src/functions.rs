@@ -95,6 +95,9 @@ pub enum FunctionId {
     Nonlinear,
     Gravity,
     Aba,
+    RneaDerivatives,
+    AbaDerivatives,
+    MassMatrixInverse,
 }
 
 impl FunctionId {
@@ -131,7 +134,7 @@ const fn out(name: &'static str, shape: Shape, case_key: Option<&'static str>) -
 use Input::{Qd, Qdd, Tau, Q};
 
 /// Every function, in [`FunctionId`] order.
-pub const FUNCTIONS: [Function; 10] = [
+pub const FUNCTIONS: [Function; 13] = [
     Function {
         id: FunctionId::Fk,
         name: "fk",
@@ -215,6 +218,37 @@ pub const FUNCTIONS: [Function; 10] = [
         inputs: &[Q, Qd, Tau],
         outputs: &[out("qdd", Shape::Joints, Some("qdd_aba"))],
         singular: Some("forward dynamics (ABA)"),
+    },
+    Function {
+        id: FunctionId::RneaDerivatives,
+        name: "rnea_derivatives",
+        doc: "`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.",
+        inputs: &[Q, Qd, Qdd],
+        outputs: &[
+            out("dtau_dq", Shape::JointMatrix, Some("rnea_dq")),
+            out("dtau_dqd", Shape::JointMatrix, Some("rnea_dqd")),
+        ],
+        singular: None,
+    },
+    Function {
+        id: FunctionId::AbaDerivatives,
+        name: "aba_derivatives",
+        doc: "`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.",
+        inputs: &[Q, Qd, Tau],
+        outputs: &[
+            out("dqdd_dq", Shape::JointMatrix, Some("aba_dq")),
+            out("dqdd_dqd", Shape::JointMatrix, Some("aba_dqd")),
+            out("minv", Shape::JointMatrix, None),
+        ],
+        singular: Some("the forward-dynamics derivatives"),
+    },
+    Function {
+        id: FunctionId::MassMatrixInverse,
+        name: "mass_matrix_inverse",
+        doc: "The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).",
+        inputs: &[Q],
+        outputs: &[out("minv", Shape::JointMatrix, Some("mass_matrix_inverse"))],
+        singular: Some("the inverse mass matrix"),
     },
 ];
 
@@ -341,6 +375,15 @@ mod evaluate {
             FunctionId::Nonlinear => dynamics::nonlinear_effects(p, ws, i[0], i[1], o[0]),
             FunctionId::Gravity => dynamics::gravity_torque(p, ws, i[0], o[0]),
             FunctionId::Aba => dynamics::aba(p, ws, i[0], i[1], i[2], o[0]),
+            FunctionId::RneaDerivatives => {
+                let [dq, dqd] = o else { unreachable!() };
+                dynamics::rnea_derivatives(p, ws, i[0], i[1], i[2], dq, dqd)
+            }
+            FunctionId::AbaDerivatives => {
+                let [dq, dqd, minv] = o else { unreachable!() };
+                dynamics::aba_derivatives(p, ws, i[0], i[1], i[2], dq, dqd, minv)
+            }
+            FunctionId::MassMatrixInverse => dynamics::mass_matrix_inverse(p, ws, i[0], o[0]),
         }
     }
 }

@@ -271,6 +271,47 @@ pub trait Kinodynamics {
     ) -> Result<(), EvalError> {
         self.eval(FunctionId::Aba, &[q, qd, tau], &mut [qdd])
     }
+    /// `d tau / d q` and `d tau / d qd` of RNEA at `(q, qd, qdd)`, each row-major n x n
+    /// (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is [`mass_matrix`](Self::mass_matrix).
+    #[inline]
+    fn rnea_derivatives(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        dtau_dq: &mut [f64],
+        dtau_dqd: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.eval(
+            FunctionId::RneaDerivatives,
+            &[q, qd, qdd],
+            &mut [dtau_dq, dtau_dqd],
+        )
+    }
+    /// `d qdd / d q`, `d qdd / d qd` of ABA at `(q, qd, tau)` and `M(q)^-1`
+    /// (`= d qdd / d tau`), each row-major n x n.
+    #[inline]
+    fn aba_derivatives(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        dqdd_dq: &mut [f64],
+        dqdd_dqd: &mut [f64],
+        minv: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.eval(
+            FunctionId::AbaDerivatives,
+            &[q, qd, tau],
+            &mut [dqdd_dq, dqdd_dqd, minv],
+        )
+    }
+    /// The inverse mass matrix `M(q)^-1`, row-major n x n, computed directly (one
+    /// articulated-body pass), not by inverting `M`.
+    #[inline]
+    fn mass_matrix_inverse(&mut self, q: &[f64], minv: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::MassMatrixInverse, &[q], &mut [minv])
+    }
 }
 
 /// A boxed implementation (`Box<dyn Kinodynamics + Send>`, for callers that choose one at
@@ -346,5 +387,29 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
         qdd: &mut [f64],
     ) -> Result<(), EvalError> {
         (**self).aba(q, qd, tau, qdd)
+    }
+    fn rnea_derivatives(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        dtau_dq: &mut [f64],
+        dtau_dqd: &mut [f64],
+    ) -> Result<(), EvalError> {
+        (**self).rnea_derivatives(q, qd, qdd, dtau_dq, dtau_dqd)
+    }
+    fn aba_derivatives(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        dqdd_dq: &mut [f64],
+        dqdd_dqd: &mut [f64],
+        minv: &mut [f64],
+    ) -> Result<(), EvalError> {
+        (**self).aba_derivatives(q, qd, tau, dqdd_dq, dqdd_dqd, minv)
+    }
+    fn mass_matrix_inverse(&mut self, q: &[f64], minv: &mut [f64]) -> Result<(), EvalError> {
+        (**self).mass_matrix_inverse(q, minv)
     }
 }

@@ -29,6 +29,23 @@ pub struct Workspace<S> {
     pub jdot: Vec<Twist<S>>,
     /// A vector of zeros of length n (qd = 0 or qdd = 0 arguments).
     pub zeros: Vec<S>,
+    /// Dynamics derivatives (`dynamics::derivatives`), base coordinates: joint axes `S_i`,
+    /// their rates `S'_i`, `psi_i`, inertia rates (then composite), momenta (then
+    /// composite), and the per-column vectors of the `j > i` entries.
+    pub s: Vec<Motion<S>>,
+    pub sdot: Vec<Motion<S>>,
+    pub psi: Vec<Motion<S>>,
+    pub icdot: Vec<RigidInertia<S>>,
+    pub hc: Vec<Wrench<S>>,
+    pub dh: Vec<Wrench<S>>,
+    pub dk: Vec<Wrench<S>>,
+    /// `M^-1` columns' bias forces and accelerations (`mass_matrix_inverse`).
+    pub fm: Vec<Wrench<S>>,
+    pub am: Vec<Motion<S>>,
+    /// `qdd` and two n x n matrices (`aba_derivatives`).
+    pub qdd: Vec<S>,
+    pub mat_a: Vec<S>,
+    pub mat_b: Vec<S>,
 }
 
 impl<S: Scalar> Workspace<S> {
@@ -50,6 +67,18 @@ impl<S: Scalar> Workspace<S> {
             jac: vec![Twist::zero(); n],
             jdot: vec![Twist::zero(); n],
             zeros: vec![z; n],
+            s: vec![Motion::zero(); n],
+            sdot: vec![Motion::zero(); n],
+            psi: vec![Motion::zero(); n],
+            icdot: vec![RigidInertia::zero(); n],
+            hc: vec![Wrench::zero(); n],
+            dh: vec![Wrench::zero(); n],
+            dk: vec![Wrench::zero(); n],
+            fm: vec![Wrench::zero(); n],
+            am: vec![Motion::zero(); n],
+            qdd: vec![z; n],
+            mat_a: vec![z; n * n],
+            mat_b: vec![z; n * n],
         }
     }
 }

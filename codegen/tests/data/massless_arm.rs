@@ -19,6 +19,9 @@
 //   nonlinear                   0       0     0     0       0     0
 //   gravity                     0       0     0     0       0     0
 //   aba                        16      20     1     0       1     0
+//   rnea_derivatives            0       0     0     0       0     0
+//   aba_derivatives            11       9     1     1       1     0
+//   mass_matrix_inverse         11       9     1     1       1     0
 
 /// The robot's name in the manifest.
 pub const NAME: &str = "massless_arm";
@@ -260,8 +263,35 @@ pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     sincos: 1usize,
     sqrts: 0usize,
 };
+///Operation count of [`rnea_derivatives`].
+pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 0usize,
+    muls: 0usize,
+    divs: 0usize,
+    negs: 0usize,
+    sincos: 0usize,
+    sqrts: 0usize,
+};
+///Operation count of [`aba_derivatives`].
+pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 11usize,
+    muls: 9usize,
+    divs: 1usize,
+    negs: 1usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`mass_matrix_inverse`].
+pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 11usize,
+    muls: 9usize,
+    divs: 1usize,
+    negs: 1usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
 /// Operation count of every generated function.
-pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 10] = [
+pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 13] = [
     ("fk", FK_OPS),
     ("jacobian", JACOBIAN_OPS),
     ("jacobian_dot", JACOBIAN_DOT_OPS),
@@ -272,6 +302,9 @@ pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 10] = [
     ("nonlinear", NONLINEAR_OPS),
     ("gravity", GRAVITY_OPS),
     ("aba", ABA_OPS),
+    ("rnea_derivatives", RNEA_DERIVATIVES_OPS),
+    ("aba_derivatives", ABA_DERIVATIVES_OPS),
+    ("mass_matrix_inverse", MASS_MATRIX_INVERSE_OPS),
 ];
 /// The rpy snapping tolerance the model was read with (`None`: the URDF as
 /// written).
@@ -279,7 +312,7 @@ pub const SNAP_ANGLES: Option<f64> = None;
 /// With snapping: the chain as the URDF writes it, unsnapped.
 pub const MODEL_AS_WRITTEN: Option<udq_runtime::ConstChain> = None;
 /// With snapping: what each function would cost on the unsnapped chain.
-pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 10]> = None;
+pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 13]> = None;
 ///Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18).
 ///
 ///Operations: 8 adds, 20 muls, 0 divs, 1 negs, 2 sin_cos, 0 sqrt.
@@ -606,34 +639,132 @@ pub fn aba<S: udq_runtime::Scalar>(
     let t10 = qd0 * t8;
     let t11 = qd1 * t10;
     let t12 = qd1 * t9;
-    let t13 = t11 * S::from_f64(f64::NAN);
-    let t14 = S::from_f64(f64::NAN) - t13;
-    let t15 = t12 * S::from_f64(f64::NAN);
-    let t16 = t14 - t15;
-    let t17 = S::from_f64(f64::NAN) + t16;
-    let t18 = tau1 * S::from_f64(f64::INFINITY);
-    let t19 = t8 * S::from_f64(f64::NAN);
-    let t20 = t7 * S::from_f64(f64::NAN);
-    let t21 = S::from_f64(f64::NAN) - t20;
-    let t22 = t19 + t21;
-    let t23 = t7 * t22;
-    let t24 = t8 * t22;
-    let t25 = t24 - t23;
-    let t26 = S::from_f64(0.4) * t22;
-    let t27 = t25 + t26;
-    let t28 = t26 + t27;
-    let t29 = t28 - S::from_f64(f64::NAN);
-    let t30 = t8 * t17;
-    let t31 = t7 * t17;
+    let t13 = t8 * S::from_f64(f64::NAN);
+    let t14 = t7 * S::from_f64(f64::NAN);
+    let t15 = S::from_f64(f64::NAN) - t14;
+    let t16 = t13 + t15;
+    let t17 = t7 * t16;
+    let t18 = t8 * t16;
+    let t19 = t18 - t17;
+    let t20 = S::from_f64(0.4) * t16;
+    let t21 = t19 + t20;
+    let t22 = t20 + t21;
+    let t23 = t22 - S::from_f64(f64::NAN);
+    let t24 = t11 * S::from_f64(f64::NAN);
+    let t25 = S::from_f64(f64::NAN) - t24;
+    let t26 = t12 * S::from_f64(f64::NAN);
+    let t27 = t25 - t26;
+    let t28 = S::from_f64(f64::NAN) + t27;
+    let t29 = tau1 * S::from_f64(f64::INFINITY);
+    let t30 = t8 * t28;
+    let t31 = t7 * t28;
     let t32 = t30 - t31;
-    let t33 = S::from_f64(0.4) * t17;
+    let t33 = S::from_f64(0.4) * t28;
     let t34 = t32 + t33;
-    let t35 = S::from_f64(1.0) / t29;
+    let t35 = S::from_f64(1.0) / t23;
     let t36 = tau0 - t34;
-    let t37 = t27 * S::from_f64(9.81);
+    let t37 = t21 * S::from_f64(9.81);
     let t38 = t36 - t37;
     let t39 = t35 * t38;
-    *qdd = [t39, t18];
+    *qdd = [t39, t29];
+}
+///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
+///
+///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn rnea_derivatives<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    qdd: &[S; 2],
+    dtau_dq: &mut [S; 4],
+    dtau_dqd: &mut [S; 4],
+) {
+    *dtau_dq = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
+    *dtau_dqd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
+}
+///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
+///
+///Operations: 11 adds, 9 muls, 1 divs, 1 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn aba_derivatives<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    tau: &[S; 2],
+    dqdd_dq: &mut [S; 4],
+    dqdd_dqd: &mut [S; 4],
+    minv: &mut [S; 4],
+) {
+    let [_, q1] = *q;
+    let t1 = q1 * S::from_f64(0.5);
+    let (t2, t3) = S::sin_cos(t1);
+    let t4 = t2 * t2;
+    let t5 = t4 + t4;
+    let t6 = t2 * t3;
+    let t7 = t6 + t6;
+    let t8 = S::from_f64(1.0) - t5;
+    let t9 = t8 * S::from_f64(f64::NAN);
+    let t10 = t7 * S::from_f64(f64::NAN);
+    let t11 = S::from_f64(f64::NAN) - t10;
+    let t12 = t9 + t11;
+    let t13 = t7 * t12;
+    let t14 = t8 * t12;
+    let t15 = t14 - t13;
+    let t16 = S::from_f64(0.4) * t12;
+    let t17 = t15 + t16;
+    let t18 = t16 + t17;
+    let t19 = t18 - S::from_f64(f64::NAN);
+    let t20 = S::from_f64(f64::NAN) + t12;
+    let t21 = S::from_f64(f64::NAN) + t20;
+    let t22 = S::from_f64(1.0) / t19;
+    let t23 = t21 * t22;
+    let t24 = -t23;
+    *dqdd_dq = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+    ];
+    *dqdd_dqd = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+    ];
+    *minv = [t22, t24, t24, S::from_f64(f64::NAN)];
+}
+///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
+///
+///Operations: 11 adds, 9 muls, 1 divs, 1 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
+    let [_, q1] = *q;
+    let t1 = q1 * S::from_f64(0.5);
+    let (t2, t3) = S::sin_cos(t1);
+    let t4 = t2 * t2;
+    let t5 = t4 + t4;
+    let t6 = t2 * t3;
+    let t7 = t6 + t6;
+    let t8 = S::from_f64(1.0) - t5;
+    let t9 = t8 * S::from_f64(f64::NAN);
+    let t10 = t7 * S::from_f64(f64::NAN);
+    let t11 = S::from_f64(f64::NAN) - t10;
+    let t12 = t9 + t11;
+    let t13 = t7 * t12;
+    let t14 = t8 * t12;
+    let t15 = t14 - t13;
+    let t16 = S::from_f64(0.4) * t12;
+    let t17 = t15 + t16;
+    let t18 = t16 + t17;
+    let t19 = t18 - S::from_f64(f64::NAN);
+    let t20 = S::from_f64(f64::NAN) + t12;
+    let t21 = S::from_f64(f64::NAN) + t20;
+    let t22 = S::from_f64(1.0) / t19;
+    let t23 = t21 * t22;
+    let t24 = -t23;
+    *minv = [t22, t24, t24, S::from_f64(f64::NAN)];
 }
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]
@@ -770,6 +901,63 @@ impl udq_runtime::Kinodynamics for Robot {
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "forward dynamics (ABA)",
+                    });
+                }
+            }
+            udq_runtime::FunctionId::RneaDerivatives => {
+                let (&[q, qd, qdd], [o0, o1]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
+                let o0 = udq_runtime::output_array::<4>("dtau_dq", o0)?;
+                let o1 = udq_runtime::output_array::<4>("dtau_dqd", o1)?;
+                rnea_derivatives(q, qd, qdd, o0, o1);
+            }
+            udq_runtime::FunctionId::AbaDerivatives => {
+                let (&[q, qd, tau], [o0, o1, o2]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let tau = udq_runtime::input_array::<2>("tau", tau)?;
+                let o0 = udq_runtime::output_array::<4>("dqdd_dq", o0)?;
+                let o1 = udq_runtime::output_array::<4>("dqdd_dqd", o1)?;
+                let o2 = udq_runtime::output_array::<4>("minv", o2)?;
+                if let Some(first_joint) = MASSLESS_FROM {
+                    return Err(udq_runtime::EvalError::Massless {
+                        function: "aba_derivatives",
+                        first_joint,
+                        dof: DOF,
+                    });
+                }
+                aba_derivatives(q, qd, tau, o0, o1, o2);
+                if !(o0.iter().all(|v| v.is_finite()) && o1.iter().all(|v| v.is_finite())
+                    && o2.iter().all(|v| v.is_finite()))
+                {
+                    return Err(udq_runtime::EvalError::Singular {
+                        what: "the forward-dynamics derivatives",
+                    });
+                }
+            }
+            udq_runtime::FunctionId::MassMatrixInverse => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<4>("minv", o0)?;
+                if let Some(first_joint) = MASSLESS_FROM {
+                    return Err(udq_runtime::EvalError::Massless {
+                        function: "mass_matrix_inverse",
+                        first_joint,
+                        dof: DOF,
+                    });
+                }
+                mass_matrix_inverse(q, o0);
+                if !(o0.iter().all(|v| v.is_finite())) {
+                    return Err(udq_runtime::EvalError::Singular {
+                        what: "the inverse mass matrix",
                     });
                 }
             }

@@ -19,6 +19,9 @@
 //   nonlinear                  10      19     0     0       1     0
 //   gravity                     6      11     0     1       1     0
 //   aba                         9      19     0     0       1     0
+//   rnea_derivatives          110     138     0     2       1     0
+//   aba_derivatives           116     159     0     4       1     0
+//   mass_matrix_inverse          0       0     0     0       0     0
 
 /// The robot's name in the manifest.
 pub const NAME: &str = "two_link";
@@ -281,8 +284,35 @@ pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     sincos: 1usize,
     sqrts: 0usize,
 };
+///Operation count of [`rnea_derivatives`].
+pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 110usize,
+    muls: 138usize,
+    divs: 0usize,
+    negs: 2usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`aba_derivatives`].
+pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 116usize,
+    muls: 159usize,
+    divs: 0usize,
+    negs: 4usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`mass_matrix_inverse`].
+pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 0usize,
+    muls: 0usize,
+    divs: 0usize,
+    negs: 0usize,
+    sincos: 0usize,
+    sqrts: 0usize,
+};
 /// Operation count of every generated function.
-pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 10] = [
+pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 13] = [
     ("fk", FK_OPS),
     ("jacobian", JACOBIAN_OPS),
     ("jacobian_dot", JACOBIAN_DOT_OPS),
@@ -293,6 +323,9 @@ pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 10] = [
     ("nonlinear", NONLINEAR_OPS),
     ("gravity", GRAVITY_OPS),
     ("aba", ABA_OPS),
+    ("rnea_derivatives", RNEA_DERIVATIVES_OPS),
+    ("aba_derivatives", ABA_DERIVATIVES_OPS),
+    ("mass_matrix_inverse", MASS_MATRIX_INVERSE_OPS),
 ];
 /// The rpy snapping tolerance the model was read with (`None`: the URDF as
 /// written).
@@ -300,7 +333,7 @@ pub const SNAP_ANGLES: Option<f64> = None;
 /// With snapping: the chain as the URDF writes it, unsnapped.
 pub const MODEL_AS_WRITTEN: Option<udq_runtime::ConstChain> = None;
 /// With snapping: what each function would cost on the unsnapped chain.
-pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 10]> = None;
+pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 13]> = None;
 ///Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18).
 ///
 ///Operations: 36 adds, 40 muls, 0 divs, 0 negs, 1 sin_cos, 0 sqrt.
@@ -902,6 +935,593 @@ pub fn aba<S: udq_runtime::Scalar>(
     let t30 = S::from_f64(3.4598484586375116) * t29;
     *qdd = [t30, t17];
 }
+///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
+///
+///Operations: 110 adds, 138 muls, 0 divs, 2 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn rnea_derivatives<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    qdd: &[S; 2],
+    dtau_dq: &mut [S; 4],
+    dtau_dqd: &mut [S; 4],
+) {
+    let [q0, q1] = *q;
+    let [qd0, qd1] = *qd;
+    let [qdd0, _] = *qdd;
+    let t1 = q0 * S::from_f64(0.5);
+    let (t2, t3) = S::sin_cos(t1);
+    let t4 = t2 * t2;
+    let t5 = t4 + t4;
+    let t6 = t2 * t3;
+    let t7 = t6 + t6;
+    let t8 = S::from_f64(1.0) - t5;
+    let t9 = S::from_f64(0.955336489125606) * t8;
+    let t10 = S::from_f64(0.955336489125606) * t7;
+    let t11 = S::from_f64(0.29552020666133955) * t8;
+    let t12 = S::from_f64(0.29552020666133955) * t7;
+    let t13 = S::from_f64(0.29552020666133955) * qd0;
+    let t14 = S::from_f64(0.955336489125606) * qd0;
+    let t15 = qd0 * S::from_f64(0.09553364891256061);
+    let t16 = qd0 * S::from_f64(0.029552020666133955);
+    let t17 = S::from_f64(0.29552020666133955) * qdd0;
+    let t18 = S::from_f64(0.955336489125606) * qdd0;
+    let t19 = S::from_f64(0.003) * t9;
+    let t20 = S::from_f64(0.52) * t10;
+    let t21 = t19 + t20;
+    let t22 = S::from_f64(0.003) * t11;
+    let t23 = S::from_f64(0.52) * t12;
+    let t24 = t22 + t23;
+    let t25 = S::from_f64(0.003) * t7;
+    let t26 = S::from_f64(0.52) * t8;
+    let t27 = t26 - t25;
+    let t28 = S::from_f64(0.1582) * t9;
+    let t29 = t10 * S::from_f64(0.0012000000000000001);
+    let t30 = t28 - t29;
+    let t31 = t9 * S::from_f64(0.0012000000000000001);
+    let t32 = S::from_f64(0.00423) * t10;
+    let t33 = t32 - t31;
+    let t34 = S::from_f64(0.1582) * t11;
+    let t35 = t12 * S::from_f64(0.0012000000000000001);
+    let t36 = t34 - t35;
+    let t37 = t11 * S::from_f64(0.0012000000000000001);
+    let t38 = S::from_f64(0.00423) * t12;
+    let t39 = t38 - t37;
+    let t40 = t7 * t30;
+    let t41 = t8 * t33;
+    let t42 = t41 - t40;
+    let t43 = t7 * t36;
+    let t44 = t8 * t39;
+    let t45 = t44 - t43;
+    let t46 = S::from_f64(0.1) * t21;
+    let t47 = S::from_f64(0.1) * t24;
+    let t48 = t42 - t46;
+    let t49 = t45 - t47;
+    let t50 = t27 + S::from_f64(0.22999999999999998);
+    let t51 = t13 * t48;
+    let t52 = t14 * t49;
+    let t53 = t52 - t51;
+    let t54 = t16 * t21;
+    let t55 = t15 * t24;
+    let t56 = t55 - t54;
+    let t57 = t53 + t56;
+    let t58 = t14 * t21;
+    let t59 = t13 * t24;
+    let t60 = t58 + t59;
+    let t61 = t14 * t48;
+    let t62 = t13 * t49;
+    let t63 = t61 + t61;
+    let t64 = t62 + t62;
+    let t65 = t51 + t52;
+    let t66 = t15 * t21;
+    let t67 = t16 * t24;
+    let t68 = t66 + t67;
+    let t69 = t66 - t68;
+    let t70 = t69 + t69;
+    let t71 = t67 - t68;
+    let t72 = t71 + t71;
+    let t73 = t54 + t55;
+    let t74 = t63 + t70;
+    let t75 = t64 + t72;
+    let t76 = t65 + t73;
+    let t77 = S::from_f64(0.05) * t9;
+    let t78 = S::from_f64(0.29552020666133955) * q1;
+    let t79 = t77 + t78;
+    let t80 = S::from_f64(0.4) * t10;
+    let t81 = t79 + t80;
+    let t82 = S::from_f64(0.05) * t11;
+    let t83 = S::from_f64(0.955336489125606) * q1;
+    let t84 = t82 - t83;
+    let t85 = S::from_f64(0.4) * t12;
+    let t86 = t84 + t85;
+    let t87 = S::from_f64(0.05) * t7;
+    let t88 = S::from_f64(0.4) * t8;
+    let t89 = t88 - t87;
+    let t90 = S::from_f64(0.1) + t89;
+    let t91 = S::from_f64(0.955336489125606) * t13;
+    let t92 = S::from_f64(0.29552020666133955) * t14;
+    let t93 = t91 - t92;
+    let t94 = S::from_f64(0.955336489125606) * t17;
+    let t95 = S::from_f64(0.29552020666133955) * t18;
+    let t96 = t94 - t95;
+    let t97 = t14 * t93;
+    let t98 = t13 * t93;
+    let t99 = S::from_f64(0.29552020666133955) * qd1;
+    let t100 = S::from_f64(0.955336489125606) * qd1;
+    let t101 = t99 - t15;
+    let t102 = t16 + t100;
+    let t103 = qd1 * t93;
+    let t104 = S::from_f64(9.81) + t103;
+    let t105 = S::from_f64(0.8) * t81;
+    let t106 = S::from_f64(0.8) * t86;
+    let t107 = S::from_f64(0.8) * t90;
+    let t108 = S::from_f64(0.012000000000000002) * t9;
+    let t109 = S::from_f64(0.0001) * t10;
+    let t110 = t108 + t109;
+    let t111 = S::from_f64(0.0001) * t9;
+    let t112 = S::from_f64(0.012000000000000002) * t10;
+    let t113 = t111 + t112;
+    let t114 = S::from_f64(0.012000000000000002) * t11;
+    let t115 = S::from_f64(0.0001) * t12;
+    let t116 = t114 + t115;
+    let t117 = S::from_f64(0.0001) * t11;
+    let t118 = S::from_f64(0.012000000000000002) * t12;
+    let t119 = t117 + t118;
+    let t120 = t7 * t110;
+    let t121 = t8 * t113;
+    let t122 = t121 - t120;
+    let t123 = t7 * t116;
+    let t124 = t8 * t119;
+    let t125 = t124 - t123;
+    let t126 = t90 * S::from_f64(0.023641616532907167);
+    let t127 = t90 * S::from_f64(0.0764269191300485);
+    let t128 = t122 - t126;
+    let t129 = t125 + t127;
+    let t130 = t81 * t107;
+    let t131 = t90 * t105;
+    let t132 = t130 + t131;
+    let t133 = t86 * t107;
+    let t134 = t90 * t106;
+    let t135 = t133 + t134;
+    let t136 = S::from_f64(0.5) * t132;
+    let t137 = S::from_f64(0.5) * t135;
+    let t138 = t128 - t136;
+    let t139 = t129 - t137;
+    let t140 = S::from_f64(0.023641616532907167) + t105;
+    let t141 = S::from_f64(-0.0764269191300485) + t106;
+    let t142 = t13 * t138;
+    let t143 = t14 * t139;
+    let t144 = t143 - t142;
+    let t145 = t102 * t140;
+    let t146 = t101 * t141;
+    let t147 = t145 + t146;
+    let t148 = t144 - t147;
+    let t149 = S::from_f64(0.8) * t101;
+    let t150 = S::from_f64(0.8) * t102;
+    let t151 = t14 * t107;
+    let t152 = t13 * t107;
+    let t153 = t14 * t140;
+    let t154 = t13 * t141;
+    let t155 = t153 + t154;
+    let t156 = t149 + t151;
+    let t157 = t152 - t150;
+    let t158 = S::from_f64(0.8) * t104;
+    let t159 = t18 * t140;
+    let t160 = t17 * t141;
+    let t161 = t159 + t160;
+    let t162 = t158 - t161;
+    let t163 = t13 * t157;
+    let t164 = t14 * t156;
+    let t165 = t163 + t164;
+    let t166 = t162 - t165;
+    let t167 = t14 * t138;
+    let t168 = t13 * t139;
+    let t169 = t167 + t167;
+    let t170 = t168 + t168;
+    let t171 = t142 + t143;
+    let t172 = t101 * t140;
+    let t173 = t102 * t141;
+    let t174 = t172 - t173;
+    let t175 = t174 - t172;
+    let t176 = t175 + t175;
+    let t177 = t173 + t174;
+    let t178 = t177 + t177;
+    let t179 = t145 - t146;
+    let t180 = t169 + t176;
+    let t181 = t170 + t178;
+    let t182 = t171 + t179;
+    let t183 = S::from_f64(0.955336489125606) * t155;
+    let t184 = S::from_f64(0.29552020666133955) * t155;
+    let t185 = t183 + t183;
+    let t186 = t184 + t184;
+    let t187 = S::from_f64(0.955336489125606) * t166;
+    let t188 = S::from_f64(0.29552020666133955) * t166;
+    let t189 = t96 * t141;
+    let t190 = t98 * t107;
+    let t191 = t189 - t190;
+    let t192 = t97 * t107;
+    let t193 = t96 * t140;
+    let t194 = t192 - t193;
+    let t195 = S::from_f64(0.8) * t97;
+    let t196 = S::from_f64(0.8) * t98;
+    let t197 = t191 - t187;
+    let t198 = t194 - t188;
+    let t199 = t93 * t141;
+    let t200 = t93 * t140;
+    let t201 = t199 + t199;
+    let t202 = t200 + t200;
+    let t203 = S::from_f64(0.29552020666133955) * t185;
+    let t204 = S::from_f64(0.955336489125606) * t186;
+    let t205 = t203 - t204;
+    let t206 = t97 * S::from_f64(0.23641616532907164);
+    let t207 = t98 * S::from_f64(0.7642691913004849);
+    let t208 = t206 - t207;
+    let t209 = t50 + t107;
+    let t210 = t60 + t155;
+    let t211 = t74 + t180;
+    let t212 = t75 + t181;
+    let t213 = t76 + t182;
+    let t214 = t57 + t148;
+    let t215 = S::from_f64(0.955336489125606) * t209;
+    let t216 = S::from_f64(0.29552020666133955) * t209;
+    let t217 = S::from_f64(-0.29615431162893785) + t215;
+    let t218 = S::from_f64(-0.09161126406501525) + t216;
+    let t219 = S::from_f64(0.29552020666133955) * t211;
+    let t220 = S::from_f64(0.955336489125606) * t213;
+    let t221 = t220 - t219;
+    let t222 = S::from_f64(0.29552020666133955) * t213;
+    let t223 = S::from_f64(0.955336489125606) * t212;
+    let t224 = t223 - t222;
+    let t225 = S::from_f64(0.029552020666133955) * t210;
+    let t226 = S::from_f64(0.09553364891256061) * t210;
+    let t227 = t221 - t225;
+    let t228 = t224 + t226;
+    let t229 = S::from_f64(0.955336489125606) * t214;
+    let t230 = S::from_f64(0.29552020666133955) * t214;
+    let t231 = t225 + t229;
+    let t232 = t230 - t226;
+    let t233 = t227 - t231;
+    let t234 = t228 - t232;
+    let t235 = S::from_f64(9.371850958322195) * t217;
+    let t236 = t218 * S::from_f64(2.899053227347741);
+    let t237 = t235 + t236;
+    let t238 = -t237;
+    let t239 = S::from_f64(0.29552020666133955) * t233;
+    let t240 = S::from_f64(0.955336489125606) * t234;
+    let t241 = t240 - t239;
+    let t242 = S::from_f64(0.29552020666133955) * t197;
+    let t243 = S::from_f64(0.955336489125606) * t198;
+    let t244 = t243 - t242;
+    let t245 = S::from_f64(0.09553364891256061) * t195;
+    let t246 = S::from_f64(0.029552020666133955) * t196;
+    let t247 = t245 + t246;
+    let t248 = t244 - t247;
+    let t249 = S::from_f64(0.29552020666133955) * t201;
+    let t250 = S::from_f64(0.955336489125606) * t202;
+    let t251 = t249 + t250;
+    let t252 = -t251;
+    *dtau_dq = [t238, t248, S::from_f64(0.0), t208];
+    *dtau_dqd = [t241, t252, t205, S::from_f64(0.0)];
+}
+///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
+///
+///Operations: 116 adds, 159 muls, 0 divs, 4 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn aba_derivatives<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    tau: &[S; 2],
+    dqdd_dq: &mut [S; 4],
+    dqdd_dqd: &mut [S; 4],
+    minv: &mut [S; 4],
+) {
+    let [q0, q1] = *q;
+    let [qd0, qd1] = *qd;
+    let [tau0, _] = *tau;
+    let t1 = q0 * S::from_f64(0.5);
+    let (t2, t3) = S::sin_cos(t1);
+    let t4 = t2 * t2;
+    let t5 = t4 + t4;
+    let t6 = t2 * t3;
+    let t7 = t6 + t6;
+    let t8 = S::from_f64(1.0) - t5;
+    let t9 = S::from_f64(0.955336489125606) * t8;
+    let t10 = S::from_f64(0.955336489125606) * t7;
+    let t11 = S::from_f64(0.29552020666133955) * t8;
+    let t12 = S::from_f64(0.29552020666133955) * t7;
+    let t13 = S::from_f64(0.4) * qd0;
+    let t14 = S::from_f64(0.05) * qd0;
+    let t15 = S::from_f64(0.8) * t13;
+    let t16 = S::from_f64(0.8) * t14;
+    let t17 = t13 * t16;
+    let t18 = t14 * t15;
+    let t19 = qd0 * t16;
+    let t20 = qd0 * t15;
+    let t21 = t17 - t18;
+    let t22 = S::from_f64(0.4) * t19;
+    let t23 = S::from_f64(0.05) * t20;
+    let t24 = t23 - t22;
+    let t25 = t21 + t24;
+    let t26 = tau0 - t25;
+    let t27 = t7 * S::from_f64(9.81);
+    let t28 = t8 * S::from_f64(9.81);
+    let t29 = S::from_f64(0.8400000000000001) * t27;
+    let t30 = t28 * S::from_f64(0.04300000000000001);
+    let t31 = t29 + t30;
+    let t32 = t26 + t31;
+    let t33 = S::from_f64(3.4598484586375116) * t32;
+    let t34 = S::from_f64(0.29552020666133955) * qd0;
+    let t35 = S::from_f64(0.955336489125606) * qd0;
+    let t36 = qd0 * S::from_f64(0.09553364891256061);
+    let t37 = qd0 * S::from_f64(0.029552020666133955);
+    let t38 = S::from_f64(0.29552020666133955) * t33;
+    let t39 = S::from_f64(0.955336489125606) * t33;
+    let t40 = S::from_f64(0.003) * t9;
+    let t41 = S::from_f64(0.52) * t10;
+    let t42 = t40 + t41;
+    let t43 = S::from_f64(0.003) * t11;
+    let t44 = S::from_f64(0.52) * t12;
+    let t45 = t43 + t44;
+    let t46 = S::from_f64(0.003) * t7;
+    let t47 = S::from_f64(0.52) * t8;
+    let t48 = t47 - t46;
+    let t49 = S::from_f64(0.1582) * t9;
+    let t50 = t10 * S::from_f64(0.0012000000000000001);
+    let t51 = t49 - t50;
+    let t52 = t9 * S::from_f64(0.0012000000000000001);
+    let t53 = S::from_f64(0.00423) * t10;
+    let t54 = t53 - t52;
+    let t55 = S::from_f64(0.1582) * t11;
+    let t56 = t12 * S::from_f64(0.0012000000000000001);
+    let t57 = t55 - t56;
+    let t58 = t11 * S::from_f64(0.0012000000000000001);
+    let t59 = S::from_f64(0.00423) * t12;
+    let t60 = t59 - t58;
+    let t61 = t7 * t51;
+    let t62 = t8 * t54;
+    let t63 = t62 - t61;
+    let t64 = t7 * t57;
+    let t65 = t8 * t60;
+    let t66 = t65 - t64;
+    let t67 = S::from_f64(0.1) * t42;
+    let t68 = S::from_f64(0.1) * t45;
+    let t69 = t63 - t67;
+    let t70 = t66 - t68;
+    let t71 = t48 + S::from_f64(0.22999999999999998);
+    let t72 = t34 * t69;
+    let t73 = t35 * t70;
+    let t74 = t73 - t72;
+    let t75 = t37 * t42;
+    let t76 = t36 * t45;
+    let t77 = t76 - t75;
+    let t78 = t74 + t77;
+    let t79 = t35 * t42;
+    let t80 = t34 * t45;
+    let t81 = t79 + t80;
+    let t82 = t35 * t69;
+    let t83 = t34 * t70;
+    let t84 = t82 + t82;
+    let t85 = t83 + t83;
+    let t86 = t72 + t73;
+    let t87 = t36 * t42;
+    let t88 = t37 * t45;
+    let t89 = t87 + t88;
+    let t90 = t87 - t89;
+    let t91 = t90 + t90;
+    let t92 = t88 - t89;
+    let t93 = t92 + t92;
+    let t94 = t75 + t76;
+    let t95 = t84 + t91;
+    let t96 = t85 + t93;
+    let t97 = t86 + t94;
+    let t98 = S::from_f64(0.05) * t9;
+    let t99 = S::from_f64(0.29552020666133955) * q1;
+    let t100 = t98 + t99;
+    let t101 = S::from_f64(0.4) * t10;
+    let t102 = t100 + t101;
+    let t103 = S::from_f64(0.05) * t11;
+    let t104 = S::from_f64(0.955336489125606) * q1;
+    let t105 = t103 - t104;
+    let t106 = S::from_f64(0.4) * t12;
+    let t107 = t105 + t106;
+    let t108 = S::from_f64(0.05) * t7;
+    let t109 = S::from_f64(0.4) * t8;
+    let t110 = t109 - t108;
+    let t111 = S::from_f64(0.1) + t110;
+    let t112 = S::from_f64(0.955336489125606) * t34;
+    let t113 = S::from_f64(0.29552020666133955) * t35;
+    let t114 = t112 - t113;
+    let t115 = S::from_f64(0.955336489125606) * t38;
+    let t116 = S::from_f64(0.29552020666133955) * t39;
+    let t117 = t115 - t116;
+    let t118 = t35 * t114;
+    let t119 = t34 * t114;
+    let t120 = S::from_f64(0.29552020666133955) * qd1;
+    let t121 = S::from_f64(0.955336489125606) * qd1;
+    let t122 = t120 - t36;
+    let t123 = t37 + t121;
+    let t124 = qd1 * t114;
+    let t125 = S::from_f64(9.81) + t124;
+    let t126 = S::from_f64(0.8) * t102;
+    let t127 = S::from_f64(0.8) * t107;
+    let t128 = S::from_f64(0.8) * t111;
+    let t129 = S::from_f64(0.012000000000000002) * t9;
+    let t130 = S::from_f64(0.0001) * t10;
+    let t131 = t129 + t130;
+    let t132 = S::from_f64(0.0001) * t9;
+    let t133 = S::from_f64(0.012000000000000002) * t10;
+    let t134 = t132 + t133;
+    let t135 = S::from_f64(0.012000000000000002) * t11;
+    let t136 = S::from_f64(0.0001) * t12;
+    let t137 = t135 + t136;
+    let t138 = S::from_f64(0.0001) * t11;
+    let t139 = S::from_f64(0.012000000000000002) * t12;
+    let t140 = t138 + t139;
+    let t141 = t7 * t131;
+    let t142 = t8 * t134;
+    let t143 = t142 - t141;
+    let t144 = t7 * t137;
+    let t145 = t8 * t140;
+    let t146 = t145 - t144;
+    let t147 = t111 * S::from_f64(0.023641616532907167);
+    let t148 = t111 * S::from_f64(0.0764269191300485);
+    let t149 = t143 - t147;
+    let t150 = t146 + t148;
+    let t151 = t102 * t128;
+    let t152 = t111 * t126;
+    let t153 = t151 + t152;
+    let t154 = t107 * t128;
+    let t155 = t111 * t127;
+    let t156 = t154 + t155;
+    let t157 = S::from_f64(0.5) * t153;
+    let t158 = S::from_f64(0.5) * t156;
+    let t159 = t149 - t157;
+    let t160 = t150 - t158;
+    let t161 = S::from_f64(0.023641616532907167) + t126;
+    let t162 = S::from_f64(-0.0764269191300485) + t127;
+    let t163 = t34 * t159;
+    let t164 = t35 * t160;
+    let t165 = t164 - t163;
+    let t166 = t123 * t161;
+    let t167 = t122 * t162;
+    let t168 = t166 + t167;
+    let t169 = t165 - t168;
+    let t170 = S::from_f64(0.8) * t122;
+    let t171 = S::from_f64(0.8) * t123;
+    let t172 = t35 * t128;
+    let t173 = t34 * t128;
+    let t174 = t35 * t161;
+    let t175 = t34 * t162;
+    let t176 = t174 + t175;
+    let t177 = t170 + t172;
+    let t178 = t173 - t171;
+    let t179 = S::from_f64(0.8) * t125;
+    let t180 = t39 * t161;
+    let t181 = t38 * t162;
+    let t182 = t180 + t181;
+    let t183 = t179 - t182;
+    let t184 = t34 * t178;
+    let t185 = t35 * t177;
+    let t186 = t184 + t185;
+    let t187 = t183 - t186;
+    let t188 = t35 * t159;
+    let t189 = t34 * t160;
+    let t190 = t188 + t188;
+    let t191 = t189 + t189;
+    let t192 = t163 + t164;
+    let t193 = t122 * t161;
+    let t194 = t123 * t162;
+    let t195 = t193 - t194;
+    let t196 = t195 - t193;
+    let t197 = t196 + t196;
+    let t198 = t194 + t195;
+    let t199 = t198 + t198;
+    let t200 = t166 - t167;
+    let t201 = t190 + t197;
+    let t202 = t191 + t199;
+    let t203 = t192 + t200;
+    let t204 = S::from_f64(0.955336489125606) * t176;
+    let t205 = S::from_f64(0.29552020666133955) * t176;
+    let t206 = t204 + t204;
+    let t207 = t205 + t205;
+    let t208 = S::from_f64(0.955336489125606) * t187;
+    let t209 = S::from_f64(0.29552020666133955) * t187;
+    let t210 = t117 * t162;
+    let t211 = t119 * t128;
+    let t212 = t210 - t211;
+    let t213 = t118 * t128;
+    let t214 = t117 * t161;
+    let t215 = t213 - t214;
+    let t216 = S::from_f64(0.8) * t118;
+    let t217 = S::from_f64(0.8) * t119;
+    let t218 = t212 - t208;
+    let t219 = t215 - t209;
+    let t220 = t114 * t162;
+    let t221 = t114 * t161;
+    let t222 = t220 + t220;
+    let t223 = t221 + t221;
+    let t224 = S::from_f64(0.29552020666133955) * t206;
+    let t225 = S::from_f64(0.955336489125606) * t207;
+    let t226 = t224 - t225;
+    let t227 = t118 * S::from_f64(0.23641616532907164);
+    let t228 = t119 * S::from_f64(0.7642691913004849);
+    let t229 = t227 - t228;
+    let t230 = t71 + t128;
+    let t231 = t81 + t176;
+    let t232 = t95 + t201;
+    let t233 = t96 + t202;
+    let t234 = t97 + t203;
+    let t235 = t78 + t169;
+    let t236 = S::from_f64(0.955336489125606) * t230;
+    let t237 = S::from_f64(0.29552020666133955) * t230;
+    let t238 = S::from_f64(-0.29615431162893785) + t236;
+    let t239 = S::from_f64(-0.09161126406501525) + t237;
+    let t240 = S::from_f64(0.29552020666133955) * t232;
+    let t241 = S::from_f64(0.955336489125606) * t234;
+    let t242 = t241 - t240;
+    let t243 = S::from_f64(0.29552020666133955) * t234;
+    let t244 = S::from_f64(0.955336489125606) * t233;
+    let t245 = t244 - t243;
+    let t246 = S::from_f64(0.029552020666133955) * t231;
+    let t247 = S::from_f64(0.09553364891256061) * t231;
+    let t248 = t242 - t246;
+    let t249 = t245 + t247;
+    let t250 = S::from_f64(0.955336489125606) * t235;
+    let t251 = S::from_f64(0.29552020666133955) * t235;
+    let t252 = t246 + t250;
+    let t253 = t251 - t247;
+    let t254 = t248 - t252;
+    let t255 = t249 - t253;
+    let t256 = S::from_f64(9.371850958322195) * t238;
+    let t257 = t239 * S::from_f64(2.899053227347741);
+    let t258 = t256 + t257;
+    let t259 = S::from_f64(0.29552020666133955) * t254;
+    let t260 = S::from_f64(0.955336489125606) * t255;
+    let t261 = t260 - t259;
+    let t262 = S::from_f64(0.29552020666133955) * t218;
+    let t263 = S::from_f64(0.955336489125606) * t219;
+    let t264 = t263 - t262;
+    let t265 = S::from_f64(0.09553364891256061) * t216;
+    let t266 = S::from_f64(0.029552020666133955) * t217;
+    let t267 = t265 + t266;
+    let t268 = t264 - t267;
+    let t269 = S::from_f64(0.29552020666133955) * t222;
+    let t270 = S::from_f64(0.955336489125606) * t223;
+    let t271 = t269 + t270;
+    let t272 = S::from_f64(3.4598484586375116) * t258;
+    let t273 = S::from_f64(3.4598484586375116) * t261;
+    let t274 = -t273;
+    let t275 = S::from_f64(3.4598484586375116) * t268;
+    let t276 = S::from_f64(3.4598484586375116) * t271;
+    let t277 = -t275;
+    let t278 = S::from_f64(1.25) * t226;
+    let t279 = -t278;
+    let t280 = S::from_f64(1.25) * t229;
+    let t281 = -t280;
+    *dqdd_dq = [t272, t277, S::from_f64(0.0), t281];
+    *dqdd_dqd = [t274, t276, t279, S::from_f64(0.0)];
+    *minv = [
+        S::from_f64(3.4598484586375116),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(1.25),
+    ];
+}
+///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
+///
+///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
+#[inline]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
+    *minv = [
+        S::from_f64(3.4598484586375116),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(1.25),
+    ];
+}
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Robot;
@@ -1037,6 +1657,63 @@ impl udq_runtime::Kinodynamics for Robot {
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "forward dynamics (ABA)",
+                    });
+                }
+            }
+            udq_runtime::FunctionId::RneaDerivatives => {
+                let (&[q, qd, qdd], [o0, o1]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
+                let o0 = udq_runtime::output_array::<4>("dtau_dq", o0)?;
+                let o1 = udq_runtime::output_array::<4>("dtau_dqd", o1)?;
+                rnea_derivatives(q, qd, qdd, o0, o1);
+            }
+            udq_runtime::FunctionId::AbaDerivatives => {
+                let (&[q, qd, tau], [o0, o1, o2]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let tau = udq_runtime::input_array::<2>("tau", tau)?;
+                let o0 = udq_runtime::output_array::<4>("dqdd_dq", o0)?;
+                let o1 = udq_runtime::output_array::<4>("dqdd_dqd", o1)?;
+                let o2 = udq_runtime::output_array::<4>("minv", o2)?;
+                if let Some(first_joint) = MASSLESS_FROM {
+                    return Err(udq_runtime::EvalError::Massless {
+                        function: "aba_derivatives",
+                        first_joint,
+                        dof: DOF,
+                    });
+                }
+                aba_derivatives(q, qd, tau, o0, o1, o2);
+                if !(o0.iter().all(|v| v.is_finite()) && o1.iter().all(|v| v.is_finite())
+                    && o2.iter().all(|v| v.is_finite()))
+                {
+                    return Err(udq_runtime::EvalError::Singular {
+                        what: "the forward-dynamics derivatives",
+                    });
+                }
+            }
+            udq_runtime::FunctionId::MassMatrixInverse => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<4>("minv", o0)?;
+                if let Some(first_joint) = MASSLESS_FROM {
+                    return Err(udq_runtime::EvalError::Massless {
+                        function: "mass_matrix_inverse",
+                        first_joint,
+                        dof: DOF,
+                    });
+                }
+                mass_matrix_inverse(q, o0);
+                if !(o0.iter().all(|v| v.is_finite())) {
+                    return Err(udq_runtime::EvalError::Singular {
+                        what: "the inverse mass matrix",
                     });
                 }
             }

@@ -192,6 +192,20 @@ impl<S: Scalar> RigidInertia<S> {
             i_o: i,
         }
     }
+    /// The rate of change `d I / dt = v x* I - I v x` of this inertia (base coordinates)
+    /// carried by a body moving at `v = (w, u)`: again of the rigid-body form, with mass 0,
+    /// `h' = m u + w x h` and `I_o' = [w]x I_o - I_o [w]x - [u]x [h]x - [h]x [u]x`.
+    #[inline(always)]
+    pub fn rate(&self, v: &Motion<S>) -> Self {
+        Self {
+            mass: S::zero(),
+            h: v.du.scale(self.mass) + v.re.cross(self.h),
+            i_o: self
+                .i_o
+                .skew_commutator(v.re)
+                .add(&Sym3::neg_skew_sym_product(v.du, self.h)),
+        }
+    }
     #[inline(always)]
     pub fn add(&self, o: &Self) -> Self {
         Self {

@@ -332,6 +332,22 @@ impl<S: Scalar> Sym3<S> {
             yz: self.yz - o.yz,
         }
     }
+    /// The commutator `[w]x S - S [w]x` (symmetric for symmetric `S`): the rate of change of
+    /// `S` in a frame turning at `w`, written as `A + A^T` with `A = [w]x S`.
+    #[inline(always)]
+    pub fn skew_commutator(&self, w: Vec3<S>) -> Self {
+        let m = self.to_mat3();
+        let a =
+            Mat3::from_rows(w.cross(m.col(0)), w.cross(m.col(1)), w.cross(m.col(2))).transpose();
+        Self {
+            xx: a.m[0][0].twice(),
+            yy: a.m[1][1].twice(),
+            zz: a.m[2][2].twice(),
+            xy: a.m[0][1] + a.m[1][0],
+            xz: a.m[0][2] + a.m[2][0],
+            yz: a.m[1][2] + a.m[2][1],
+        }
+    }
     /// `-[a]x [b]x - [b]x [a]x` as a symmetric matrix: `2 (a.b) 1 - a b^T - b a^T`.
     #[inline(always)]
     pub fn neg_skew_sym_product(a: Vec3<S>, b: Vec3<S>) -> Self {

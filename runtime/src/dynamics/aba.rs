@@ -1,6 +1,7 @@
 //! Forward dynamics by the articulated-body algorithm (Featherstone 2008, table 7.1).
 
 use crate::algebra::{cross_force, ArticulatedInertia, Motion, Vec3};
+use crate::dynamics::derivatives::articulated_step;
 use crate::kinematics::joint_transform;
 use crate::model::ChainParams;
 use crate::scalar::Scalar;
@@ -40,21 +41,13 @@ pub fn aba<S: Scalar>(
         ws.v[i] = v;
     }
     for i in (0..n).rev() {
+        let i_a = articulated_step(p, ws, i);
         let s = &p.joints[i].subspace;
-        let ia = ws.ia[i];
-        let u = ia.mul_motion(s);
-        let d_inv = S::one() / u.dot_motion(s);
         let ui = tau[i] - ws.f[i].dot_motion(s);
-        ws.u[i] = u;
-        ws.d_inv[i] = d_inv;
         ws.u_scalar[i] = ui;
-        if i > 0 {
-            let i_a = ia.sub_outer(&u, d_inv);
-            let p_a = ws.f[i] + i_a.mul_motion(&ws.c[i]) + u.scale(ui * d_inv);
-            let x = ws.x[i];
-            let up = i_a.to_parent(&x);
-            ws.ia[i - 1] = ws.ia[i - 1].add(&up);
-            let fp = x.force_to_parent(&p_a);
+        if let Some(i_a) = i_a {
+            let p_a = ws.f[i] + i_a.mul_motion(&ws.c[i]) + ws.u[i].scale(ui * ws.d_inv[i]);
+            let fp = ws.x[i].force_to_parent(&p_a);
             ws.f[i - 1] += fp;
         }
     }

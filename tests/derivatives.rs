@@ -1,0 +1,321 @@
+//! The dynamics derivatives (`rnea_derivatives`, `aba_derivatives`, `mass_matrix_inverse`)
+//! on both paths, checked three ways: against Pinocchio 4.1 (tests/data, 1e-9 + 1e-9 |ref|
+//! per entry), against central finite differences of the functions they differentiate, on
+//! every robot of the manifest, and against the identities `d qdd = -M^-1 d tau` at
+//! `qdd = ABA(q, qd, tau)` and `M^-1 M = I`.
+
+mod common;
+
+use udq::cases;
+use udq::runtime::{EvalError, GenericChain, Kinodynamics};
+
+/// The generic path and, where the robot is generated, the generated one.
+fn both_paths(robot: &str) -> Vec<Box<dyn Kinodynamics + Send>> {
+    let mut v: Vec<Box<dyn Kinodynamics + Send>> =
+        vec![Box::new(GenericChain::new(common::model(robot)))];
+    if let Ok(g) = udq::generated::robot(robot) {
+        v.push(g);
+    }
+    v
+}
+
+const KEYS: [&str; 5] = [
+    "rnea_dq",
+    "rnea_dqd",
+    "aba_dq",
+    "aba_dqd",
+    "mass_matrix_inverse",
+];
+
+#[test]
+fn derivatives_match_pinocchio_on_both_paths() {
+    for robot in ["baxter_right", "panda", "ur5"] {
+        let text = std::fs::read_to_string(common::repo().join(format!("tests/data/{robot}.json")))
+            .unwrap();
+        let model = common::model(robot);
+        let (doc, inputs) = cases::parse_cases(&text, model.dof()).unwrap();
+        let paths = both_paths(robot);
+        assert_eq!(paths.len(), 2, "{robot} is generated");
+        for mut kd in paths {
+            let outputs = cases::evaluate_all_or_fail(kd.as_mut(), &inputs).unwrap();
+            let out = cases::to_json(robot, "x", &model, &inputs, &outputs);
+            for key in KEYS {
+                let mut entries = 0;
+                for (c, r) in out["cases"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .zip(doc["cases"].as_array().unwrap())
+                {
+                    let (a, b) = (cases::flatten(&c[key]), cases::flatten(&r[key]));
+                    assert_eq!(a.len(), model.dof() * model.dof(), "{robot} {key}");
+                    assert_eq!(a.len(), b.len());
+                    for (x, y) in a.iter().zip(&b) {
+                        assert!(
+                            (x - y).abs() <= 1e-9 + 1e-9 * y.abs(),
+                            "{robot} {} {key}: {x} vs Pinocchio {y}",
+                            kd.path()
+                        );
+                        entries += 1;
+                    }
+                }
+                assert_eq!(entries, 20 * model.dof() * model.dof());
+            }
+        }
+    }
+}
+
+/// Column j of a derivative (row-major n x n) against the central difference
+/// `(f(x + h e_j) - f(x - h e_j)) / 2h`, within `tol max(1, |column|)`.
+fn check_column(
+    what: &str,
+    analytic: &[f64],
+    j: usize,
+    (plus, minus): (&[f64], &[f64]),
+    h: f64,
+    tol: f64,
+) {
+    let n = plus.len();
+    let fd: Vec<f64> = plus
+        .iter()
+        .zip(minus)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect();
+    let col: Vec<f64> = (0..n).map(|i| analytic[i * n + j]).collect();
+    let scale = col.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let err = common::max_abs_diff(&col, &fd);
+    assert!(
+        err <= tol * scale,
+        "{what}, column {j}: |analytic - finite difference| = {err:e} (scale {scale:e})\n  analytic {col:?}\n  fd       {fd:?}"
+    );
+}
+
+#[test]
+fn derivatives_match_finite_differences_on_every_robot() {
+    let mut rng = common::Rng::new(2018);
+    for (name, model) in common::manifest_models() {
+        let n = model.dof();
+        for mut kd in both_paths(&name) {
+            let path = kd.path();
+            for _ in 0..10 {
+                let (q, qd, qdd) = rng.state(&model);
+                let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
+                let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+                kd.rnea_derivatives(&q, &qd, &qdd, &mut dq, &mut dqd)
+                    .unwrap();
+                let (mut aq, mut aqd, mut minv) =
+                    (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+                kd.aba_derivatives(&q, &qd, &tau, &mut aq, &mut aqd, &mut minv)
+                    .unwrap();
+                let h = 1e-6;
+                for j in 0..n {
+                    let shifted = |x: &[f64], d: f64| {
+                        let mut y = x.to_vec();
+                        y[j] += d;
+                        y
+                    };
+                    let (mut p, mut m) = (vec![0.0; n], vec![0.0; n]);
+                    let rnea = |kd: &mut Box<dyn Kinodynamics + Send>,
+                                q: &[f64],
+                                qd: &[f64],
+                                out: &mut [f64]| {
+                        kd.rnea(q, qd, &qdd, out).unwrap()
+                    };
+                    rnea(&mut kd, &shifted(&q, h), &qd, &mut p);
+                    rnea(&mut kd, &shifted(&q, -h), &qd, &mut m);
+                    check_column(
+                        &format!("{name} {path} d tau/d q"),
+                        &dq,
+                        j,
+                        (&p, &m),
+                        h,
+                        1e-6,
+                    );
+                    rnea(&mut kd, &q, &shifted(&qd, h), &mut p);
+                    rnea(&mut kd, &q, &shifted(&qd, -h), &mut m);
+                    check_column(
+                        &format!("{name} {path} d tau/d qd"),
+                        &dqd,
+                        j,
+                        (&p, &m),
+                        h,
+                        1e-6,
+                    );
+
+                    kd.aba(&shifted(&q, h), &qd, &tau, &mut p).unwrap();
+                    kd.aba(&shifted(&q, -h), &qd, &tau, &mut m).unwrap();
+                    check_column(
+                        &format!("{name} {path} d qdd/d q"),
+                        &aq,
+                        j,
+                        (&p, &m),
+                        h,
+                        1e-5,
+                    );
+                    kd.aba(&q, &shifted(&qd, h), &tau, &mut p).unwrap();
+                    kd.aba(&q, &shifted(&qd, -h), &tau, &mut m).unwrap();
+                    check_column(
+                        &format!("{name} {path} d qdd/d qd"),
+                        &aqd,
+                        j,
+                        (&p, &m),
+                        h,
+                        1e-5,
+                    );
+                    kd.aba(&q, &qd, &shifted(&tau, h), &mut p).unwrap();
+                    kd.aba(&q, &qd, &shifted(&tau, -h), &mut m).unwrap();
+                    check_column(
+                        &format!("{name} {path} d qdd/d tau"),
+                        &minv,
+                        j,
+                        (&p, &m),
+                        h,
+                        1e-5,
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn matmul(a: &[f64], b: &[f64], n: usize) -> Vec<f64> {
+    let mut c = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            c[i * n + j] = (0..n).map(|k| a[i * n + k] * b[k * n + j]).sum();
+        }
+    }
+    c
+}
+
+#[test]
+fn forward_dynamics_derivatives_are_minus_minv_times_inverse_dynamics_derivatives() {
+    let mut rng = common::Rng::new(38);
+    for (name, model) in common::manifest_models() {
+        let n = model.dof();
+        for mut kd in both_paths(&name) {
+            for _ in 0..20 {
+                let (q, qd, _) = rng.state(&model);
+                let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
+                let mut qdd = vec![0.0; n];
+                kd.aba(&q, &qd, &tau, &mut qdd).unwrap();
+                let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+                kd.rnea_derivatives(&q, &qd, &qdd, &mut dq, &mut dqd)
+                    .unwrap();
+                let (mut aq, mut aqd, mut minv) =
+                    (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+                kd.aba_derivatives(&q, &qd, &tau, &mut aq, &mut aqd, &mut minv)
+                    .unwrap();
+                let mut minv_direct = vec![0.0; n * n];
+                kd.mass_matrix_inverse(&q, &mut minv_direct).unwrap();
+                let mut m = vec![0.0; n * n];
+                kd.mass_matrix(&q, &mut m).unwrap();
+                let path = kd.path();
+                // the same M^-1 from both functions, symmetric
+                assert!(common::max_abs_diff(&minv, &minv_direct) <= 1e-12 * norm(&minv));
+                for i in 0..n {
+                    for j in 0..n {
+                        assert_eq!(minv_direct[i * n + j], minv_direct[j * n + i]);
+                    }
+                }
+                // M^-1 M = I
+                let id: Vec<f64> = (0..n * n)
+                    .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
+                    .collect();
+                let e = common::max_abs_diff(&matmul(&minv_direct, &m, n), &id);
+                assert!(e <= 1e-9, "{name} {path}: |M^-1 M - I| = {e:e}");
+                // d qdd = -M^-1 d tau
+                for (a, d) in [(&aq, &dq), (&aqd, &dqd)] {
+                    let minus: Vec<f64> = matmul(&minv_direct, d, n).iter().map(|x| -x).collect();
+                    let e = common::max_abs_diff(a, &minus);
+                    assert!(e <= 1e-10 * norm(a).max(1.0), "{name} {path}: {e:e}");
+                }
+            }
+        }
+    }
+}
+
+fn norm(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// A kinematics-only chain: the inverse dynamics derivatives are defined (all zero: no
+/// body has mass), the two functions that divide by the mass matrix say which bodies are
+/// massless instead of returning infinities.
+#[test]
+fn a_massless_chain_has_inverse_dynamics_derivatives_and_refuses_the_inverse() {
+    let model = udq::runtime::model::chain_from_urdf_file(
+        common::repo().join("codegen/tests/data/massless_arm.urdf"),
+        "base",
+        "tool",
+    )
+    .unwrap();
+    let mut kd = GenericChain::new(model);
+    let (q, qd) = ([0.4, -0.7], [0.2, 0.5]);
+    let (mut dq, mut dqd) = ([1.0; 4], [1.0; 4]);
+    kd.rnea_derivatives(&q, &qd, &[1.0, 2.0], &mut dq, &mut dqd)
+        .unwrap();
+    assert_eq!((dq, dqd), ([0.0; 4], [0.0; 4]));
+    let mut minv = [0.0; 4];
+    let e = kd.mass_matrix_inverse(&q, &mut minv).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EvalError::Massless {
+                function: "mass_matrix_inverse",
+                first_joint: 0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+    let e = kd
+        .aba_derivatives(&q, &qd, &[1.0, 1.0], &mut a, &mut b, &mut minv)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EvalError::Massless {
+                function: "aba_derivatives",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+/// A chain whose mass matrix is singular although its bodies have mass (the last body's
+/// inertia is zero about its own joint axis) is reported as singular by name, not
+/// answered with non-finite numbers.
+#[test]
+fn a_singular_mass_matrix_is_a_typed_error() {
+    let mut model = common::model("ur5");
+    let last = model.params.joints.len() - 1;
+    let j = &mut model.params.joints[last];
+    // a point mass on the joint axis: no inertia about it
+    j.inertia = udq::runtime::algebra::RigidInertia::from_com(
+        1.0,
+        udq::runtime::algebra::Vec3::zeros(),
+        udq::runtime::algebra::Sym3::zeros(),
+    );
+    let n = model.dof();
+    let mut kd = GenericChain::new(model);
+    let q = vec![0.3; n];
+    let mut minv = vec![0.0; n * n];
+    let e = kd.mass_matrix_inverse(&q, &mut minv).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EvalError::Singular {
+                what: "the inverse mass matrix"
+            }
+        ),
+        "{e:?}"
+    );
+    let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * n]);
+    let e = kd
+        .aba_derivatives(&q, &q, &q, &mut a, &mut b, &mut minv)
+        .unwrap_err();
+    assert!(matches!(e, EvalError::Singular { .. }), "{e:?}");
+}
