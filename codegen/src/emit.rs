@@ -57,6 +57,133 @@ fn input_ident(k: InputKind, i: u16) -> Ident {
     format_ident!("{}{}", k.name(), i)
 }
 
+/// How a fused node combines its product `x y` with its third operand `c`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum MulAdd {
+    /// `x y + c`
+    Plus,
+    /// `c - x y`
+    MinusProduct,
+    /// `x y - c`
+    MinusSum,
+}
+
+/// The fused nodes: node -> `(x, y, c, form)`.
+type Fused = HashMap<u32, (u32, u32, u32, MulAdd)>;
+
+/// Fused multiply-adds: every live sum or difference with a product operand is written
+/// as one `S::mul_add(x, y, c)` (one instruction on targets with FMA, the plain
+/// expression elsewhere, see `Scalar::mul_add`), preferring a product nothing else
+/// uses. Returns the fused nodes and the liveness of the rewritten graph, where a
+/// product stays only if some other node or an output still reads it. The operation
+/// counts are those of the graph before fusion.
+fn fuse_multiply_adds(g: &Graph, live: &[bool], outputs: &[u32]) -> (Fused, Vec<bool>) {
+    let mut uses = vec![0usize; g.nodes.len()];
+    for &o in outputs {
+        uses[o as usize] += 1;
+    }
+    for (i, n) in g.nodes.iter().enumerate() {
+        if live[i] {
+            let (ops, k) = n.operands();
+            for &o in &ops[..k] {
+                uses[o as usize] += 1;
+            }
+        }
+    }
+    let product = |id: u32| match g.nodes[id as usize] {
+        Node::Mul(x, y) => Some((x, y)),
+        _ => None,
+    };
+    let mut fused = HashMap::new();
+    for (i, n) in g.nodes.iter().enumerate() {
+        if !live[i] {
+            continue;
+        }
+        let (a, b, sub) = match *n {
+            Node::Add(a, b) => (a, b, false),
+            Node::Sub(a, b) => (a, b, true),
+            _ => continue,
+        };
+        // The product to fuse: b's if it is one nothing else needs (or a is none).
+        let pick_b = product(b).is_some() && (product(a).is_none() || uses[b as usize] == 1);
+        let f = if pick_b {
+            let (x, y) = product(b).unwrap();
+            (
+                x,
+                y,
+                a,
+                if sub {
+                    MulAdd::MinusProduct
+                } else {
+                    MulAdd::Plus
+                },
+            )
+        } else if let Some((x, y)) = product(a) {
+            (x, y, b, if sub { MulAdd::MinusSum } else { MulAdd::Plus })
+        } else {
+            continue;
+        };
+        fused.insert(i as u32, f);
+    }
+    let mut live2 = vec![false; g.nodes.len()];
+    for &o in outputs {
+        live2[o as usize] = true;
+    }
+    for i in (0..g.nodes.len()).rev() {
+        if !live2[i] {
+            continue;
+        }
+        if let Some(&(x, y, c, _)) = fused.get(&(i as u32)) {
+            for o in [x, y, c] {
+                live2[o as usize] = true;
+            }
+        } else {
+            let (ops, k) = g.nodes[i].operands();
+            for &o in &ops[..k] {
+                live2[o as usize] = true;
+            }
+        }
+    }
+    (fused, live2)
+}
+
+/// The order the statements are written in: depth first from each output in turn, each
+/// node right after its operands. Compilers keep straight-line code close to source
+/// order, and this order keeps values live for a short time (fewer spills) where the
+/// trace order would compute a whole pass before its results are used.
+fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> Vec<u32> {
+    let operands = |i: u32| -> Vec<u32> {
+        if let Some(&(x, y, c, _)) = fused.get(&i) {
+            vec![x, y, c]
+        } else {
+            let (ops, k) = g.nodes[i as usize].operands();
+            ops[..k].to_vec()
+        }
+    };
+    let mut done = vec![false; g.nodes.len()];
+    let mut order = Vec::new();
+    for &o in outputs {
+        let mut stack = vec![(o, false)];
+        while let Some((i, expanded)) = stack.pop() {
+            if done[i as usize] || !live[i as usize] {
+                continue;
+            }
+            if expanded {
+                done[i as usize] = true;
+                order.push(i);
+            } else {
+                stack.push((i, true));
+                for k in operands(i).into_iter().rev() {
+                    if !done[k as usize] {
+                        stack.push((k, false));
+                    }
+                }
+            }
+        }
+    }
+    order
+}
+
 /// The body of a generated function: destructured inputs, one `let` per live operation in
 /// graph order, and the outputs written as whole arrays. No loops, no indexing, no
 /// allocation, no panics.
@@ -74,6 +201,7 @@ pub fn function_tokens(
         .collect();
     let live = g.live(&all);
     let ops = g.count(&live);
+    let (fused, live) = fuse_multiply_adds(g, &live, &all);
 
     // sin / cos pairs of the same argument
     let mut trig: HashMap<u32, (Option<u32>, Option<u32>)> = HashMap::new();
@@ -155,8 +283,9 @@ pub fn function_tokens(
         stmts.push(quote!(let ([#(#sp),*], [#(#cp),*]) = S::sin_cos_array([#(#arg_tokens),*]);));
     }
 
-    for (i, node) in g.nodes.iter().enumerate() {
-        let i = i as u32;
+    let order = emission_order(g, &live, &fused, &all);
+    for i in order {
+        let node = &g.nodes[i as usize];
         if !live[i as usize] || names.contains_key(&i) {
             continue;
         }
@@ -186,32 +315,43 @@ pub fn function_tokens(
                 }
             }
             _ => {
-                let expr = match *node {
-                    Node::Add(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a + #b)
+                let expr = match (fused.get(&i), *node) {
+                    (Some(&(x, y, c, form)), _) => {
+                        let (x, y, c) =
+                            (operand(x, &names), operand(y, &names), operand(c, &names));
+                        match form {
+                            MulAdd::Plus => quote!(S::mul_add(#x, #y, #c)),
+                            MulAdd::MinusProduct => quote!(S::mul_add(-#x, #y, #c)),
+                            MulAdd::MinusSum => quote!(S::mul_add(#x, #y, -#c)),
+                        }
                     }
-                    Node::Sub(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a - #b)
-                    }
-                    Node::Mul(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a * #b)
-                    }
-                    Node::Div(a, b) => {
-                        let (a, b) = (operand(a, &names), operand(b, &names));
-                        quote!(#a / #b)
-                    }
-                    Node::Neg(a) => {
-                        let a = operand(a, &names);
-                        quote!(-#a)
-                    }
-                    Node::Sqrt(a) => {
-                        let a = operand(a, &names);
-                        quote!(S::sqrt(#a))
-                    }
-                    _ => unreachable!(),
+                    (None, node) => match node {
+                        Node::Add(a, b) => {
+                            let (a, b) = (operand(a, &names), operand(b, &names));
+                            quote!(#a + #b)
+                        }
+                        Node::Sub(a, b) => {
+                            let (a, b) = (operand(a, &names), operand(b, &names));
+                            quote!(#a - #b)
+                        }
+                        Node::Mul(a, b) => {
+                            let (a, b) = (operand(a, &names), operand(b, &names));
+                            quote!(#a * #b)
+                        }
+                        Node::Div(a, b) => {
+                            let (a, b) = (operand(a, &names), operand(b, &names));
+                            quote!(#a / #b)
+                        }
+                        Node::Neg(a) => {
+                            let a = operand(a, &names);
+                            quote!(-#a)
+                        }
+                        Node::Sqrt(a) => {
+                            let a = operand(a, &names);
+                            quote!(S::sqrt(#a))
+                        }
+                        _ => unreachable!(),
+                    },
                 };
                 let name = fresh();
                 names.insert(i, name.clone());

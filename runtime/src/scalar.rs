@@ -58,6 +58,15 @@ pub trait Scalar:
     fn twice(self) -> Self {
         self + self
     }
+    /// `self b + c`. Generated code writes every product that feeds a sum this way:
+    /// `f64` and `f32` make it one fused multiply-add where the target has the
+    /// instruction (one rounding instead of two) and the plain expression where it has
+    /// not; the default (and the tracer) is the plain expression. The traced algorithms
+    /// do not call it.
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        self * b + c
+    }
 }
 
 /// A concrete floating-point scalar: adds what needs the value (comparisons, `atan2`).
@@ -257,6 +266,17 @@ macro_rules! impl_float {
             #[inline(always)]
             fn sin_cos_array<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
                 $sca(x)
+            }
+            #[inline(always)]
+            fn mul_add(self, b: Self, c: Self) -> Self {
+                #[cfg(all(target_feature = "fma", feature = "std"))]
+                {
+                    <$t>::mul_add(self, b, c)
+                }
+                #[cfg(not(all(target_feature = "fma", feature = "std")))]
+                {
+                    self * b + c
+                }
             }
         }
         impl Real for $t {

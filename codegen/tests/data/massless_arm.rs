@@ -323,34 +323,26 @@ pub fn fk<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     let t1 = q0 * S::from_f64(0.5);
     let t2 = q1 * S::from_f64(0.5);
     let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
-    let t7 = S::from_f64(0.3) * t5;
-    let t8 = S::from_f64(0.4) * t5;
-    let t9 = t4 * t6;
+    let t7 = t4 * t6;
+    let t8 = t3 * t5;
+    let t9 = -t8;
     let t10 = t4 * t5;
     let t11 = t3 * t6;
-    let t12 = t3 * t5;
-    let t13 = -t12;
-    let t14 = t3 * t8;
-    let t15 = t4 * t7;
-    let t16 = t4 * t8;
-    let t17 = t3 * t7;
-    let t18 = S::from_f64(0.35) * t12;
-    let t19 = S::from_f64(0.15) * t11;
-    let t20 = t18 - t19;
-    let t21 = S::from_f64(0.35) * t9;
-    let t22 = S::from_f64(0.15) * t9;
-    let t23 = S::from_f64(0.15) * t10;
-    let t24 = S::from_f64(0.35) * t11;
-    let t25 = S::from_f64(0.15) * t12;
-    let t26 = t24 + t25;
-    let t27 = S::from_f64(0.35) * t10;
-    let t28 = t21 + t23;
-    let t29 = t22 - t27;
-    let t30 = t20 - t14;
-    let t31 = t28 - t15;
-    let t32 = t26 - t17;
-    let t33 = t16 + t29;
-    *pose = [t9, t13, t10, t11, t30, t31, t32, t33];
+    let t12 = S::from_f64(0.4) * t5;
+    let t13 = S::from_f64(0.35) * t8;
+    let t14 = S::mul_add(-S::from_f64(0.15), t11, t13);
+    let t15 = S::mul_add(-t3, t12, t14);
+    let t16 = S::from_f64(0.3) * t5;
+    let t17 = S::from_f64(0.35) * t7;
+    let t18 = S::mul_add(S::from_f64(0.15), t10, t17);
+    let t19 = S::mul_add(-t4, t16, t18);
+    let t20 = S::from_f64(0.35) * t11;
+    let t21 = S::mul_add(S::from_f64(0.15), t8, t20);
+    let t22 = S::mul_add(-t3, t16, t21);
+    let t23 = S::from_f64(0.15) * t7;
+    let t24 = S::mul_add(-S::from_f64(0.35), t10, t23);
+    let t25 = S::mul_add(t4, t12, t24);
+    *pose = [t7, t9, t10, t11, t15, t19, t22, t25];
 }
 ///The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i.
 ///
@@ -361,23 +353,20 @@ pub fn jacobian<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
     let [q0, _] = *q;
     let t1 = q0 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
-    let t4 = S::from_f64(0.4) * t2;
-    let t5 = t4 + t4;
-    let t6 = t3 * t5;
-    let t7 = t2 * t5;
-    let t8 = S::from_f64(0.4) - t7;
-    let t9 = t2 + t2;
-    let t10 = t3 * t9;
+    let t4 = t2 + t2;
+    let t5 = t3 * t4;
+    let t6 = -t5;
+    let t7 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    let t8 = S::from_f64(0.3) * t7;
+    let t9 = -t8;
+    let t10 = S::from_f64(0.3) * t5;
     let t11 = -t10;
-    let t12 = t2 * t9;
-    let t13 = S::from_f64(1.0) - t12;
-    let t14 = S::from_f64(0.3) * t13;
-    let t15 = -t14;
-    let t16 = S::from_f64(0.3) * t10;
-    let t17 = -t16;
-    let t18 = t8 * t13;
-    let t19 = t6 * t10;
-    let t20 = t18 + t19;
+    let t12 = S::from_f64(0.4) * t2;
+    let t13 = S::mul_add(S::from_f64(0.4), t2, t12);
+    let t14 = t3 * t13;
+    let t15 = S::mul_add(-t2, t13, S::from_f64(0.4));
+    let t16 = t15 * t7;
+    let t17 = S::mul_add(t14, t5, t16);
     *jacobian = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -385,12 +374,12 @@ pub fn jacobian<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
         S::from_f64(0.0),
         S::from_f64(0.0),
         S::from_f64(0.0),
-        t11,
-        t13,
+        t6,
+        t7,
         S::from_f64(0.0),
-        t15,
+        t9,
+        t11,
         t17,
-        t20,
     ];
 }
 ///The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`.
@@ -408,18 +397,17 @@ pub fn jacobian_dot<S: udq_runtime::Scalar>(
     let t1 = q0 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
     let t4 = t2 + t2;
-    let t5 = t3 * t4;
-    let t6 = t2 * t4;
-    let t7 = S::from_f64(1.0) - t6;
-    let t8 = S::from_f64(0.3) * t7;
-    let t9 = S::from_f64(0.3) * t5;
-    let t10 = qd0 * t7;
-    let t11 = -t10;
-    let t12 = qd0 * t5;
-    let t13 = -t12;
-    let t14 = qd0 * t9;
-    let t15 = qd0 * t8;
-    let t16 = -t15;
+    let t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    let t6 = qd0 * t5;
+    let t7 = -t6;
+    let t8 = t3 * t4;
+    let t9 = qd0 * t8;
+    let t10 = -t9;
+    let t11 = S::from_f64(0.3) * t8;
+    let t12 = qd0 * t11;
+    let t13 = S::from_f64(0.3) * t5;
+    let t14 = qd0 * t13;
+    let t15 = -t14;
     *jacobian_dot = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -427,11 +415,11 @@ pub fn jacobian_dot<S: udq_runtime::Scalar>(
         S::from_f64(0.0),
         S::from_f64(0.0),
         S::from_f64(0.0),
-        t11,
-        t13,
+        t7,
+        t10,
         S::from_f64(0.0),
-        t14,
-        t16,
+        t12,
+        t15,
         S::from_f64(0.0),
     ];
 }
@@ -446,23 +434,22 @@ pub fn jdot_qd<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], jdot_qd: &mut [S
     let t1 = q0 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
     let t4 = t2 + t2;
-    let t5 = t3 * t4;
-    let t6 = t2 * t4;
-    let t7 = S::from_f64(1.0) - t6;
-    let t8 = S::from_f64(0.3) * t7;
-    let t9 = S::from_f64(0.3) * t5;
-    let t10 = qd1 * t5;
-    let t11 = qd1 * t7;
-    let t12 = qd1 * t8;
-    let t13 = qd1 * t9;
-    let t14 = qd0 * t11;
-    let t15 = -t14;
-    let t16 = qd0 * t10;
-    let t17 = -t16;
-    let t18 = qd0 * t13;
-    let t19 = qd0 * t12;
-    let t20 = -t19;
-    *jdot_qd = [t15, t17, S::from_f64(0.0), t18, t20, S::from_f64(0.0)];
+    let t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    let t6 = qd1 * t5;
+    let t7 = qd0 * t6;
+    let t8 = -t7;
+    let t9 = t3 * t4;
+    let t10 = qd1 * t9;
+    let t11 = qd0 * t10;
+    let t12 = -t11;
+    let t13 = S::from_f64(0.3) * t9;
+    let t14 = qd1 * t13;
+    let t15 = qd0 * t14;
+    let t16 = S::from_f64(0.3) * t5;
+    let t17 = qd1 * t16;
+    let t18 = qd0 * t17;
+    let t19 = -t18;
+    *jdot_qd = [t8, t12, S::from_f64(0.0), t15, t19, S::from_f64(0.0)];
 }
 ///Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work.
 ///
@@ -481,81 +468,67 @@ pub fn kinematics<S: udq_runtime::Scalar>(
     let t1 = q0 * S::from_f64(0.5);
     let t2 = q1 * S::from_f64(0.5);
     let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
-    let t7 = S::from_f64(0.4) * t3;
-    let t8 = t7 + t7;
-    let t9 = t4 * t8;
-    let t10 = t3 * t8;
-    let t11 = S::from_f64(0.4) - t10;
-    let t12 = t3 + t3;
-    let t13 = t4 * t12;
-    let t14 = -t13;
-    let t15 = t3 * t12;
-    let t16 = S::from_f64(1.0) - t15;
-    let t17 = S::from_f64(0.3) * t16;
-    let t18 = -t17;
-    let t19 = S::from_f64(0.3) * t13;
-    let t20 = -t19;
-    let t21 = t11 * t16;
-    let t22 = t9 * t13;
-    let t23 = t21 + t22;
-    let t24 = t4 * t6;
-    let t25 = t4 * t5;
-    let t26 = t3 * t6;
-    let t27 = t3 * t5;
-    let t28 = -t27;
-    let t29 = S::from_f64(0.3) * t26;
-    let t30 = S::from_f64(0.3) * t25;
-    let t31 = t29 + t29;
-    let t32 = t30 + t30;
-    let t33 = t24 * t31;
-    let t34 = t24 * t32;
-    let t35 = t25 * t32;
-    let t36 = t26 * t31;
-    let t37 = t35 + t36;
-    let t38 = t27 * t32;
-    let t39 = t27 * t31;
-    let t40 = S::from_f64(0.3) - t37;
-    let t41 = t33 - t38;
-    let t42 = t34 + t39;
-    let t43 = t11 + t40;
-    let t44 = t9 + t41;
-    let t45 = S::from_f64(0.3) - t42;
-    let t46 = S::from_f64(0.5) * t43;
-    let t47 = S::from_f64(0.5) * t44;
-    let t48 = S::from_f64(0.5) * t45;
-    let t49 = t27 * t46;
-    let t50 = t25 * t47;
-    let t51 = t50 - t49;
-    let t52 = t26 * t48;
-    let t53 = t51 + t52;
-    let t54 = -t53;
-    let t55 = t24 * t46;
-    let t56 = t24 * t47;
-    let t57 = t24 * t48;
-    let t58 = t26 * t47;
-    let t59 = t25 * t48;
-    let t60 = t58 - t59;
-    let t61 = t27 * t48;
-    let t62 = t26 * t46;
-    let t63 = t61 + t62;
-    let t64 = t25 * t46;
-    let t65 = t27 * t47;
-    let t66 = t64 + t65;
-    let t67 = t55 + t60;
-    let t68 = t56 - t63;
-    let t69 = t57 + t66;
-    let t70 = qd1 * t13;
-    let t71 = qd1 * t16;
-    let t72 = qd1 * t17;
-    let t73 = qd1 * t19;
-    let t74 = qd0 * t71;
-    let t75 = -t74;
-    let t76 = qd0 * t70;
-    let t77 = -t76;
-    let t78 = qd0 * t73;
-    let t79 = qd0 * t72;
-    let t80 = -t79;
-    *pose = [t24, t28, t25, t26, t54, t67, t68, t69];
+    let t7 = t4 * t6;
+    let t8 = t3 * t5;
+    let t9 = -t8;
+    let t10 = t4 * t5;
+    let t11 = t3 * t6;
+    let t12 = S::from_f64(0.3) * t11;
+    let t13 = S::mul_add(S::from_f64(0.3), t11, t12);
+    let t14 = S::from_f64(0.3) * t10;
+    let t15 = S::mul_add(S::from_f64(0.3), t10, t14);
+    let t16 = t7 * t15;
+    let t17 = S::mul_add(t8, t13, t16);
+    let t18 = S::from_f64(0.3) - t17;
+    let t19 = S::from_f64(0.5) * t18;
+    let t20 = S::from_f64(0.4) * t3;
+    let t21 = S::mul_add(S::from_f64(0.4), t3, t20);
+    let t22 = S::mul_add(-t3, t21, S::from_f64(0.4));
+    let t23 = t10 * t15;
+    let t24 = S::mul_add(t11, t13, t23);
+    let t25 = S::from_f64(0.3) - t24;
+    let t26 = t22 + t25;
+    let t27 = S::from_f64(0.5) * t26;
+    let t28 = t7 * t13;
+    let t29 = S::mul_add(-t8, t15, t28);
+    let t30 = S::mul_add(t4, t21, t29);
+    let t31 = S::from_f64(0.5) * t30;
+    let t32 = t10 * t31;
+    let t33 = S::mul_add(-t8, t27, t32);
+    let t34 = S::mul_add(t11, t19, t33);
+    let t35 = -t34;
+    let t36 = t11 * t31;
+    let t37 = S::mul_add(-t10, t19, t36);
+    let t38 = S::mul_add(t7, t27, t37);
+    let t39 = t8 * t19;
+    let t40 = S::mul_add(t11, t27, t39);
+    let t41 = S::mul_add(t7, t31, -t40);
+    let t42 = t10 * t27;
+    let t43 = S::mul_add(t8, t31, t42);
+    let t44 = S::mul_add(t7, t19, t43);
+    let t45 = t3 + t3;
+    let t46 = t4 * t45;
+    let t47 = -t46;
+    let t48 = S::mul_add(-t3, t45, S::from_f64(1.0));
+    let t49 = S::from_f64(0.3) * t48;
+    let t50 = -t49;
+    let t51 = S::from_f64(0.3) * t46;
+    let t52 = -t51;
+    let t53 = t4 * t21;
+    let t54 = t22 * t48;
+    let t55 = S::mul_add(t53, t46, t54);
+    let t56 = qd1 * t48;
+    let t57 = qd0 * t56;
+    let t58 = -t57;
+    let t59 = qd1 * t46;
+    let t60 = qd0 * t59;
+    let t61 = -t60;
+    let t62 = qd1 * t51;
+    let t63 = qd0 * t62;
+    let t64 = qd1 * t49;
+    let t65 = qd0 * t64;
+    let t66 = -t65;
+    *pose = [t7, t9, t10, t11, t35, t38, t41, t44];
     *jacobian = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -563,14 +536,14 @@ pub fn kinematics<S: udq_runtime::Scalar>(
         S::from_f64(0.0),
         S::from_f64(0.0),
         S::from_f64(0.0),
-        t14,
-        t16,
+        t47,
+        t48,
         S::from_f64(0.0),
-        t18,
-        t20,
-        t23,
+        t50,
+        t52,
+        t55,
     ];
-    *jdot_qd = [t75, t77, S::from_f64(0.0), t78, t80, S::from_f64(0.0)];
+    *jdot_qd = [t58, t61, S::from_f64(0.0), t63, t66, S::from_f64(0.0)];
 }
 ///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).
 ///
@@ -631,42 +604,33 @@ pub fn aba<S: udq_runtime::Scalar>(
     let t1 = q1 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
     let t4 = t2 * t2;
-    let t5 = t4 + t4;
-    let t6 = t2 * t3;
-    let t7 = t6 + t6;
-    let t8 = S::from_f64(1.0) - t5;
-    let t9 = qd0 * t7;
-    let t10 = qd0 * t8;
-    let t11 = qd1 * t10;
-    let t12 = qd1 * t9;
-    let t13 = t8 * S::from_f64(f64::NAN);
-    let t14 = t7 * S::from_f64(f64::NAN);
-    let t15 = S::from_f64(f64::NAN) - t14;
-    let t16 = t13 + t15;
-    let t17 = t7 * t16;
-    let t18 = t8 * t16;
-    let t19 = t18 - t17;
-    let t20 = S::from_f64(0.4) * t16;
-    let t21 = t19 + t20;
-    let t22 = t20 + t21;
-    let t23 = t22 - S::from_f64(f64::NAN);
-    let t24 = t11 * S::from_f64(f64::NAN);
-    let t25 = S::from_f64(f64::NAN) - t24;
-    let t26 = t12 * S::from_f64(f64::NAN);
-    let t27 = t25 - t26;
-    let t28 = S::from_f64(f64::NAN) + t27;
-    let t29 = tau1 * S::from_f64(f64::INFINITY);
-    let t30 = t8 * t28;
-    let t31 = t7 * t28;
-    let t32 = t30 - t31;
-    let t33 = S::from_f64(0.4) * t28;
-    let t34 = t32 + t33;
-    let t35 = S::from_f64(1.0) / t23;
-    let t36 = tau0 - t34;
-    let t37 = t21 * S::from_f64(9.81);
-    let t38 = t36 - t37;
-    let t39 = t35 * t38;
-    *qdd = [t39, t29];
+    let t5 = S::mul_add(t2, t2, t4);
+    let t6 = S::from_f64(1.0) - t5;
+    let t7 = t2 * t3;
+    let t8 = S::mul_add(t2, t3, t7);
+    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    let t11 = t6 * t10;
+    let t12 = S::mul_add(-t8, t10, t11);
+    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
+    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
+    let t15 = t14 - S::from_f64(f64::NAN);
+    let t16 = S::from_f64(1.0) / t15;
+    let t17 = qd0 * t8;
+    let t18 = qd1 * t17;
+    let t19 = qd0 * t6;
+    let t20 = qd1 * t19;
+    let t21 = S::mul_add(-t20, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    let t22 = S::mul_add(-t18, S::from_f64(f64::NAN), t21);
+    let t23 = S::from_f64(f64::NAN) + t22;
+    let t24 = t6 * t23;
+    let t25 = S::mul_add(-t8, t23, t24);
+    let t26 = S::mul_add(S::from_f64(0.4), t23, t25);
+    let t27 = tau0 - t26;
+    let t28 = S::mul_add(-t13, S::from_f64(9.81), t27);
+    let t29 = t16 * t28;
+    let t30 = tau1 * S::from_f64(f64::INFINITY);
+    *qdd = [t29, t30];
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -700,26 +664,22 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     let t1 = q1 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
     let t4 = t2 * t2;
-    let t5 = t4 + t4;
-    let t6 = t2 * t3;
-    let t7 = t6 + t6;
-    let t8 = S::from_f64(1.0) - t5;
-    let t9 = t8 * S::from_f64(f64::NAN);
-    let t10 = t7 * S::from_f64(f64::NAN);
-    let t11 = S::from_f64(f64::NAN) - t10;
-    let t12 = t9 + t11;
-    let t13 = t7 * t12;
-    let t14 = t8 * t12;
-    let t15 = t14 - t13;
-    let t16 = S::from_f64(0.4) * t12;
-    let t17 = t15 + t16;
-    let t18 = t16 + t17;
-    let t19 = t18 - S::from_f64(f64::NAN);
-    let t20 = S::from_f64(f64::NAN) + t12;
-    let t21 = S::from_f64(f64::NAN) + t20;
-    let t22 = S::from_f64(1.0) / t19;
-    let t23 = t21 * t22;
-    let t24 = -t23;
+    let t5 = S::mul_add(t2, t2, t4);
+    let t6 = S::from_f64(1.0) - t5;
+    let t7 = t2 * t3;
+    let t8 = S::mul_add(t2, t3, t7);
+    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    let t11 = t6 * t10;
+    let t12 = S::mul_add(-t8, t10, t11);
+    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
+    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
+    let t15 = t14 - S::from_f64(f64::NAN);
+    let t16 = S::from_f64(1.0) / t15;
+    let t17 = S::from_f64(f64::NAN) + t10;
+    let t18 = S::from_f64(f64::NAN) + t17;
+    let t19 = t18 * t16;
+    let t20 = -t19;
     *dqdd_dq = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -732,7 +692,7 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
     ];
-    *minv = [t22, t24, t24, S::from_f64(f64::NAN)];
+    *minv = [t16, t20, t20, S::from_f64(f64::NAN)];
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
 ///
@@ -744,27 +704,23 @@ pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]
     let t1 = q1 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
     let t4 = t2 * t2;
-    let t5 = t4 + t4;
-    let t6 = t2 * t3;
-    let t7 = t6 + t6;
-    let t8 = S::from_f64(1.0) - t5;
-    let t9 = t8 * S::from_f64(f64::NAN);
-    let t10 = t7 * S::from_f64(f64::NAN);
-    let t11 = S::from_f64(f64::NAN) - t10;
-    let t12 = t9 + t11;
-    let t13 = t7 * t12;
-    let t14 = t8 * t12;
-    let t15 = t14 - t13;
-    let t16 = S::from_f64(0.4) * t12;
-    let t17 = t15 + t16;
-    let t18 = t16 + t17;
-    let t19 = t18 - S::from_f64(f64::NAN);
-    let t20 = S::from_f64(f64::NAN) + t12;
-    let t21 = S::from_f64(f64::NAN) + t20;
-    let t22 = S::from_f64(1.0) / t19;
-    let t23 = t21 * t22;
-    let t24 = -t23;
-    *minv = [t22, t24, t24, S::from_f64(f64::NAN)];
+    let t5 = S::mul_add(t2, t2, t4);
+    let t6 = S::from_f64(1.0) - t5;
+    let t7 = t2 * t3;
+    let t8 = S::mul_add(t2, t3, t7);
+    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    let t11 = t6 * t10;
+    let t12 = S::mul_add(-t8, t10, t11);
+    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
+    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
+    let t15 = t14 - S::from_f64(f64::NAN);
+    let t16 = S::from_f64(1.0) / t15;
+    let t17 = S::from_f64(f64::NAN) + t10;
+    let t18 = S::from_f64(f64::NAN) + t17;
+    let t19 = t18 * t16;
+    let t20 = -t19;
+    *minv = [t16, t20, t20, S::from_f64(f64::NAN)];
 }
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]
