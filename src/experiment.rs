@@ -47,6 +47,10 @@ pub struct TrajectoryConfig {
     pub duration: Option<f64>,
     /// Hold after the motion (s), default 2.
     pub hold: Option<f64>,
+    /// Total simulated time (s), default `duration + hold`. Longer than that, the turn
+    /// does not stop: it goes back and forth (each leg the cubic over `duration`) for the
+    /// whole run, so that long runs keep moving.
+    pub run_time: Option<f64>,
     /// Start the robot this far (m, base frame) from the trajectory's start instead of on it.
     pub start_offset: Option<[f64; 3]>,
     /// Start the robot at this pose instead (position, m, and unit quaternion `(w, x, y,
@@ -63,6 +67,10 @@ pub struct RedundancyConfig {
     pub lambda_max: f64,
     pub null_kp: f64,
     pub null_kd: f64,
+    /// Joint-limit avoidance in the null space: gain (0, the default, turns it off) and
+    /// the zone's width inside each limit (rad).
+    pub limit_kp: f64,
+    pub limit_margin: f64,
 }
 
 impl Default for RedundancyConfig {
@@ -73,6 +81,8 @@ impl Default for RedundancyConfig {
             lambda_max: r.lambda_max,
             null_kp: r.null_kp,
             null_kd: r.null_kd,
+            limit_kp: r.limit_kp,
+            limit_margin: r.limit_margin,
         }
     }
 }
@@ -132,6 +142,8 @@ pub struct Setup {
     pub model: ChainModel,
     pub trajectory: ScrewTrajectory,
     pub hold: f64,
+    /// Total simulated time (s): `duration + hold`, or the configured `run_time`.
+    pub run_time: f64,
     /// Joint angles on the trajectory's start pose.
     pub q_start_on_path: Vec<f64>,
     /// Where the robot actually starts (with the offset, if any).
@@ -353,6 +365,7 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
         angle: t.angle.or(defaults.angle),
         duration: t.duration.or(defaults.duration),
         hold: t.hold.or(defaults.hold),
+        run_time: t.run_time,
         start_offset: t.start_offset.or(defaults.start_offset),
         robot_start_position: t.robot_start_position,
         robot_start_quaternion: t.robot_start_quaternion,
@@ -372,11 +385,21 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
             config.sim_rate, config.control_rate
         ));
     }
-    let trajectory = trajectory_from(&merged)?;
+    let mut trajectory = trajectory_from(&merged)?;
     let hold = merged.hold.unwrap_or(2.0);
     if !(hold.is_finite() && hold >= 0.0) {
         return Err(format!("hold must be a non-negative number, not {hold}"));
     }
+    let run_time = match merged.run_time {
+        None => trajectory.duration + hold,
+        Some(r) if r.is_finite() && r > 0.0 => {
+            if r > trajectory.duration + hold {
+                trajectory = trajectory.repeated();
+            }
+            r
+        }
+        Some(r) => return Err(format!("run_time must be a positive number, not {r}")),
+    };
     let n = model.dof();
     let seed = merged.seed.clone().unwrap_or_else(|| vec![0.0; n]);
     if seed.len() != n {
@@ -421,6 +444,7 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
         model,
         trajectory,
         hold,
+        run_time,
         q_start_on_path: q_on,
         q_start,
         config: ExperimentConfig {
@@ -451,6 +475,10 @@ pub struct Row {
     pub clipped: usize,
     pub sigma_min: f64,
     pub tick_ns: u64,
+    /// `| |x x*| - 1 |` of the pose the controller computed this tick: the larger of
+    /// `|r.r - 1|` and `|2 r.d|` for `x = r + eps d` (0 for an exactly unit dual
+    /// quaternion).
+    pub pose_norm_err: f64,
 }
 
 /// A whole run.
@@ -458,12 +486,25 @@ pub struct Row {
 pub struct RunLog {
     pub name: String,
     pub law: TaskLaw,
+    /// The ticks kept in memory, for the figures and the comparison with hardware logs:
+    /// every tick up to [`KEPT_ROWS`] ticks, every `stride`-th beyond (the CSV log has
+    /// them all).
     pub rows: Vec<Row>,
+    pub stride: usize,
+    /// Every tick's statistics over `t >= transient` (the configured one), accumulated as
+    /// the run went.
+    pub stats: RunStats,
     /// Ticks after which the plant stood beyond a URDF position limit, and the first of
     /// them: `(time, joint name, position)`.
     pub limit_violations: usize,
     pub first_limit_violation: Option<(f64, String, f64)>,
+    /// Wall-clock time of the whole simulation (s).
+    pub wall_s: f64,
 }
+
+/// How many ticks a run keeps in memory before it keeps only every few (see
+/// [`RunLog::rows`]): 100 s at 200 Hz. Runs of any length then take bounded memory.
+pub const KEPT_ROWS: usize = 20_000;
 
 /// The Table-1 statistics of a run (and a few more).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -485,60 +526,204 @@ pub struct Summary {
     /// of the first (`None` when there was none).
     pub limit_violation_ticks: usize,
     pub first_limit_violation_s: Option<f64>,
+    /// The largest `| |x x*| - 1 |` of the controller's poses over every tick.
+    pub max_pose_norm_err: f64,
 }
 
 /// RMSE and population standard deviation (the recipe of the paper's logs).
 pub fn rmse_std(v: &[f64]) -> (f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let rms = (v.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
-    let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n;
-    (rms, var.sqrt())
+    let mut m = Moments::default();
+    v.iter().for_each(|&x| m.push(x));
+    (m.rms(), m.std())
 }
 
-pub fn summarize(log: &RunLog, transient: f64) -> Summary {
-    let rows: Vec<&Row> = log
-        .rows
-        .iter()
-        .filter(|r| r.t >= transient - 1e-9)
-        .collect();
-    let eo: Vec<f64> = rows.iter().map(|r| r.e_orient).collect();
-    let ep: Vec<f64> = rows.iter().map(|r| r.e_pos).collect();
-    let (ro, so) = rmse_std(&eo);
-    let (rp, sp) = rmse_std(&ep);
-    let all_tau: Vec<f64> = log
-        .rows
-        .iter()
-        .flat_map(|r| r.tau.iter().copied())
-        .collect();
-    let rms_tau = (all_tau.iter().map(|t| t * t).sum::<f64>() / all_tau.len().max(1) as f64).sqrt();
-    let mut ticks: Vec<u64> = log.rows.iter().map(|r| r.tick_ns).collect();
-    ticks.sort_unstable();
-    let quantile = |p: f64| {
-        let i = ((ticks.len() as f64 - 1.0) * p).round() as usize;
-        ticks.get(i).copied().unwrap_or(0) as f64 / 1e3
-    };
-    let median = ticks.get(ticks.len() / 2).copied().unwrap_or(0) as f64 / 1e3;
-    let clipped =
-        log.rows.iter().filter(|r| r.clipped > 0).count() as f64 / log.rows.len().max(1) as f64;
-    Summary {
-        rmse_orient_rad: ro,
-        std_orient_rad: so,
-        rmse_pos_m: rp,
-        std_pos_m: sp,
-        max_orient_rad: eo.iter().copied().fold(0.0, f64::max),
-        max_pos_m: ep.iter().copied().fold(0.0, f64::max),
-        rms_torque_nm: rms_tau,
-        tick_us_median: median,
-        tick_us_p99: quantile(0.99),
-        tick_us_max: quantile(1.0),
-        clipped_fraction: clipped,
-        limit_violation_ticks: log.limit_violations,
-        first_limit_violation_s: log.first_limit_violation.as_ref().map(|v| v.0),
+/// Running mean, variance (Welford) and mean square of a series.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Moments {
+    n: usize,
+    mean: f64,
+    m2: f64,
+    sum_sq: f64,
+}
+
+impl Moments {
+    pub fn push(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+        self.sum_sq += x * x;
     }
+    /// Root mean square (NaN for no samples).
+    pub fn rms(&self) -> f64 {
+        (self.sum_sq / self.n as f64).sqrt()
+    }
+    /// Population standard deviation (NaN for no samples).
+    pub fn std(&self) -> f64 {
+        (self.m2 / self.n as f64).sqrt()
+    }
+}
+
+/// Tick wall times in logarithmic bins 0.5 % wide from 1 ns to 100 s: quantiles within
+/// 0.5 % in constant memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TickHistogram {
+    bins: Vec<u32>,
+    count: usize,
+    max_ns: u64,
+}
+
+impl Default for TickHistogram {
+    fn default() -> Self {
+        Self {
+            bins: vec![0; Self::bin(u64::MAX) + 1],
+            count: 0,
+            max_ns: 0,
+        }
+    }
+}
+
+impl TickHistogram {
+    const RATIO: f64 = 1.005;
+    fn bin(ns: u64) -> usize {
+        let ns = (ns.max(1) as f64).min(1e11);
+        (ns.ln() / Self::RATIO.ln()).floor() as usize
+    }
+    pub fn push(&mut self, ns: u64) {
+        self.bins[Self::bin(ns)] += 1;
+        self.count += 1;
+        self.max_ns = self.max_ns.max(ns);
+    }
+    /// The `p` quantile (us): the geometric middle of its bin; the maximum exactly.
+    pub fn quantile_us(&self, p: f64) -> f64 {
+        if self.count == 0 {
+            return 0.0;
+        }
+        if p >= 1.0 {
+            return self.max_ns as f64 / 1e3;
+        }
+        let rank = ((self.count as f64 - 1.0) * p).round() as usize;
+        let mut seen = 0usize;
+        for (b, &c) in self.bins.iter().enumerate() {
+            seen += c as usize;
+            if seen > rank {
+                let ns = Self::RATIO.powf(b as f64 + 0.5);
+                return (ns / 1e3).min(self.max_ns as f64 / 1e3);
+            }
+        }
+        self.max_ns as f64 / 1e3
+    }
+}
+
+/// The statistics of a run, accumulated row by row in memory that does not grow with the
+/// run: the tracking errors over `t >= transient`, the torques, the tick times, clipping
+/// and the poses' unit norm. [`summarize`] and the simulation both fold rows through it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunStats {
+    pub transient: f64,
+    orient: Moments,
+    pos: Moments,
+    max_orient: f64,
+    max_pos: f64,
+    /// Per joint, over the window (the paper's Fig 5).
+    tau_window: Vec<Moments>,
+    tau_sq_sum: f64,
+    tau_count: usize,
+    ticks: TickHistogram,
+    rows: usize,
+    clipped_rows: usize,
+    max_pose_norm_err: f64,
+}
+
+impl RunStats {
+    pub fn new(transient: f64, joints: usize) -> Self {
+        Self {
+            transient,
+            orient: Moments::default(),
+            pos: Moments::default(),
+            max_orient: 0.0,
+            max_pos: 0.0,
+            tau_window: vec![Moments::default(); joints],
+            tau_sq_sum: 0.0,
+            tau_count: 0,
+            ticks: TickHistogram::default(),
+            rows: 0,
+            clipped_rows: 0,
+            max_pose_norm_err: 0.0,
+        }
+    }
+
+    pub fn push(&mut self, r: &Row) {
+        self.rows += 1;
+        if r.t >= self.transient - 1e-9 {
+            self.orient.push(r.e_orient);
+            self.pos.push(r.e_pos);
+            self.max_orient = self.max_orient.max(r.e_orient);
+            self.max_pos = self.max_pos.max(r.e_pos);
+            for (m, &t) in self.tau_window.iter_mut().zip(&r.tau) {
+                m.push(t);
+            }
+        }
+        self.tau_sq_sum += r.tau.iter().map(|t| t * t).sum::<f64>();
+        self.tau_count += r.tau.len();
+        self.ticks.push(r.tick_ns);
+        self.clipped_rows += usize::from(r.clipped > 0);
+        self.max_pose_norm_err = self.max_pose_norm_err.max(r.pose_norm_err);
+    }
+
+    /// The standard deviation of joint `j`'s torque over the window.
+    pub fn torque_std(&self, j: usize) -> f64 {
+        self.tau_window.get(j).map_or(f64::NAN, Moments::std)
+    }
+
+    pub fn summary(
+        &self,
+        limit_violations: usize,
+        first_limit_violation_s: Option<f64>,
+    ) -> Summary {
+        Summary {
+            rmse_orient_rad: self.orient.rms(),
+            std_orient_rad: self.orient.std(),
+            rmse_pos_m: self.pos.rms(),
+            std_pos_m: self.pos.std(),
+            max_orient_rad: self.max_orient,
+            max_pos_m: self.max_pos,
+            rms_torque_nm: (self.tau_sq_sum / self.tau_count.max(1) as f64).sqrt(),
+            tick_us_median: self.ticks.quantile_us(0.5),
+            tick_us_p99: self.ticks.quantile_us(0.99),
+            tick_us_max: self.ticks.quantile_us(1.0),
+            clipped_fraction: self.clipped_rows as f64 / self.rows.max(1) as f64,
+            limit_violation_ticks: limit_violations,
+            first_limit_violation_s,
+            max_pose_norm_err: self.max_pose_norm_err,
+        }
+    }
+}
+
+impl RunLog {
+    /// The statistics over every tick of the run, with its configured transient.
+    pub fn summary(&self) -> Summary {
+        self.stats.summary(
+            self.limit_violations,
+            self.first_limit_violation.as_ref().map(|v| v.0),
+        )
+    }
+}
+
+/// The statistics over `t >= transient` of the rows the run kept (all of them for runs
+/// of up to [`KEPT_ROWS`] ticks); with the run's own transient, [`RunLog::summary`] has
+/// them over every tick.
+pub fn summarize(log: &RunLog, transient: f64) -> Summary {
+    if transient == log.stats.transient {
+        return log.summary();
+    }
+    let n = log.rows.first().map_or(0, |r| r.tau.len());
+    let mut st = RunStats::new(transient, n);
+    log.rows.iter().for_each(|r| st.push(r));
+    st.summary(
+        log.limit_violations,
+        log.first_limit_violation.as_ref().map(|v| v.0),
+    )
 }
 
 /// `f` over `items` on at most `threads` worker threads (each takes the next item when it
@@ -589,17 +774,35 @@ pub enum Path {
 /// statically dispatched on either path (the generated robot through
 /// [`udq_generated::with_robot`]).
 pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog, String> {
+    run_to(setup, name, law, path, None)
+}
+
+/// [`run`], writing every tick to the CSV file `csv` as it goes ([`csv_header`],
+/// [`csv_line`]).
+pub fn run_to(
+    setup: &Setup,
+    name: &str,
+    law: TaskLaw,
+    path: Path,
+    csv: Option<&std::path::Path>,
+) -> Result<RunLog, String> {
     match path {
-        Path::Generic => run_with(setup, name, law, GenericChain::new(setup.model.clone())),
+        Path::Generic => run_with(
+            setup,
+            name,
+            law,
+            GenericChain::new(setup.model.clone()),
+            csv,
+        ),
         Path::Generated => {
-            struct Run<'a>(&'a Setup, &'a str, TaskLaw);
+            struct Run<'a>(&'a Setup, &'a str, TaskLaw, Option<&'a std::path::Path>);
             impl udq_generated::RobotFn for Run<'_> {
                 type Output = Result<RunLog, String>;
                 fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output {
-                    run_with(self.0, self.1, self.2, robot)
+                    run_with(self.0, self.1, self.2, robot, self.3)
                 }
             }
-            udq_generated::with_robot(&setup.robot, Run(setup, name, law))
+            udq_generated::with_robot(&setup.robot, Run(setup, name, law, csv))
                 .map_err(|e| e.to_string())?
         }
     }
@@ -628,7 +831,10 @@ pub fn run_with<K: Kinodynamics>(
     name: &str,
     law: TaskLaw,
     kd: K,
+    csv: Option<&std::path::Path>,
 ) -> Result<RunLog, String> {
+    use std::io::Write;
+    let started = Instant::now();
     let cfg = &setup.config;
     let n = setup.model.dof();
     let r = cfg.redundancy;
@@ -638,6 +844,8 @@ pub fn run_with<K: Kinodynamics>(
         null_kp: r.null_kp,
         null_kd: r.null_kd,
         rest: setup.q_start_on_path.clone(),
+        limit_kp: r.limit_kp,
+        limit_margin: r.limit_margin,
     };
     let mut ctrl = ResolvedAcceleration::new(kd, law, redundancy).map_err(|e| e.to_string())?;
     if cfg.hold_compensation {
@@ -648,7 +856,7 @@ pub fn run_with<K: Kinodynamics>(
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
     let dt = 1.0 / cfg.control_rate;
     let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
-    let total = setup.trajectory.duration + setup.hold;
+    let total = setup.run_time;
     let ticks = (total * cfg.control_rate).round() as usize + 1;
     // before the first tick takes effect the robot holds itself against gravity; the
     // torques in flight are a ring of `delay_ticks` buffers
@@ -661,7 +869,21 @@ pub fn run_with<K: Kinodynamics>(
     let mut queue: VecDeque<Vec<f64>> = (0..cfg.plant.delay_ticks).map(|_| hold.clone()).collect();
     let mut tick = ctrl.new_tick();
     let mut applied = hold.clone();
-    let mut rows = Vec::with_capacity(ticks);
+    let stride = ticks.div_ceil(KEPT_ROWS);
+    let mut rows = Vec::with_capacity(ticks.div_ceil(stride));
+    let mut stats = RunStats::new(cfg.transient, n);
+    let joint_names: Vec<String> = setup.model.joints.iter().map(|j| j.name.clone()).collect();
+    let mut csv = match csv {
+        Some(p) => {
+            let f = std::fs::File::create(p)
+                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+            let mut w = std::io::BufWriter::new(f);
+            w.write_all(csv_header(&joint_names).as_bytes())
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+            Some((w, p))
+        }
+        None => None,
+    };
     // the URDF position limits the plant must not pass silently (continuous joints have none)
     let limits: Vec<(f64, f64)> = setup
         .model
@@ -689,7 +911,7 @@ pub fn run_with<K: Kinodynamics>(
         let truth = ctrl
             .task_state(&plant.q, &plant.qd)
             .map_err(|e| format!("{name}: tick {k}: {e}"))?;
-        rows.push(row(
+        let r = row(
             t,
             &des,
             &truth.pose,
@@ -698,7 +920,16 @@ pub fn run_with<K: Kinodynamics>(
             tick.clipped,
             sigma_min,
             tick_ns,
-        ));
+            pose_norm_err(&tick.state.pose),
+        );
+        stats.push(&r);
+        if let Some((w, p)) = &mut csv {
+            w.write_all(csv_line(&r).as_bytes())
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        if k % stride == 0 {
+            rows.push(r);
+        }
         match queue.pop_front() {
             Some(mut oldest) => {
                 applied.copy_from_slice(&oldest);
@@ -718,13 +949,36 @@ pub fn run_with<K: Kinodynamics>(
             }
         }
     }
+    if let Some((mut w, p)) = csv {
+        w.flush().map_err(|e| format!("{}: {e}", p.display()))?;
+    }
     Ok(RunLog {
         name: name.to_string(),
         law,
         rows,
+        stride,
+        stats,
         limit_violations,
         first_limit_violation,
+        wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The process's peak resident memory (MB), where the system reports it (Linux).
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// `| |x x*| - 1 |` of a dual quaternion `x = r + eps d`: `x x* = r.r + eps 2 r.d`, so the
+/// larger of `|r.r - 1|` and `|2 r.d|`.
+pub fn pose_norm_err(x: &UnitDualQuat<f64>) -> f64 {
+    let a = x.to_array();
+    let rr: f64 = a[..4].iter().map(|v| v * v).sum();
+    let rd: f64 = a[..4].iter().zip(&a[4..]).map(|(r, d)| r * d).sum();
+    (rr - 1.0).abs().max((2.0 * rd).abs())
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -737,6 +991,7 @@ fn row(
     clipped: usize,
     sigma_min: f64,
     tick_ns: u64,
+    pose_norm_err: f64,
 ) -> Row {
     let (e_pos, e_orient) = tracking_errors(&des.pose, x_c);
     let (p_d, p_c) = (des.pose.translation(), x_c.translation());
@@ -766,40 +1021,45 @@ fn row(
         clipped,
         sigma_min,
         tick_ns,
+        pose_norm_err,
     }
 }
 
-/// The run as CSV, one row per tick.
-pub fn to_csv(log: &RunLog, joint_names: &[String]) -> String {
+/// The CSV log's header line (with its newline).
+pub fn csv_header(joint_names: &[String]) -> String {
     let mut s = String::from(
         "t,px_d,py_d,pz_d,px,py,pz,qw_d,qx_d,qy_d,qz_d,qw,qx,qy,qz,ex,ey,ez,erx,ery,erz,evx,evy,evz,ewx,ewy,ewz,e_pos,e_orient",
     );
     for j in joint_names {
         s.push_str(&format!(",tau_{j}"));
     }
-    s.push_str(",clipped,sigma_min,tick_ns\n");
-    for r in &log.rows {
-        let mut f: Vec<String> = vec![format!("{:.3}", r.t)];
-        for v in r
-            .p_d
-            .iter()
-            .chain(&r.p_c)
-            .chain(&r.quat_d)
-            .chain(&r.quat_c)
-            .chain(&r.pos_err)
-            .chain(&r.orient_err)
-            .chain(&r.lin_vel_err)
-            .chain(&r.ang_vel_err)
-            .chain([&r.e_pos, &r.e_orient])
-            .chain(&r.tau)
-        {
-            f.push(format!("{v:e}"));
-        }
-        f.push(r.clipped.to_string());
-        f.push(format!("{:e}", r.sigma_min));
-        f.push(r.tick_ns.to_string());
-        s.push_str(&f.join(","));
-        s.push('\n');
+    s.push_str(",clipped,sigma_min,tick_ns,pose_norm_err\n");
+    s
+}
+
+/// One tick of the CSV log (with its newline).
+pub fn csv_line(r: &Row) -> String {
+    let mut f: Vec<String> = vec![format!("{:.3}", r.t)];
+    for v in r
+        .p_d
+        .iter()
+        .chain(&r.p_c)
+        .chain(&r.quat_d)
+        .chain(&r.quat_c)
+        .chain(&r.pos_err)
+        .chain(&r.orient_err)
+        .chain(&r.lin_vel_err)
+        .chain(&r.ang_vel_err)
+        .chain([&r.e_pos, &r.e_orient])
+        .chain(&r.tau)
+    {
+        f.push(format!("{v:e}"));
     }
+    f.push(r.clipped.to_string());
+    f.push(format!("{:e}", r.sigma_min));
+    f.push(r.tick_ns.to_string());
+    f.push(format!("{:e}", r.pose_norm_err));
+    let mut s = f.join(",");
+    s.push('\n');
     s
 }

@@ -272,6 +272,16 @@ struct TrackArgs {
     /// Hold after the motion (s).
     #[arg(long)]
     hold: Option<f64>,
+    /// Total simulated time (s) [default: motion time + hold]. Longer than that, the turn
+    /// repeats back and forth (each leg the cubic over the motion time) for the whole
+    /// run; CSV logs are written as the run goes and the statistics accumulate, so memory
+    /// does not grow with the run.
+    #[arg(long, value_name = "SECONDS")]
+    run_time: Option<f64>,
+    /// Run only these columns (keys as in table.json, comma separated: coupled,
+    /// decoupled_same, decoupled_opt, decoupled_matched, coupled_tuned, decoupled_tuned).
+    #[arg(long, value_delimiter = ',')]
+    columns: Option<Vec<String>>,
     /// Start this far (m, "dx,dy,dz" in the base frame) off the trajectory.
     #[arg(long, value_delimiter = ',', num_args = 3)]
     start_offset: Option<Vec<f64>>,
@@ -346,6 +356,9 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
     if let Some(h) = a.hold {
         cfg.trajectory.hold = Some(h);
     }
+    if let Some(r) = a.run_time {
+        cfg.trajectory.run_time = Some(r);
+    }
     if a.start_on_path {
         cfg.trajectory.start_offset = None;
         cfg.trajectory.robot_start_position = None;
@@ -375,7 +388,6 @@ fn dyn_path(d: Dynamics) -> udq::experiment::Path {
 }
 
 fn run_track(a: &TrackArgs) -> Result<(), String> {
-    use udq::experiment;
     use udq::track;
     let cache_path = a
         .cache
@@ -395,14 +407,38 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         ),
     }
     let setup = experiment_setup(a)?;
-    let cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
+    let mut cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
+    if let Some(keep) = &a.columns {
+        if let Some(k) = keep
+            .iter()
+            .find(|k| !cols.iter().any(|c| c.key == k.as_str()))
+        {
+            let known: Vec<&str> = cols.iter().map(|c| c.key).collect();
+            return Err(format!(
+                "--columns: no column '{k}' (this run has {})",
+                known.join(", ")
+            ));
+        }
+        cols.retain(|c| keep.iter().any(|k| k == c.key));
+    }
     let plant = if setup.config.plant.is_ideal() {
         "ideal plant"
     } else {
         "perturbed plant (model error, friction, noise, delay)"
     };
+    let motion = if setup.trajectory.back_and_forth {
+        format!(
+            "T = {} s, back and forth for {} s",
+            setup.trajectory.duration, setup.run_time
+        )
+    } else {
+        format!(
+            "T = {} s + {} s hold",
+            setup.trajectory.duration, setup.hold
+        )
+    };
     eprintln!(
-        "udq track: {} ({} joints), {} dynamics, {}, {:.0} Hz control, T = {} s + {} s hold",
+        "udq track: {} ({} joints), {} dynamics, {}, {:.0} Hz control, {motion}",
         a.robot,
         setup.model.dof(),
         match a.dynamics {
@@ -411,14 +447,27 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         },
         plant,
         setup.config.control_rate,
-        setup.trajectory.duration,
-        setup.hold
     );
-    let logs = track::run_columns(&setup, &cols, dyn_path(a.dynamics))?;
-    let sums: Vec<_> = logs
-        .iter()
-        .map(|l| experiment::summarize(l, setup.config.transient))
-        .collect();
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(format!("track-{}", a.robot)));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let logs = track::run_columns(&setup, &cols, dyn_path(a.dynamics), Some(&out))?;
+    let sums: Vec<_> = logs.iter().map(|l| l.summary()).collect();
+    for (l, s) in logs.iter().zip(&sums) {
+        eprintln!(
+            "  {}: {:.0} s simulated in {:.2} s ({:.2} ms per simulated second), max | |x x*| - 1 | = {:.1e}",
+            l.name,
+            setup.run_time,
+            l.wall_s,
+            1e3 * l.wall_s / setup.run_time,
+            s.max_pose_norm_err
+        );
+    }
+    if let Some(mb) = udq::experiment::peak_memory_mb() {
+        eprintln!("  peak memory {mb:.0} MB");
+    }
     for l in &logs {
         if let Some((t, joint, q)) = &l.first_limit_violation {
             eprintln!(
@@ -455,17 +504,7 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
         .collect::<Result<_, _>>()?;
     println!("Table 1 (simulation, t >= {} s):", setup.config.transient);
     print!("{}", track::table(&cols, &sums, &hw_stats));
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("out").join(format!("track-{}", a.robot)));
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let names: Vec<String> = setup.model.joints.iter().map(|j| j.name.clone()).collect();
-    for l in &logs {
-        let p = out.join(format!("{}.csv", l.name));
-        std::fs::write(&p, experiment::to_csv(l, &names))
-            .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-    }
     let mut json = serde_json::Map::new();
     for ((c, s), h) in cols.iter().zip(&sums).zip(&hw_stats) {
         json.insert(c.key.to_string(), track::column_json(c, s, h.as_ref()));

@@ -300,7 +300,12 @@ fn norm3(v: [f64; 3]) -> f64 {
 }
 
 /// The standard deviation of each joint's torque over `t >= transient`, per column.
+/// Over every tick, with the run's own transient (the statistics the run accumulated);
+/// from the kept rows for another.
 pub fn torque_std(log: &RunLog, joint: usize, transient: f64) -> f64 {
+    if transient == log.stats.transient {
+        return log.stats.torque_std(joint);
+    }
     let v: Vec<f64> = log
         .rows
         .iter()
@@ -374,7 +379,12 @@ fn torque_std_figure(
 /// axis at a few instants of the desired motion.
 fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), String> {
     let tr = &setup.trajectory;
-    let total = tr.duration + setup.hold;
+    // a turn repeated back and forth draws the same path each period
+    let total = if tr.back_and_forth {
+        setup.run_time.min(2.0 * tr.duration)
+    } else {
+        setup.run_time
+    };
     let desired: Vec<(f64, f64)> = (0..=400)
         .map(|k| {
             let p = tr.sample(total * k as f64 / 400.0).pose.translation();

@@ -202,7 +202,13 @@ pub fn column_json(
 
 /// Runs the columns in parallel on at most as many threads as there are cores, so that
 /// the tick timings of one run are not taken while another run holds its core.
-pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<RunLog>, String> {
+/// With `csv_dir`, each run writes its log `KEY.csv` there as it goes.
+pub fn run_columns(
+    setup: &Setup,
+    cols: &[Column],
+    path: DynPath,
+    csv_dir: Option<&Path>,
+) -> Result<Vec<RunLog>, String> {
     use std::sync::atomic::Ordering::SeqCst;
     let started = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -228,7 +234,8 @@ pub fn run_columns(setup: &Setup, cols: &[Column], path: DynPath) -> Result<Vec<
             }
         });
         let r = experiment::parallel_map(cols, experiment::cores(), &done, |c| {
-            experiment::run(setup, c.key, c.law, path)
+            let csv = csv_dir.map(|d| d.join(format!("{}.csv", c.key)));
+            experiment::run_to(setup, c.key, c.law, path, csv.as_deref())
         });
         stop.store(true, SeqCst);
         r

@@ -481,6 +481,23 @@ fn statistics_follow_the_papers_recipe() {
     let (rms, std) = experiment::rmse_std(&[1.0, 2.0, 3.0, 4.0]);
     assert!((rms - 7.5f64.sqrt()).abs() < 1e-15);
     assert!((std - 1.25f64.sqrt()).abs() < 1e-15);
+    // tick-time quantiles from the constant-memory histogram: within its 0.5 % bins
+    let mut h = experiment::TickHistogram::default();
+    for ns in 1..=10_000u64 {
+        h.push(ns * 100);
+    }
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    assert!(
+        rel(h.quantile_us(0.5), 500.0) < 0.005,
+        "{}",
+        h.quantile_us(0.5)
+    );
+    assert!(
+        rel(h.quantile_us(0.99), 990.0) < 0.005,
+        "{}",
+        h.quantile_us(0.99)
+    );
+    assert_eq!(h.quantile_us(1.0), 1000.0);
     // the tuning cost rejects runs that clip or wander off
     let mut s = experiment::Summary {
         rmse_orient_rad: 0.1,
@@ -496,6 +513,7 @@ fn statistics_follow_the_papers_recipe() {
         clipped_fraction: 0.0,
         limit_violation_ticks: 0,
         first_limit_violation_s: None,
+        max_pose_norm_err: 0.0,
     };
     assert_eq!(udq::tune::cost(&s, 10.0), Some(0.2));
     s.clipped_fraction = 0.05;
@@ -647,4 +665,49 @@ fn joint_limit_violations_are_reported() {
     let sum = experiment::summarize(&log, 2.0);
     assert_eq!(sum.limit_violation_ticks, log.limit_violations);
     assert_eq!(sum.first_limit_violation_s, Some(t));
+}
+
+/// Joint-limit avoidance in the null space: with right_e0's upper limit tightened to
+/// 0.03 rad above its start, the paper's turn drives it through the limit for over a
+/// thousand ticks; with the avoidance term on (limit_kp 200, margin 0.1 rad) the arm uses
+/// its redundancy to stay inside at every tick, and the task is tracked about as well.
+/// The term is off unless asked for, in the paper experiment too. (On the generated path
+/// the controller reads the limits the module was generated with, so the tightened limit
+/// is tried on the generic path.)
+#[test]
+fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
+    assert_eq!(paper_on_path().redundancy.limit_kp, 0.0);
+    let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
+    let mut s = baxter_setup(short_config(false));
+    let e0 = s
+        .model
+        .joints
+        .iter()
+        .position(|j| j.name == "right_e0")
+        .unwrap();
+    s.model.joints[e0].limits.upper = s.q_start[e0] + 0.03;
+    let off = experiment::run(&s, "off", law, DynPath::Generic).unwrap();
+    let (_, joint, _) = off
+        .first_limit_violation
+        .clone()
+        .expect("the task crosses it");
+    assert_eq!(joint, "right_e0");
+    assert!(off.limit_violations > 500, "{}", off.limit_violations);
+    let mut on = s.clone();
+    on.config.redundancy.limit_kp = 200.0;
+    on.config.redundancy.limit_margin = 0.1;
+    // (the generic path: the generated robot carries the URDF's own limits)
+    let log = experiment::run(&on, "on", law, DynPath::Generic).unwrap();
+    assert_eq!(log.limit_violations, 0, "{:?}", log.first_limit_violation);
+    let (a, b) = (off.summary(), log.summary());
+    assert!(
+        b.rmse_orient_rad < 1.2 * a.rmse_orient_rad && b.rmse_pos_m < 1.2 * a.rmse_pos_m,
+        "{a:?}\n{b:?}"
+    );
+    // a negative gain or margin is refused
+    let mut bad = on.clone();
+    bad.config.redundancy.limit_margin = -0.1;
+    assert!(experiment::run(&bad, "bad", law, DynPath::Generic)
+        .unwrap_err()
+        .contains("limit_margin"));
 }

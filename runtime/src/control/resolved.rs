@@ -26,7 +26,7 @@ use crate::scalar::fma;
 /// the exact pseudo-inverse; near one, the accelerations along the vanishing directions
 /// are bounded by `|a| / (2 lambda_max)`.
 ///
-/// Null space (n > 6): `qdd_0 = Kp_null (q_rest - q) - Kd_null qd` enters as
+/// Null space (n > 6): `qdd_0 = Kp_null (q_rest - q) - Kd_null qd + Kp_limit w(q)` enters as
 /// `N qdd_0 = qdd_0 - J^+ (J qdd_0)` with the undamped pseudo-inverse `J^+`, so
 /// `J N qdd_0 = 0` and the term cannot disturb the task; only where `J J^T` is singular to
 /// working precision does the damped inverse stand in, with `|J N qdd_0| <= |J qdd_0|`
@@ -39,6 +39,15 @@ pub struct Redundancy {
     pub null_kd: f64,
     /// The posture the null-space term pulls towards.
     pub rest: Vec<f64>,
+    /// Joint-limit avoidance (off at 0, the default): within `limit_margin` of a URDF
+    /// position limit, a joint is pushed back by `limit_kp` times its depth into the
+    /// margin, `w_i(q) = max(0, lower_i + m - q_i) - max(0, q_i - (upper_i - m))`, the
+    /// gradient of the potential `1/2 sum w_i^2`. Like the rest posture it acts in the
+    /// null space only, so it cannot disturb the task, and it has no effect on arms
+    /// with 6 joints or fewer.
+    pub limit_kp: f64,
+    /// The width (rad, or m for prismatic joints) of that zone.
+    pub limit_margin: f64,
 }
 
 impl Redundancy {
@@ -50,6 +59,8 @@ impl Redundancy {
             null_kp: 10.0,
             null_kd: 2.0 * 10f64.sqrt(),
             rest,
+            limit_kp: 0.0,
+            limit_margin: 0.1,
         }
     }
 
@@ -60,6 +71,8 @@ impl Redundancy {
             ("lambda_max", self.lambda_max),
             ("null_kp", self.null_kp),
             ("null_kd", self.null_kd),
+            ("limit_kp", self.limit_kp),
+            ("limit_margin", self.limit_margin),
         ] {
             if !v.is_finite() {
                 return Err(ControlError::NonFinite(format!("redundancy {what} = {v}")));
@@ -161,6 +174,8 @@ pub struct ResolvedAcceleration<K> {
     lookahead: f64,
     dls: DampedLeastSquares,
     effort: Vec<f64>,
+    /// URDF position limits (infinite for continuous joints), for joint-limit avoidance.
+    position_limits: Vec<(f64, f64)>,
     jac: Vec<f64>,
     qdd_0: Vec<f64>,
     /// The plant compensates gravity itself: command `RNEA - g`.
@@ -190,8 +205,18 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                 _ => f64::INFINITY,
             })
             .collect();
+        let position_limits = (0..n)
+            .map(|i| match kd.joint_kind(i) {
+                crate::model::JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                _ => {
+                    let l = kd.joint_limits(i);
+                    (l.lower, l.upper)
+                }
+            })
+            .collect();
         Ok(Self {
             dls: DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max),
+            position_limits,
             kd,
             law,
             redundancy,
@@ -325,6 +350,17 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             let r = &self.redundancy;
             for (i, q0) in self.qdd_0.iter_mut().enumerate() {
                 *q0 = r.null_kp * (r.rest[i] - q[i]) - r.null_kd * qd[i];
+            }
+            if r.limit_kp > 0.0 {
+                let m = r.limit_margin;
+                for (q0, (&qi, &(lo, hi))) in self
+                    .qdd_0
+                    .iter_mut()
+                    .zip(q.iter().zip(&self.position_limits))
+                {
+                    let w = (lo + m - qi).max(0.0) - (qi - (hi - m)).max(0.0);
+                    *q0 += r.limit_kp * w;
+                }
             }
             Some(self.qdd_0.as_slice())
         } else {

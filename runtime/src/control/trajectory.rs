@@ -35,6 +35,10 @@ impl Desired {
 /// A screw motion about a fixed line: rotation by `theta(t)` about the line `l + eps m`
 /// (pitch zero), `theta` the cubic `theta_f (3 s^2 - 2 s^3)`, `s = t / T`, held at
 /// `theta_f` after `T`. Twist `theta_dot s_line`, acceleration `theta_ddot s_line`.
+///
+/// With [`back_and_forth`](Self::back_and_forth) the turn does not stop at `T`: it goes
+/// back to 0 over the next `T` by the same cubic, forth again, and so on (period `2 T`,
+/// at rest at every turning point), for runs of any length that keep moving.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScrewTrajectory {
     /// The unit line (screw axis) `l + eps (p x l)`.
@@ -44,6 +48,8 @@ pub struct ScrewTrajectory {
     pub angle: f64,
     /// Motion time `T` (s).
     pub duration: f64,
+    /// Repeat the turn back and forth instead of holding at `theta_f` after `T`.
+    pub back_and_forth: bool,
 }
 
 impl ScrewTrajectory {
@@ -85,7 +91,16 @@ impl ScrewTrajectory {
             start,
             angle,
             duration,
+            back_and_forth: false,
         })
+    }
+
+    /// The same turn, repeated back and forth for ever.
+    pub fn repeated(self) -> Self {
+        Self {
+            back_and_forth: true,
+            ..self
+        }
     }
 
     /// `(theta, theta_dot, theta_ddot)` at time `t` (zero before 0, held after `T`).
@@ -94,14 +109,24 @@ impl ScrewTrajectory {
         if t <= 0.0 {
             return (0.0, 0.0, 0.0);
         }
-        if t >= big_t {
+        let (leg, t) = if t < big_t {
+            (0.0, t)
+        } else if !self.back_and_forth {
             return (self.angle, 0.0, 0.0);
-        }
+        } else {
+            let leg = (t / big_t).floor();
+            (leg, t - leg * big_t)
+        };
         let s = t / big_t;
         let th = self.angle * (3.0 * s * s - 2.0 * s * s * s);
         let thd = self.angle * (6.0 * s - 6.0 * s * s) / big_t;
         let thdd = self.angle * (6.0 - 12.0 * s) / (big_t * big_t);
-        (th, thd, thdd)
+        if leg % 2.0 == 0.0 {
+            (th, thd, thdd)
+        } else {
+            // the way back: theta_f - the cubic
+            (self.angle - th, -thd, -thdd)
+        }
     }
 
     /// The desired pose, twist and acceleration at `t`.
