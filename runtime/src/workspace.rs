@@ -39,6 +39,12 @@ pub struct Workspace<S> {
     pub hc: Vec<Wrench<S>>,
     pub dh: Vec<Wrench<S>>,
     pub dk: Vec<Wrench<S>>,
+    /// Composite inertias and momenta in base coordinates.
+    pub icc: Vec<RigidInertia<S>>,
+    pub hcc: Vec<Wrench<S>>,
+    /// Per row: `I^c_i S_i` and `(B^c_i)^T S_i`.
+    pub ic_s: Vec<Wrench<S>>,
+    pub bt_s: Vec<Wrench<S>>,
     /// `M^-1` columns' bias forces and accelerations (`mass_matrix_inverse`).
     pub fm: Vec<Wrench<S>>,
     pub am: Vec<Motion<S>>,
@@ -46,6 +52,12 @@ pub struct Workspace<S> {
     pub qdd: Vec<S>,
     pub mat_a: Vec<S>,
     pub mat_b: Vec<S>,
+    /// `M`, its `L D L^T` factors (`L`, `L D`, `L^-1`, `D^-1`) (`symmetric_inverse`).
+    pub mat_m: Vec<S>,
+    pub mat_l: Vec<S>,
+    pub mat_ld: Vec<S>,
+    pub mat_x: Vec<S>,
+    pub ldl_d_inv: Vec<S>,
 }
 
 impl<S: Scalar> Workspace<S> {
@@ -74,11 +86,20 @@ impl<S: Scalar> Workspace<S> {
             hc: vec![Wrench::zero(); n],
             dh: vec![Wrench::zero(); n],
             dk: vec![Wrench::zero(); n],
+            icc: vec![RigidInertia::zero(); n],
+            hcc: vec![Wrench::zero(); n],
+            ic_s: vec![Wrench::zero(); n],
+            bt_s: vec![Wrench::zero(); n],
             fm: vec![Wrench::zero(); n],
             am: vec![Motion::zero(); n],
             qdd: vec![z; n],
             mat_a: vec![z; n * n],
             mat_b: vec![z; n * n],
+            mat_m: vec![z; n * n],
+            mat_l: vec![z; n * n],
+            mat_ld: vec![z; n * n],
+            mat_x: vec![z; n * n],
+            ldl_d_inv: vec![z; n],
         }
     }
 }

@@ -20,7 +20,7 @@
 //   gravity                     0       0     0     0       0     0
 //   aba                        16      20     1     0       1     0
 //   rnea_derivatives            0       0     0     0       0     0
-//   aba_derivatives            11       9     1     1       1     0
+//   aba_derivatives             0       0     0     0       0     0
 //   mass_matrix_inverse         11       9     1     1       1     0
 
 /// The robot's name in the manifest.
@@ -274,11 +274,11 @@ pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba_derivatives`].
 pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 11usize,
-    muls: 9usize,
-    divs: 1usize,
-    negs: 1usize,
-    sincos: 1usize,
+    adds: 0usize,
+    muls: 0usize,
+    divs: 0usize,
+    negs: 0usize,
+    sincos: 0usize,
     sqrts: 0usize,
 };
 ///Operation count of [`mass_matrix_inverse`].
@@ -649,7 +649,7 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 11 adds, 9 muls, 1 divs, 1 negs, 1 sin_cos, 0 sqrt.
+///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
 #[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
@@ -660,39 +660,24 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     dqdd_dqd: &mut [S; 4],
     minv: &mut [S; 4],
 ) {
-    let [_, q1] = *q;
-    let t1 = q1 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 * t2;
-    let t5 = S::mul_add(t2, t2, t4);
-    let t6 = S::from_f64(1.0) - t5;
-    let t7 = t2 * t3;
-    let t8 = S::mul_add(t2, t3, t7);
-    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
-    let t11 = t6 * t10;
-    let t12 = S::mul_add(-t8, t10, t11);
-    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
-    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
-    let t15 = t14 - S::from_f64(f64::NAN);
-    let t16 = S::from_f64(1.0) / t15;
-    let t17 = S::from_f64(f64::NAN) + t10;
-    let t18 = S::from_f64(f64::NAN) + t17;
-    let t19 = t18 * t16;
-    let t20 = -t19;
     *dqdd_dq = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
     ];
     *dqdd_dqd = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
     ];
-    *minv = [t16, t20, t20, S::from_f64(f64::NAN)];
+    *minv = [
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+    ];
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
 ///

@@ -34,8 +34,7 @@
 //! `d qdd/d(q, qd) = -M^-1 d tau/d(q, qd)` at `qdd = ABA(q, qd, tau)`
 //! ([`aba_derivatives`]), with `M^-1` from [`mass_matrix_inverse`].
 
-use crate::algebra::{cross_force, ArticulatedInertia, Motion, Transform, Vec3};
-use crate::dynamics::aba;
+use crate::algebra::{cross_force, ArticulatedInertia, Motion, Transform, Vec3, Wrench};
 use crate::kinematics::joint_transform;
 use crate::model::ChainParams;
 use crate::scalar::Scalar;
@@ -53,43 +52,118 @@ pub fn rnea_derivatives<S: Scalar>(
     dtau_dq: &mut [S],
     dtau_dqd: &mut [S],
 ) {
+    base_frame_motion(p, ws, q, qd);
+    base_frame_forces(p, ws, qd, qdd);
+    composite_inertias(ws);
+    derivative_sweep(ws, dtau_dq, dtau_dqd);
+}
+
+/// Pass 1 (base to tip), what does not depend on `qdd`: the base-frame axes `S_i`, their
+/// rates `S'_i = v_{i-1} x S_i`, the velocities `v_i` (in `ws.v`), the inertias `I_i`
+/// (in `ws.ic`), their rates `I'_i` (in `ws.icdot`) and the momenta `h_i = I_i v_i`
+/// (in `ws.hc`).
+#[inline(always)]
+fn base_frame_motion<S: Scalar>(p: &ChainParams<S>, ws: &mut Workspace<S>, q: &[S], qd: &[S]) {
     let n = p.dof();
     let mut ox = Transform::identity();
     let mut v = Motion::zero();
-    let mut a = Motion::new(Vec3::zeros(), -p.gravity);
     for i in 0..n {
         let j = &p.joints[i];
         ox = ox.compose(&joint_transform(j, q[i]));
         let s = ox.motion_to_parent(&j.subspace);
-        let sdot = v.cross(s);
-        ws.psi[i] = a.cross(s) + v.cross(sdot);
+        ws.sdot[i] = v.cross(s);
         v = v + s.scale(qd[i]);
-        a = a + s.scale(qdd[i]) + sdot.scale(qd[i]);
         let inertia = j.inertia.to_parent(&ox);
-        let h = inertia.mul_motion(&v);
-        ws.f[i] = inertia.mul_motion(&a) + cross_force(&v, &h);
-        ws.hc[i] = h;
+        ws.hc[i] = inertia.mul_motion(&v);
         ws.icdot[i] = inertia.rate(&v);
         ws.ic[i] = inertia;
         ws.s[i] = s;
-        ws.sdot[i] = sdot;
+        ws.v[i] = v;
     }
+}
+
+/// Pass 2 (base to tip), at the accelerations `qdd`: `a_i = a_{i-1} + S_i qdd_i + S'_i
+/// qd_i` (`a_0 = -g`), `psi_i = a_{i-1} x S_i + v_{i-1} x S'_i` (in `ws.psi`) and the
+/// body forces `f_i = I_i a_i + v_i x* h_i` (in `ws.f`).
+#[inline(always)]
+fn base_frame_forces<S: Scalar>(p: &ChainParams<S>, ws: &mut Workspace<S>, qd: &[S], qdd: &[S]) {
+    let n = p.dof();
+    let mut a = Motion::new(Vec3::zeros(), -p.gravity);
+    for i in 0..n {
+        let (s, sdot, v) = (ws.s[i], ws.sdot[i], ws.v[i]);
+        let v_parent = if i == 0 { Motion::zero() } else { ws.v[i - 1] };
+        ws.psi[i] = a.cross(s) + v_parent.cross(sdot);
+        a = a + s.scale(qdd[i]) + sdot.scale(qd[i]);
+        ws.f[i] = ws.ic[i].mul_motion(&a) + cross_force(&v, &ws.hc[i]);
+    }
+}
+
+/// The torques `tau_i = S_i . sum_{k >= i} f_k` of the forces of [`base_frame_forces`]
+/// (RNEA's backward pass in base coordinates), leaving `ws.f` as it was.
+#[inline(always)]
+fn base_frame_torques<S: Scalar>(ws: &Workspace<S>, tau: &mut [S]) {
+    let n = tau.len();
+    let mut f = Wrench::zero();
+    for i in (0..n).rev() {
+        f += ws.f[i];
+        tau[i] = f.dot_motion(&ws.s[i]);
+    }
+}
+
+/// Pass 3 (tip to base), what does not depend on `qdd` either: the composite inertias
+/// `I^c_i` (in `ws.icc`), their rates `I'^c_i` (in place of the bodies') and momenta
+/// `h^c_i` (in `ws.hcc`), and per
+/// row `I^c_i S_i` (in `ws.ic_s`), `(B^c_i)^T S_i` (in `ws.bt_s`) and `B^c_i S_i` (in
+/// `ws.dk`, until [`derivative_sweep`]).
+#[inline(always)]
+fn composite_inertias<S: Scalar>(ws: &mut Workspace<S>) {
+    let n = ws.s.len();
+    for i in (0..n).rev() {
+        let (mut ic, mut h) = (ws.ic[i], ws.hc[i]);
+        if i + 1 < n {
+            ic = ic.add(&ws.icc[i + 1]);
+            h += ws.hcc[i + 1];
+            ws.icdot[i] = ws.icdot[i].add(&ws.icdot[i + 1]);
+        }
+        ws.icc[i] = ic;
+        ws.hcc[i] = h;
+        let s = ws.s[i];
+        // I^c S, and B^c S = I'^c S + S x* h^c, (B^c)^T S = I'^c S - S x* h^c.
+        let icdot_s = ws.icdot[i].mul_motion(&s);
+        let s_h = cross_force(&s, &h);
+        ws.ic_s[i] = ic.mul_motion(&s);
+        ws.bt_s[i] = icdot_s - s_h;
+        ws.dk[i] = icdot_s + s_h;
+    }
+}
+
+/// The joint-space inertia matrix from the composite inertias of
+/// [`composite_inertias`]: `M_ij = (I^c_i S_i) . S_j` for `j <= i` (base coordinates).
+#[inline(always)]
+fn mass_matrix_of_composites<S: Scalar>(ws: &Workspace<S>, m: &mut [S]) {
+    let n = ws.s.len();
+    for i in 0..n {
+        for j in 0..=i {
+            let mij = ws.ic_s[i].dot_motion(&ws.s[j]);
+            m[i * n + j] = mij;
+            m[j * n + i] = mij;
+        }
+    }
+}
+
+/// Pass 4 (tip to base): the composite forces `F_i` and every entry of the two
+/// derivatives.
+#[inline(always)]
+fn derivative_sweep<S: Scalar>(ws: &mut Workspace<S>, dtau_dq: &mut [S], dtau_dqd: &mut [S]) {
+    let n = ws.s.len();
     for i in (0..n).rev() {
         if i + 1 < n {
-            ws.ic[i] = ws.ic[i].add(&ws.ic[i + 1]);
-            ws.icdot[i] = ws.icdot[i].add(&ws.icdot[i + 1]);
-            let (h, f) = (ws.hc[i + 1], ws.f[i + 1]);
-            ws.hc[i] += h;
+            let f = ws.f[i + 1];
             ws.f[i] += f;
         }
         let (s, sdot, psi) = (ws.s[i], ws.sdot[i], ws.psi[i]);
-        let (ic, icdot, hc) = (ws.ic[i], ws.icdot[i], ws.hc[i]);
-        // I^c S, and B^c S = I'^c S + S x* h^c, (B^c)^T S = I'^c S - S x* h^c.
-        let ic_s = ic.mul_motion(&s);
-        let icdot_s = icdot.mul_motion(&s);
-        let s_h = cross_force(&s, &hc);
-        let bt_s = icdot_s - s_h;
-        let b_s = icdot_s + s_h;
+        let (ic, icdot, hc) = (ws.icc[i], ws.icdot[i], ws.hcc[i]);
+        let (ic_s, bt_s, b_s) = (ws.ic_s[i], ws.bt_s[i], ws.dk[i]);
         let b_sdot = icdot.mul_motion(&sdot) + cross_force(&sdot, &hc);
         ws.dh[i] = cross_force(&s, &ws.f[i]) + ic.mul_motion(&psi) + b_sdot;
         let ic_sdot = ic.mul_motion(&sdot);
@@ -194,9 +268,80 @@ pub fn mass_matrix_inverse<S: Scalar>(
     }
 }
 
-/// `d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`),
-/// row-major n x n: `-M^-1 d tau/d(q, qd)` with the RNEA derivatives taken at
-/// `qdd = ABA(q, qd, tau)`.
+/// The inverse of a symmetric positive definite `m` (row-major n x n) through
+/// `m = L D L^T` (L unit lower triangular): `d_j = m_jj - sum_{k<j} L_jk (L_jk d_k)`,
+/// `L_ij d_j = m_ij - sum_{k<j} L_ik (L_jk d_k)`; then `X = L^-1` (`X_ij = -sum_{j<=k<i}
+/// L_ik X_kj`) and `(m^-1)_ij = sum_{k >= max(i, j)} X_ki X_kj / d_k`, about `n^3 / 2`
+/// multiply-adds and n divisions.
+///
+/// A singular (or indefinite) `m` gives NaN entries, not large finite ones: a pivot
+/// `d_j` below `1e-12 tr(m)` is taken as zero. Without branching on values (the function
+/// is traced), `1e-300 sqrt(d_j - 1e-12 tr(m))` is added to `1 / d_j`: nothing for a
+/// regular matrix, NaN for such a pivot. (A body with no inertia about its joint axis
+/// leaves a pivot of rounding size, 1e-17 and not 0, once the inertias are in base
+/// coordinates.)
+#[inline]
+pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [S]) {
+    let n = ws.ldl_d_inv.len();
+    let (l, ld, x, d_inv) = (
+        &mut ws.mat_l,
+        &mut ws.mat_ld,
+        &mut ws.mat_x,
+        &mut ws.ldl_d_inv,
+    );
+    let mut trace = S::zero();
+    for j in 0..n {
+        trace += m[j * n + j];
+    }
+    let tiny = trace * S::from_f64(1e-12);
+    for j in 0..n {
+        let mut dj = m[j * n + j];
+        for k in 0..j {
+            dj -= l[j * n + k] * ld[j * n + k];
+        }
+        let dj_inv = S::one() / dj + S::from_f64(1e-300) * (dj - tiny).sqrt();
+        d_inv[j] = dj_inv;
+        for i in j + 1..n {
+            let mut v = m[i * n + j];
+            for k in 0..j {
+                v -= l[i * n + k] * ld[j * n + k];
+            }
+            ld[i * n + j] = v;
+            l[i * n + j] = v * dj_inv;
+        }
+    }
+    for j in 0..n {
+        x[j * n + j] = S::one();
+        for i in j + 1..n {
+            let mut v = -l[i * n + j];
+            for k in j + 1..i {
+                v -= l[i * n + k] * x[k * n + j];
+            }
+            x[i * n + j] = v;
+        }
+    }
+    for i in 0..n {
+        for j in i..n {
+            let mut v = x[j * n + i] * d_inv[j];
+            for k in j + 1..n {
+                v += x[k * n + i] * (x[k * n + j] * d_inv[k]);
+            }
+            minv[i * n + j] = v;
+            minv[j * n + i] = v;
+        }
+    }
+}
+
+/// `d qdd / d q`, `d qdd / d qd` of forward dynamics at `(q, qd, tau)` and `M(q)^-1`
+/// (`= d qdd / d tau`), row-major n x n, all from the passes of [`rnea_derivatives`]:
+/// `M_ij = (I^c_i S_i) . S_j` from its composite inertias, `M^-1` from the `L D L^T`
+/// factors of that ([`symmetric_inverse`]), `h` from its forces at `qdd = 0`,
+/// `qdd = M^-1 (tau - h)` (the value ABA computes), and the derivatives
+/// `-M^-1 d tau/d(q, qd)` at that `qdd`.
+///
+/// (Straight-line code pays for every operation; this way the mass matrix costs 28 dot
+/// products on top of the RNEA derivatives, where the articulated-body sweeps of
+/// [`mass_matrix_inverse`] and ABA would add about 4800 operations on Baxter.)
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn aba_derivatives<S: Scalar>(
@@ -213,16 +358,36 @@ pub fn aba_derivatives<S: Scalar>(
     let mut qdd = core::mem::take(&mut ws.qdd);
     let mut dq = core::mem::take(&mut ws.mat_a);
     let mut dqd = core::mem::take(&mut ws.mat_b);
-    aba(p, ws, q, qd, tau, &mut qdd);
-    rnea_derivatives(p, ws, q, qd, &qdd, &mut dq, &mut dqd);
-    mass_matrix_inverse(p, ws, q, minv);
+    let mut m = core::mem::take(&mut ws.mat_m);
+    base_frame_motion(p, ws, q, qd);
+    composite_inertias(ws);
+    mass_matrix_of_composites(ws, &mut m);
+    symmetric_inverse(ws, &m, minv);
+    // h = C qd + g from the base-frame forces at qdd = 0 (in `qdd` first), then
+    // qdd = M^-1 (tau - h)
+    let zeros = core::mem::take(&mut ws.zeros);
+    base_frame_forces(p, ws, qd, &zeros);
+    ws.zeros = zeros;
+    base_frame_torques(ws, &mut qdd);
+    for ((d, &t), &h) in dq[..n].iter_mut().zip(tau).zip(qdd.iter()) {
+        *d = t - h;
+    }
+    for i in 0..n {
+        let mut v = S::zero();
+        for k in 0..n {
+            v += minv[i * n + k] * dq[k];
+        }
+        qdd[i] = v;
+    }
+    base_frame_forces(p, ws, qd, &qdd);
+    derivative_sweep(ws, &mut dq, &mut dqd);
     for i in 0..n {
         for j in 0..n {
             let (mut x, mut y) = (S::zero(), S::zero());
             for k in 0..n {
-                let m = minv[i * n + k];
-                x += m * dq[k * n + j];
-                y += m * dqd[k * n + j];
+                let mik = minv[i * n + k];
+                x += mik * dq[k * n + j];
+                y += mik * dqd[k * n + j];
             }
             dqdd_dq[i * n + j] = -x;
             dqdd_dqd[i * n + j] = -y;
@@ -231,4 +396,5 @@ pub fn aba_derivatives<S: Scalar>(
     ws.qdd = qdd;
     ws.mat_a = dq;
     ws.mat_b = dqd;
+    ws.mat_m = m;
 }
