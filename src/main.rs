@@ -817,6 +817,13 @@ fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // a closed output pipe ends the process, as for any command-line tool, instead of
+    // making println! panic
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of a signal, before any thread starts
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Some(Command::Eval(a)) => run_eval(a, false),

@@ -236,3 +236,21 @@ fn eval_on_a_kinematics_only_urdf_writes_what_it_can() {
     assert_eq!(c0["tau"], serde_json::json!([0.0, 0.0]));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Output into a pipe that is closed early (`udq robots | head -1`) ends the process
+/// quietly, as for any command-line tool: no panic message.
+#[cfg(unix)]
+#[test]
+fn a_closed_output_pipe_is_not_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_udq"))
+        .args(["robots"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
