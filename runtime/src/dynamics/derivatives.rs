@@ -18,8 +18,9 @@
 //! `S_j x* f_k` and the pairing `S_i . F_i` is invariant) and the rest gives, with the
 //! composite sums `F_i`, `I^c_i` over the bodies from i outward,
 //! `psi_j = a_{j-1} x S_j + v_{j-1} x S'_j`, and the composite Coriolis map
-//! `B^c_i y = I'^c_i y + y x* h^c_i` (`I'` the rate of the inertia, [`RigidInertia::rate`],
-//! `h^c` the composite momentum):
+//! `B^c_i y = I'^c_i y + y x* h^c_i` (`I'` the rate of the inertia,
+//! [`RigidInertia::rate`](crate::algebra::RigidInertia::rate), `h^c` the composite
+//! momentum):
 //!
 //! | entry | `j <= i` | `j > i` |
 //! |---|---|---|
@@ -31,8 +32,9 @@
 //! O(n^2) six-term dot products.
 //!
 //! Forward dynamics follows from `M(q) ABA(q, qd, tau) + h(q, qd) = tau`:
-//! `d qdd/d(q, qd) = -M^-1 d tau/d(q, qd)` at `qdd = ABA(q, qd, tau)`
-//! ([`aba_derivatives`]), with `M^-1` from [`mass_matrix_inverse`].
+//! `d qdd/d(q, qd) = -M^-1 d tau/d(q, qd)` at `qdd = ABA(q, qd, tau)` ([`aba_derivatives`],
+//! which takes `M`, `h` and so `qdd` from the same passes). [`mass_matrix_inverse`] is
+//! `M^-1` on its own, by the articulated-body algorithm.
 
 use crate::algebra::{cross_force, ArticulatedInertia, Motion, Transform, Vec3, Wrench};
 use crate::kinematics::joint_transform;
@@ -339,9 +341,9 @@ pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [
 /// `qdd = M^-1 (tau - h)` (the value ABA computes), and the derivatives
 /// `-M^-1 d tau/d(q, qd)` at that `qdd`.
 ///
-/// (Straight-line code pays for every operation; this way the mass matrix costs 28 dot
-/// products on top of the RNEA derivatives, where the articulated-body sweeps of
-/// [`mass_matrix_inverse`] and ABA would add about 4800 operations on Baxter.)
+/// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
+/// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
+/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500.)
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn aba_derivatives<S: Scalar>(
