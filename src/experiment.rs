@@ -972,13 +972,12 @@ pub fn peak_memory_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-/// `| |x x*| - 1 |` of a dual quaternion `x = r + eps d`: `x x* = r.r + eps 2 r.d`, so the
+/// `| |x x*| - 1 |` of a dual quaternion `x = r + eps d`: `x x* = r.r + eps 2 r.d`
+/// ([`DualQuat::norm_squared`](udq_runtime::algebra::DualQuat::norm_squared)), so the
 /// larger of `|r.r - 1|` and `|2 r.d|`.
 pub fn pose_norm_err(x: &UnitDualQuat<f64>) -> f64 {
-    let a = x.to_array();
-    let rr: f64 = a[..4].iter().map(|v| v * v).sum();
-    let rd: f64 = a[..4].iter().zip(&a[4..]).map(|(r, d)| r * d).sum();
-    (rr - 1.0).abs().max((2.0 * rd).abs())
+    let nn = x.as_dual_quat().norm_squared();
+    (nn.re - 1.0).abs().max(nn.du.abs())
 }
 
 #[allow(clippy::too_many_arguments)]
