@@ -889,10 +889,7 @@ pub fn run_with<K: Kinodynamics>(
         .model
         .joints
         .iter()
-        .map(|j| match j.kind {
-            JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-            _ => (j.limits.lower, j.limits.upper),
-        })
+        .map(|j| j.limits.position_bounds(j.kind))
         .collect();
     let (mut limit_violations, mut first_limit_violation) = (0usize, None);
     for k in 0..ticks {

@@ -206,13 +206,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             })
             .collect();
         let position_limits = (0..n)
-            .map(|i| match kd.joint_kind(i) {
-                crate::model::JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                _ => {
-                    let l = kd.joint_limits(i);
-                    (l.lower, l.upper)
-                }
-            })
+            .map(|i| kd.joint_limits(i).position_bounds(kd.joint_kind(i)))
             .collect();
         Ok(Self {
             dls: DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max),

@@ -34,3 +34,14 @@ pub struct JointLimits {
     pub velocity: f64,
     pub effort: f64,
 }
+
+impl JointLimits {
+    /// The positions a joint of `kind` must stay within, `(lower, upper)`: none for a
+    /// continuous joint, whatever limits its URDF writes.
+    pub fn position_bounds(&self, kind: JointKind) -> (f64, f64) {
+        match kind {
+            JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            _ => (self.lower, self.upper),
+        }
+    }
+}
