@@ -703,27 +703,33 @@ impl RunStats {
 impl RunLog {
     /// The statistics over every tick of the run, with its configured transient.
     pub fn summary(&self) -> Summary {
-        self.stats.summary(
+        self.summary_of(&self.stats)
+    }
+
+    /// The statistics over `t >= transient`: the ones accumulated over every tick for the
+    /// run's own transient, else those of the rows the run kept (all of them for runs of
+    /// up to [`KEPT_ROWS`] ticks).
+    pub fn stats_for(&self, transient: f64) -> std::borrow::Cow<'_, RunStats> {
+        if transient == self.stats.transient {
+            return std::borrow::Cow::Borrowed(&self.stats);
+        }
+        let n = self.rows.first().map_or(0, |r| r.tau.len());
+        let mut st = RunStats::new(transient, n);
+        self.rows.iter().for_each(|r| st.push(r));
+        std::borrow::Cow::Owned(st)
+    }
+
+    fn summary_of(&self, st: &RunStats) -> Summary {
+        st.summary(
             self.limit_violations,
             self.first_limit_violation.as_ref().map(|v| v.0),
         )
     }
 }
 
-/// The statistics over `t >= transient` of the rows the run kept (all of them for runs
-/// of up to [`KEPT_ROWS`] ticks); with the run's own transient, [`RunLog::summary`] has
-/// them over every tick.
+/// The statistics over `t >= transient` ([`RunLog::stats_for`]).
 pub fn summarize(log: &RunLog, transient: f64) -> Summary {
-    if transient == log.stats.transient {
-        return log.summary();
-    }
-    let n = log.rows.first().map_or(0, |r| r.tau.len());
-    let mut st = RunStats::new(transient, n);
-    log.rows.iter().for_each(|r| st.push(r));
-    st.summary(
-        log.limit_violations,
-        log.first_limit_violation.as_ref().map(|v| v.0),
-    )
+    log.summary_of(&log.stats_for(transient))
 }
 
 /// `f` over `items` on at most `threads` worker threads (each takes the next item when it

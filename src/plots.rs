@@ -299,20 +299,10 @@ fn norm3(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// The standard deviation of each joint's torque over `t >= transient`, per column.
-/// Over every tick, with the run's own transient (the statistics the run accumulated);
-/// from the kept rows for another.
+/// The standard deviation of each joint's torque over `t >= transient`, per column
+/// ([`RunLog::stats_for`]).
 pub fn torque_std(log: &RunLog, joint: usize, transient: f64) -> f64 {
-    if transient == log.stats.transient {
-        return log.stats.torque_std(joint);
-    }
-    let v: Vec<f64> = log
-        .rows
-        .iter()
-        .filter(|r| r.t >= transient - 1e-9)
-        .map(|r| r.tau[joint])
-        .collect();
-    crate::experiment::rmse_std(&v).1
+    log.stats_for(transient).torque_std(joint)
 }
 
 /// `torque_std.svg` (the paper's Fig 5): per joint, one bar per column, the standard
