@@ -125,26 +125,19 @@ fn fuse_multiply_adds(g: &Graph, live: &[bool], outputs: &[u32]) -> (Fused, Vec<
         };
         fused.insert(i as u32, f);
     }
-    let mut live2 = vec![false; g.nodes.len()];
-    for &o in outputs {
-        live2[o as usize] = true;
-    }
-    for i in (0..g.nodes.len()).rev() {
-        if !live2[i] {
-            continue;
-        }
-        if let Some(&(x, y, c, _)) = fused.get(&(i as u32)) {
-            for o in [x, y, c] {
-                live2[o as usize] = true;
-            }
-        } else {
-            let (ops, k) = g.nodes[i].operands();
-            for &o in &ops[..k] {
-                live2[o as usize] = true;
-            }
+    let live = g.live_by(outputs, |i| operands(g, &fused, i));
+    (fused, live)
+}
+
+/// The operands of node `i` once the fused nodes read `x, y, c` instead of their product.
+fn operands(g: &Graph, fused: &Fused, i: u32) -> ([u32; 3], usize) {
+    match fused.get(&i) {
+        Some(&(x, y, c, _)) => ([x, y, c], 3),
+        None => {
+            let (ops, k) = g.nodes[i as usize].operands();
+            ([ops[0], ops[1], 0], k)
         }
     }
-    (fused, live2)
 }
 
 /// The order the statements are written in: depth first from each output in turn, each
@@ -152,14 +145,6 @@ fn fuse_multiply_adds(g: &Graph, live: &[bool], outputs: &[u32]) -> (Fused, Vec<
 /// order, and this order keeps values live for a short time (fewer spills) where the
 /// trace order would compute a whole pass before its results are used.
 fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> Vec<u32> {
-    let operands = |i: u32| -> Vec<u32> {
-        if let Some(&(x, y, c, _)) = fused.get(&i) {
-            vec![x, y, c]
-        } else {
-            let (ops, k) = g.nodes[i as usize].operands();
-            ops[..k].to_vec()
-        }
-    };
     let mut done = vec![false; g.nodes.len()];
     let mut order = Vec::new();
     for &o in outputs {
@@ -173,7 +158,8 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
                 order.push(i);
             } else {
                 stack.push((i, true));
-                for k in operands(i).into_iter().rev() {
+                let (ops, n) = operands(g, fused, i);
+                for &k in ops[..n].iter().rev() {
                     if !done[k as usize] {
                         stack.push((k, false));
                     }
@@ -185,7 +171,7 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
 }
 
 /// The body of a generated function: destructured inputs, one `let` per live operation in
-/// graph order, and the outputs written as whole arrays. No loops, no indexing, no
+/// [`emission_order`], and the outputs written as whole arrays. No loops, no indexing, no
 /// allocation, no panics.
 pub fn function_tokens(
     t: &Traced,

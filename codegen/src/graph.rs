@@ -218,13 +218,27 @@ impl Graph {
 
     /// Which nodes the outputs depend on (dead-code elimination).
     pub fn live(&self, outputs: &[u32]) -> Vec<bool> {
+        self.live_by(outputs, |i| {
+            let (ops, k) = self.nodes[i as usize].operands();
+            ([ops[0], ops[1], 0], k)
+        })
+    }
+
+    /// [`live`](Self::live) with each node's operands given by `operands` (up to three,
+    /// and how many), for a rewritten graph such as the emitter's fused multiply-adds.
+    /// Operands must be earlier nodes.
+    pub fn live_by(
+        &self,
+        outputs: &[u32],
+        operands: impl Fn(u32) -> ([u32; 3], usize),
+    ) -> Vec<bool> {
         let mut live = vec![false; self.nodes.len()];
         for &o in outputs {
             live[o as usize] = true;
         }
         for i in (0..self.nodes.len()).rev() {
             if live[i] {
-                let (ops, k) = self.nodes[i].operands();
+                let (ops, k) = operands(i as u32);
                 for &o in &ops[..k] {
                     live[o as usize] = true;
                 }
