@@ -42,9 +42,10 @@ pub struct Workspace<S> {
     /// Composite inertias and momenta in base coordinates.
     pub icc: Vec<RigidInertia<S>>,
     pub hcc: Vec<Wrench<S>>,
-    /// Per row: `I^c_i S_i` and `(B^c_i)^T S_i`.
+    /// Per row: `I^c_i S_i`, `(B^c_i)^T S_i` and `B^c_i S_i`.
     pub ic_s: Vec<Wrench<S>>,
     pub bt_s: Vec<Wrench<S>>,
+    pub b_s: Vec<Wrench<S>>,
     /// `M^-1` columns' bias forces and accelerations (`mass_matrix_inverse`).
     pub fm: Vec<Wrench<S>>,
     pub am: Vec<Motion<S>>,
@@ -90,6 +91,7 @@ impl<S: Scalar> Workspace<S> {
             hcc: vec![Wrench::zero(); n],
             ic_s: vec![Wrench::zero(); n],
             bt_s: vec![Wrench::zero(); n],
+            b_s: vec![Wrench::zero(); n],
             fm: vec![Wrench::zero(); n],
             am: vec![Motion::zero(); n],
             qdd: vec![z; n],

@@ -116,7 +116,7 @@ fn base_frame_torques<S: Scalar>(ws: &Workspace<S>, tau: &mut [S]) {
 /// `I^c_i` (in `ws.icc`), their rates `I'^c_i` (in place of the bodies') and momenta
 /// `h^c_i` (in `ws.hcc`), and per
 /// row `I^c_i S_i` (in `ws.ic_s`), `(B^c_i)^T S_i` (in `ws.bt_s`) and `B^c_i S_i` (in
-/// `ws.dk`, until [`derivative_sweep`]).
+/// `ws.b_s`).
 #[inline(always)]
 fn composite_inertias<S: Scalar>(ws: &mut Workspace<S>) {
     let n = ws.s.len();
@@ -135,7 +135,7 @@ fn composite_inertias<S: Scalar>(ws: &mut Workspace<S>) {
         let s_h = cross_force(&s, &h);
         ws.ic_s[i] = ic.mul_motion(&s);
         ws.bt_s[i] = icdot_s - s_h;
-        ws.dk[i] = icdot_s + s_h;
+        ws.b_s[i] = icdot_s + s_h;
     }
 }
 
@@ -165,7 +165,7 @@ fn derivative_sweep<S: Scalar>(ws: &mut Workspace<S>, dtau_dq: &mut [S], dtau_dq
         }
         let (s, sdot, psi) = (ws.s[i], ws.sdot[i], ws.psi[i]);
         let (ic, icdot, hc) = (ws.icc[i], ws.icdot[i], ws.hcc[i]);
-        let (ic_s, bt_s, b_s) = (ws.ic_s[i], ws.bt_s[i], ws.dk[i]);
+        let (ic_s, bt_s, b_s) = (ws.ic_s[i], ws.bt_s[i], ws.b_s[i]);
         let b_sdot = icdot.mul_motion(&sdot) + cross_force(&sdot, &hc);
         ws.dh[i] = cross_force(&s, &ws.f[i]) + ic.mul_motion(&psi) + b_sdot;
         let ic_sdot = ic.mul_motion(&sdot);
@@ -182,8 +182,8 @@ fn derivative_sweep<S: Scalar>(ws: &mut Workspace<S>, dtau_dq: &mut [S], dtau_dq
     }
 }
 
-/// One step of the articulated-body inertia pass (tip to base), shared with
-/// [`aba`](crate::dynamics::aba) so that a traced function computing both does the work once:
+/// One step of the articulated-body inertia pass (tip to base), written once for
+/// [`aba`](crate::dynamics::aba) and [`mass_matrix_inverse`]:
 /// `U_i = I^A_i S_i`, `D_i^-1`, and (below the base) the parent's
 /// `I^A += X^*(I^a_i) X` with `I^a_i = I^A_i - U U^T / D`, which it returns.
 #[inline(always)]
