@@ -19,6 +19,33 @@ fn both_paths(robot: &str) -> Vec<Box<dyn Kinodynamics + Send>> {
     v
 }
 
+/// `(d tau/d q, d tau/d qd)` into fresh n x n buffers.
+fn rnea_derivatives(
+    kd: &mut dyn Kinodynamics,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    let n = kd.dof();
+    let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
+    kd.rnea_derivatives(q, qd, qdd, &mut dq, &mut dqd).unwrap();
+    (dq, dqd)
+}
+
+/// `(d qdd/d q, d qdd/d qd, M^-1)` into fresh n x n buffers.
+fn aba_derivatives(
+    kd: &mut dyn Kinodynamics,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = kd.dof();
+    let (mut aq, mut aqd, mut minv) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+    kd.aba_derivatives(q, qd, tau, &mut aq, &mut aqd, &mut minv)
+        .unwrap();
+    (aq, aqd, minv)
+}
+
 const KEYS: [&str; 5] = [
     "rnea_dq",
     "rnea_dqd",
@@ -100,13 +127,8 @@ fn derivatives_match_finite_differences_on_every_robot() {
             for _ in 0..10 {
                 let (q, qd, qdd) = rng.state(&model);
                 let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
-                let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
-                kd.rnea_derivatives(&q, &qd, &qdd, &mut dq, &mut dqd)
-                    .unwrap();
-                let (mut aq, mut aqd, mut minv) =
-                    (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
-                kd.aba_derivatives(&q, &qd, &tau, &mut aq, &mut aqd, &mut minv)
-                    .unwrap();
+                let (dq, dqd) = rnea_derivatives(kd.as_mut(), &q, &qd, &qdd);
+                let (aq, aqd, minv) = aba_derivatives(kd.as_mut(), &q, &qd, &tau);
                 let h = 1e-6;
                 for j in 0..n {
                     let shifted = |x: &[f64], d: f64| {
@@ -199,13 +221,8 @@ fn forward_dynamics_derivatives_are_minus_minv_times_inverse_dynamics_derivative
                 let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
                 let mut qdd = vec![0.0; n];
                 kd.aba(&q, &qd, &tau, &mut qdd).unwrap();
-                let (mut dq, mut dqd) = (vec![0.0; n * n], vec![0.0; n * n]);
-                kd.rnea_derivatives(&q, &qd, &qdd, &mut dq, &mut dqd)
-                    .unwrap();
-                let (mut aq, mut aqd, mut minv) =
-                    (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
-                kd.aba_derivatives(&q, &qd, &tau, &mut aq, &mut aqd, &mut minv)
-                    .unwrap();
+                let (dq, dqd) = rnea_derivatives(kd.as_mut(), &q, &qd, &qdd);
+                let (aq, aqd, minv) = aba_derivatives(kd.as_mut(), &q, &qd, &tau);
                 let mut minv_direct = vec![0.0; n * n];
                 kd.mass_matrix_inverse(&q, &mut minv_direct).unwrap();
                 let mut m = vec![0.0; n * n];
