@@ -408,6 +408,12 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
     }
     let setup = experiment_setup(a)?;
     let mut cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
+    // the hardware logs of the columns that have one, read (and checked against the whole
+    // table) before any column is dropped or simulated
+    let mut hw: Vec<Option<udq::paper::HardwareLog>> = match &a.logs {
+        Some(dir) => track::read_column_logs(&setup.config, &cols, dir)?,
+        None => cols.iter().map(|_| None).collect(),
+    };
     if let Some(keep) = &a.columns {
         if let Some(k) = keep
             .iter()
@@ -419,7 +425,11 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
                 known.join(", ")
             ));
         }
-        cols.retain(|c| keep.iter().any(|k| k == c.key));
+        (cols, hw) = cols
+            .into_iter()
+            .zip(hw)
+            .filter(|(c, _)| keep.iter().any(|k| k == c.key))
+            .unzip();
     }
     let plant = if setup.config.plant.is_ideal() {
         "ideal plant"
@@ -476,11 +486,6 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
             );
         }
     }
-    // the hardware logs of the columns that have one
-    let hw: Vec<Option<udq::paper::HardwareLog>> = match &a.logs {
-        Some(dir) => track::read_column_logs(&setup.config, &cols, dir)?,
-        None => cols.iter().map(|_| None).collect(),
-    };
     for (c, log) in cols.iter().zip(&hw) {
         let (Some(log), Some(file)) = (log, setup.config.logs.get(c.key)) else {
             continue;

@@ -206,6 +206,31 @@ fn track_with_hardware_logs() {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!((cells[0], cells[4]), (title, "0.0100"), "{table}");
     }
+    // --columns with --logs: the logs are checked against the whole table, the kept
+    // column keeps its own log
+    let o = udq()
+        .args([
+            "track",
+            "--duration",
+            "1",
+            "--no-plots",
+            "--columns",
+            "coupled",
+            "--logs",
+        ])
+        .arg(&logs)
+        .arg("--out")
+        .arg(&dir)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["coupled"]);
+    assert!(v["coupled"]["hardware"]["rmse_pos_m"].is_number());
     // a missing log is an error naming the file
     std::fs::remove_file(logs.join(&files[0].1)).unwrap();
     let o = udq()
