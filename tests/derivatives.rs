@@ -336,3 +336,52 @@ fn a_singular_mass_matrix_is_a_typed_error() {
         .unwrap_err();
     assert!(matches!(e, EvalError::Singular { .. }), "{e:?}");
 }
+
+#[test]
+fn the_traced_part_of_aba_derivatives_ends_where_its_epilogue_starts() {
+    // What the generator traces (functions::evaluate_traced) leaves d tau/d(q, qd) at
+    // qdd = ABA(q, qd, tau) and M^-1 in the outputs, as Epilogue::NegMinvProducts says;
+    // the epilogue (dense::neg_product) then gives what evaluate gives.
+    use udq::runtime::algebra::dense::neg_product;
+    use udq::runtime::functions::{evaluate, evaluate_traced, Epilogue, FunctionId};
+    use udq::runtime::Workspace;
+    let f = FunctionId::AbaDerivatives;
+    assert_eq!(f.spec().epilogue, Some(Epilogue::NegMinvProducts));
+    assert!(udq::runtime::FUNCTIONS
+        .iter()
+        .all(|g| g.epilogue.is_none() || g.id == f));
+    let mut rng = common::Rng::new(39);
+    for (name, model) in common::manifest_models() {
+        let n = model.dof();
+        let mut ws = Workspace::new(&model.params);
+        let mut generic = GenericChain::new(model.clone());
+        for _ in 0..10 {
+            let (q, qd, _) = rng.state(&model);
+            let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
+            let mut qdd = vec![0.0; n];
+            generic.aba(&q, &qd, &tau, &mut qdd).unwrap();
+            let (dq, dqd) = rnea_derivatives(&mut generic, &q, &qd, &qdd);
+            let mut traced = vec![vec![0.0; n * n]; 3];
+            let mut whole = vec![vec![0.0; n * n]; 3];
+            for (out, only_traced) in [(&mut traced, true), (&mut whole, false)] {
+                let mut o: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
+                let i: [&[f64]; 3] = [&q, &qd, &tau];
+                if only_traced {
+                    evaluate_traced(f, &model.params, &mut ws, &i, &mut o);
+                } else {
+                    evaluate(f, &model.params, &mut ws, &i, &mut o);
+                }
+            }
+            for (t, d) in [(&traced[0], &dq), (&traced[1], &dqd)] {
+                let e = common::max_abs_diff(t, d);
+                assert!(e <= 1e-10 * norm(d).max(1.0), "{name}: {e:e}");
+            }
+            assert_eq!(traced[2], whole[2]);
+            for k in 0..2 {
+                let mut product = vec![0.0; n * n];
+                neg_product(n, &traced[2], &traced[k], &mut product);
+                assert_eq!(product, whole[k], "{name}: output {k}");
+            }
+        }
+    }
+}

@@ -121,6 +121,38 @@ pub struct Function {
     /// For functions that divide by the mass matrix: what to call it when an output is
     /// not finite ([`EvalError::Singular`](crate::EvalError::Singular)).
     pub singular: Option<&'static str>,
+    /// A robot-independent dense step that ends the function, if it has one: generated
+    /// code calls it after its traced straight-line part instead of unrolling it.
+    pub epilogue: Option<Epilogue>,
+}
+
+/// The last step of a function when it is dense linear algebra that does not depend on
+/// the robot: [`evaluate_traced`] computes everything before it (what `udq-codegen`
+/// traces into straight-line code), and the generated function then calls the runtime
+/// for it, as [`evaluate`] does.
+///
+/// Unrolled, such a step has no structure for the generator to exploit and only adds
+/// code: on Baxter the two products of [`Epilogue::NegMinvProducts`] are 1354 of
+/// `aba_derivatives`' 8871 operations, about 11 KB of machine code, which took the
+/// function past the 64 KB instruction cache and made it 1.7x slower than the traced part
+/// followed by the call (README, "Dynamics derivatives").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Epilogue {
+    /// The traced part leaves `d tau / d q` and `d tau / d qd` (at the function's `qdd`)
+    /// in outputs 0 and 1 and `M^-1` in output 2; outputs 0 and 1 are then
+    /// `-M^-1 d tau / d q` and `-M^-1 d tau / d qd`
+    /// ([`neg_product`](crate::algebra::dense::neg_product)).
+    NegMinvProducts,
+}
+
+impl Epilogue {
+    /// The operations the epilogue adds for an `n`-joint chain: `(adds, muls, negs)`.
+    pub const fn op_count(self, n: usize) -> (usize, usize, usize) {
+        match self {
+            // two products: n^3 multiply-adds each, and n^2 negations (of `M^-1`'s entries)
+            Epilogue::NegMinvProducts => (2 * n * n * n, 2 * n * n * n, 2 * n * n),
+        }
+    }
 }
 
 const fn out(name: &'static str, shape: Shape, case_key: Option<&'static str>) -> Output {
@@ -142,6 +174,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q],
         outputs: &[out("pose", Shape::Pose, Some("pose_udq"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Jacobian,
@@ -150,6 +183,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q],
         outputs: &[out("jacobian", Shape::Jacobian, Some("jacobian"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::JacobianDot,
@@ -158,6 +192,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q, Qd],
         outputs: &[out("jacobian_dot", Shape::Jacobian, Some("jacobian_dot"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::JdotQd,
@@ -166,6 +201,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q, Qd],
         outputs: &[out("jdot_qd", Shape::Twist, Some("jdot_qd"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Kinematics,
@@ -178,6 +214,7 @@ pub const FUNCTIONS: [Function; 13] = [
             out("jdot_qd", Shape::Twist, None),
         ],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Rnea,
@@ -186,6 +223,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q, Qd, Qdd],
         outputs: &[out("tau", Shape::Joints, Some("tau"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::MassMatrix,
@@ -194,6 +232,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q],
         outputs: &[out("mass_matrix", Shape::JointMatrix, Some("mass_matrix"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Nonlinear,
@@ -202,6 +241,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q, Qd],
         outputs: &[out("h", Shape::Joints, Some("nonlinear"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Gravity,
@@ -210,6 +250,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q],
         outputs: &[out("g", Shape::Joints, Some("gravity_torque"))],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::Aba,
@@ -218,6 +259,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q, Qd, Tau],
         outputs: &[out("qdd", Shape::Joints, Some("qdd_aba"))],
         singular: Some("forward dynamics (ABA)"),
+        epilogue: None,
     },
     Function {
         id: FunctionId::RneaDerivatives,
@@ -229,6 +271,7 @@ pub const FUNCTIONS: [Function; 13] = [
             out("dtau_dqd", Shape::JointMatrix, Some("rnea_dqd")),
         ],
         singular: None,
+        epilogue: None,
     },
     Function {
         id: FunctionId::AbaDerivatives,
@@ -241,6 +284,7 @@ pub const FUNCTIONS: [Function; 13] = [
             out("minv", Shape::JointMatrix, None),
         ],
         singular: Some("the forward-dynamics derivatives"),
+        epilogue: Some(Epilogue::NegMinvProducts),
     },
     Function {
         id: FunctionId::MassMatrixInverse,
@@ -249,6 +293,7 @@ pub const FUNCTIONS: [Function; 13] = [
         inputs: &[Q],
         outputs: &[out("minv", Shape::JointMatrix, Some("mass_matrix_inverse"))],
         singular: Some("the inverse mass matrix"),
+        epilogue: None,
     },
 ];
 
@@ -386,10 +431,29 @@ mod evaluate {
             FunctionId::MassMatrixInverse => dynamics::mass_matrix_inverse(p, ws, i[0], o[0]),
         }
     }
+
+    /// The part of function `f` that `udq-codegen` traces: [`evaluate`] for a function
+    /// without an [`Epilogue`](super::Epilogue), everything before the epilogue (which
+    /// leaves its operands in the outputs, as the epilogue's doc says) for one with.
+    pub fn evaluate_traced<S: Scalar>(
+        f: FunctionId,
+        p: &ChainParams<S>,
+        ws: &mut Workspace<S>,
+        i: &[&[S]],
+        o: &mut [&mut [S]],
+    ) {
+        match f {
+            FunctionId::AbaDerivatives => {
+                let [dq, dqd, minv] = o else { unreachable!() };
+                dynamics::aba_derivative_terms(p, ws, i[0], i[1], i[2], dq, dqd, minv)
+            }
+            _ => evaluate(f, p, ws, i, o),
+        }
+    }
 }
 
 #[cfg(feature = "std")]
-pub use evaluate::evaluate;
+pub use evaluate::{evaluate, evaluate_traced};
 
 // The table is in `FunctionId` order (what `FunctionId::spec` relies on).
 const _: () = {

@@ -1,5 +1,6 @@
 //! The algebra: vectors, quaternions, (unit, pure) dual quaternions, spatial vectors.
 
+pub mod dense;
 pub mod dual_quat;
 pub mod quat;
 pub mod spatial;

@@ -36,6 +36,7 @@
 //! which takes `M`, `h` and so `qdd` from the same passes). [`mass_matrix_inverse`] is
 //! `M^-1` on its own, by the articulated-body algorithm.
 
+use crate::algebra::dense::neg_product;
 use crate::algebra::{cross_force, ArticulatedInertia, Motion, Transform, Vec3, Wrench};
 use crate::kinematics::joint_transform;
 use crate::model::ChainParams;
@@ -335,15 +336,9 @@ pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [
 }
 
 /// `d qdd / d q`, `d qdd / d qd` of forward dynamics at `(q, qd, tau)` and `M(q)^-1`
-/// (`= d qdd / d tau`), row-major n x n, all from the passes of [`rnea_derivatives`]:
-/// `M_ij = (I^c_i S_i) . S_j` from its composite inertias, `M^-1` from the `L D L^T`
-/// factors of that ([`symmetric_inverse`]), `h` from its forces at `qdd = 0`,
-/// `qdd = M^-1 (tau - h)` (the value ABA computes), and the derivatives
-/// `-M^-1 d tau/d(q, qd)` at that `qdd`.
-///
-/// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
-/// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
-/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500.)
+/// (`= d qdd / d tau`), row-major n x n: [`aba_derivative_terms`] (`d tau / d(q, qd)` at
+/// `qdd = ABA(q, qd, tau)`, and `M^-1`), then `d qdd / d(q, qd) = -M^-1 d tau / d(q, qd)`
+/// by [`neg_product`].
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn aba_derivatives<S: Scalar>(
@@ -357,46 +352,62 @@ pub fn aba_derivatives<S: Scalar>(
     minv: &mut [S],
 ) {
     let n = p.dof();
+    let mut dtau_dq = core::mem::take(&mut ws.mat_a);
+    let mut dtau_dqd = core::mem::take(&mut ws.mat_b);
+    aba_derivative_terms(p, ws, q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv);
+    neg_product(n, minv, &dtau_dq, dqdd_dq);
+    neg_product(n, minv, &dtau_dqd, dqdd_dqd);
+    ws.mat_a = dtau_dq;
+    ws.mat_b = dtau_dqd;
+}
+
+/// The robot-specific part of [`aba_derivatives`], which the code generator traces:
+/// `d tau / d q`, `d tau / d qd` of RNEA at `(q, qd, qdd)` with `qdd = ABA(q, qd, tau)`,
+/// and `M(q)^-1`, row-major n x n, all from the passes of [`rnea_derivatives`]:
+/// `M_ij = (I^c_i S_i) . S_j` from its composite inertias, `M^-1` from the `L D L^T`
+/// factors of that ([`symmetric_inverse`]), `h` from its forces at `qdd = 0`, and
+/// `qdd = M^-1 (tau - h)` (the value ABA computes).
+///
+/// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
+/// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
+/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500.)
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn aba_derivative_terms<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    qd: &[S],
+    tau: &[S],
+    dtau_dq: &mut [S],
+    dtau_dqd: &mut [S],
+    minv: &mut [S],
+) {
+    let n = p.dof();
     let mut qdd = core::mem::take(&mut ws.qdd);
-    let mut dq = core::mem::take(&mut ws.mat_a);
-    let mut dqd = core::mem::take(&mut ws.mat_b);
     let mut m = core::mem::take(&mut ws.mat_m);
     base_frame_motion(p, ws, q, qd);
     composite_inertias(ws);
     mass_matrix_of_composites(ws, &mut m);
     symmetric_inverse(ws, &m, minv);
     // h = C qd + g from the base-frame forces at qdd = 0 (in `qdd` first), then
-    // qdd = M^-1 (tau - h)
+    // qdd = M^-1 (tau - h) (`tau - h` in the first row of `dtau_dq` meanwhile)
     let zeros = core::mem::take(&mut ws.zeros);
     base_frame_forces(p, ws, qd, &zeros);
     ws.zeros = zeros;
     base_frame_torques(ws, &mut qdd);
-    for ((d, &t), &h) in dq[..n].iter_mut().zip(tau).zip(qdd.iter()) {
+    for ((d, &t), &h) in dtau_dq[..n].iter_mut().zip(tau).zip(qdd.iter()) {
         *d = t - h;
     }
     for i in 0..n {
         let mut v = S::zero();
         for k in 0..n {
-            v += minv[i * n + k] * dq[k];
+            v += minv[i * n + k] * dtau_dq[k];
         }
         qdd[i] = v;
     }
     base_frame_forces(p, ws, qd, &qdd);
-    derivative_sweep(ws, &mut dq, &mut dqd);
-    for i in 0..n {
-        for j in 0..n {
-            let (mut x, mut y) = (S::zero(), S::zero());
-            for k in 0..n {
-                let mik = minv[i * n + k];
-                x += mik * dq[k * n + j];
-                y += mik * dqd[k * n + j];
-            }
-            dqdd_dq[i * n + j] = -x;
-            dqdd_dqd[i * n + j] = -y;
-        }
-    }
+    derivative_sweep(ws, dtau_dq, dtau_dqd);
     ws.qdd = qdd;
-    ws.mat_a = dq;
-    ws.mat_b = dqd;
     ws.mat_m = m;
 }

@@ -8,6 +8,8 @@ pub mod rnea;
 
 pub use aba::aba;
 pub use crba::mass_matrix;
-pub use derivatives::{aba_derivatives, mass_matrix_inverse, rnea_derivatives};
+pub use derivatives::{
+    aba_derivative_terms, aba_derivatives, mass_matrix_inverse, rnea_derivatives,
+};
 pub use energy::{kinetic_energy, potential_energy};
 pub use rnea::{gravity_torque, nonlinear_effects, rnea};
