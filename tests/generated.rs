@@ -248,7 +248,15 @@ fn emitted_source_is_straight_line_and_readable() {
     assert!(header
         .iter()
         .any(|l| l.trim_start_matches("//").trim_start().starts_with("rnea")));
-    // the function bodies: no loops, no allocation, no panics, no indexing
+    // the function bodies: no loops, no allocation, no panics, no indexing; the one call
+    // out is the dense epilogue of aba_derivatives (functions::Epilogue), at its end
+    let abad = &g.code[g.code.find("pub fn aba_derivatives<").unwrap()..];
+    let abad = &abad[..abad.find("\n}\n").unwrap()];
+    assert_eq!(g.code.matches("neg_product_n::<S, 6>").count(), 2);
+    assert_eq!(abad.matches("neg_product_n::<S, 6>").count(), 2);
+    assert!(abad
+        .trim_end()
+        .ends_with("neg_product_n::<S, 6>(&*minv, &dtau_dqd, dqdd_dqd);"));
     let bodies: String = g.code
         [g.code.find("pub fn fk<").unwrap()..g.code.find("pub struct Robot").unwrap()]
         .lines()

@@ -6,6 +6,7 @@ use crate::trace::Traced;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
+use udq_runtime::functions::Epilogue;
 
 /// A Rust expression for the constant `x` in the scalar `S`.
 pub fn constant_tokens(x: f64) -> TokenStream {
@@ -171,8 +172,9 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
 }
 
 /// The body of a generated function: destructured inputs, one `let` per live operation in
-/// [`emission_order`], and the outputs written as whole arrays. No loops, no indexing, no
-/// allocation, no panics.
+/// [`emission_order`], and the outputs written as whole arrays; then, for a function with
+/// an [`Epilogue`], the one call into the runtime for it (the operation counts include
+/// the epilogue's). No loops, no indexing, no allocation, no panics in the body.
 pub fn function_tokens(
     t: &Traced,
     n: usize,
@@ -374,18 +376,54 @@ pub fn function_tokens(
         }
     }
     let mut writes = Vec::new();
+    let mut values = Vec::new();
     for o in &t.outputs {
         let name = format_ident!("{}", o.name);
         let len = proc_macro2::Literal::usize_unsuffixed(o.values.len());
         params.push(quote!(#name: &mut [S; #len]));
         let vals: Vec<TokenStream> = o.values.iter().map(|&v| operand(v, &names)).collect();
-        writes.push(quote!(*#name = [#(#vals),*];));
+        values.push((name, len, vals));
+    }
+    let mut ops = ops;
+    match t.epilogue {
+        None => {
+            for (name, _, vals) in &values {
+                writes.push(quote!(*#name = [#(#vals),*];));
+            }
+        }
+        Some(e @ Epilogue::NegMinvProducts) => {
+            // the traced d tau / d(q, qd) in locals, M^-1 in its output, then the products
+            let [(dq, dq_len, dq_vals), (dqd, dqd_len, dqd_vals), (minv, _, minv_vals)] =
+                &values[..]
+            else {
+                unreachable!("NegMinvProducts ends a function with three outputs")
+            };
+            let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
+            writes.push(quote! {
+                let dtau_dq: [S; #dq_len] = [#(#dq_vals),*];
+                let dtau_dqd: [S; #dqd_len] = [#(#dqd_vals),*];
+                *#minv = [#(#minv_vals),*];
+                #rt::algebra::dense::neg_product_n::<S, #n_lit>(&*#minv, &dtau_dq, #dq);
+                #rt::algebra::dense::neg_product_n::<S, #n_lit>(&*#minv, &dtau_dqd, #dqd);
+            });
+            let (adds, muls, negs) = e.op_count(n);
+            ops.adds += adds;
+            ops.muls += muls;
+            ops.negs += negs;
+        }
     }
     let fname = format_ident!("{}", t.name);
-    let counts = format!(
+    let mut counts = format!(
         "Operations: {} adds, {} muls, {} divs, {} negs, {} sin_cos, {} sqrt.",
         ops.adds, ops.muls, ops.divs, ops.negs, ops.sincos, ops.sqrts
     );
+    if let Some(e) = t.epilogue {
+        let (adds, muls, negs) = e.op_count(n);
+        counts.push_str(&format!(
+            " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
+             `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
+        ));
+    }
     let tokens = quote! {
         #[doc = #doc]
         #[doc = ""]

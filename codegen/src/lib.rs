@@ -27,7 +27,10 @@
 //!
 //! - straight-line functions generic over `udq_runtime::Scalar`: `fk`, `jacobian`,
 //!   `jacobian_dot`, `jdot_qd`, `kinematics`, `rnea`, `mass_matrix`, `nonlinear`,
-//!   `gravity`, `aba` (no loops, no allocation, no indexing that can fail, no panics);
+//!   `gravity`, `aba`, `rnea_derivatives`, `aba_derivatives`, `mass_matrix_inverse` (no
+//!   loops, no allocation, no indexing that can fail, no panics; `aba_derivatives` ends
+//!   with one call to the runtime's dense `-M^-1 D` product, its
+//!   `udq_runtime::functions::Epilogue`);
 //! - `DOF`, `JOINT_NAMES`, `JOINT_KINDS`, `JOINT_LIMITS`, the operation counts, and `MODEL`,
 //!   the constant chain model (`udq_runtime::ChainModel::from_const(&my_arm::MODEL)` gives
 //!   the generic path the same chain without reading the URDF);

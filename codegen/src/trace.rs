@@ -4,7 +4,7 @@
 
 use crate::graph::{Graph, InputKind};
 use crate::sym::{Sym, Trace};
-use udq_runtime::functions::{evaluate, Function, FUNCTIONS};
+use udq_runtime::functions::{evaluate_traced, Epilogue, Function, FUNCTIONS};
 use udq_runtime::{ChainParams, Scalar, Workspace};
 
 /// One output array of a generated function.
@@ -22,10 +22,13 @@ pub struct Traced {
     pub graph: Graph,
     pub inputs: Vec<InputKind>,
     pub outputs: Vec<Output>,
+    /// The runtime call the generated function ends with, if any (the outputs are then
+    /// the epilogue's operands, as [`Epilogue`] says).
+    pub epilogue: Option<Epilogue>,
 }
 
-/// Traces the table entry `f`: the runtime's [`evaluate`] on [`Sym`], with the chain's
-/// constants and symbolic inputs.
+/// Traces the table entry `f`: the runtime's [`evaluate_traced`] on [`Sym`], with the
+/// chain's constants and symbolic inputs (everything but the function's [`Epilogue`]).
 pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
     let t = Trace::start();
     let n = p.dof();
@@ -40,7 +43,7 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
     {
         let i: Vec<&[Sym]> = inputs.iter().map(|v| v.as_slice()).collect();
         let mut o: Vec<&mut [Sym]> = outputs.iter_mut().map(|v| v.as_mut_slice()).collect();
-        evaluate(f.id, &ps, &mut ws, &i, &mut o);
+        evaluate_traced(f.id, &ps, &mut ws, &i, &mut o);
     }
     let graph = t.finish();
     Traced {
@@ -57,6 +60,7 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
                 values: values.iter().map(|s| s.0).collect(),
             })
             .collect(),
+        epilogue: f.epilogue,
     }
 }
 

@@ -4,7 +4,9 @@
 //! `udq_codegen::configure()`) from every robot of the manifest (`robots/robots.toml`, or
 //! the file named by the environment variable `UDQ_ROBOTS`). Each robot is a module with
 //! straight-line functions (`fk`, `jacobian`, `jacobian_dot`, `jdot_qd`, `kinematics`,
-//! `rnea`, `mass_matrix`, `nonlinear`, `gravity`, `aba`), generic over
+//! `rnea`, `mass_matrix`, `nonlinear`, `gravity`, `aba`, `rnea_derivatives`,
+//! `aba_derivatives`, `mass_matrix_inverse`; the last but one ends with a call to the
+//! runtime's dense product `-M^-1 D`), generic over
 //! `udq_runtime::Scalar`, its joint names, limits, operation counts and constant chain
 //! model, and a `Robot` type implementing `udq_runtime::Kinodynamics`.
 //!

@@ -20,7 +20,7 @@
 //   gravity                     0       0     0     0       0     0
 //   aba                        16      20     1     0       1     0
 //   rnea_derivatives            0       0     0     0       0     0
-//   aba_derivatives             0       0     0     0       0     0
+//   aba_derivatives            16      16     0     8       0     0
 //   mass_matrix_inverse         11       9     1     1       1     0
 
 /// The robot's name in the manifest.
@@ -274,10 +274,10 @@ pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba_derivatives`].
 pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 0usize,
-    muls: 0usize,
+    adds: 16usize,
+    muls: 16usize,
     divs: 0usize,
-    negs: 0usize,
+    negs: 8usize,
     sincos: 0usize,
     sqrts: 0usize,
 };
@@ -649,7 +649,7 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
+///Operations: 16 adds, 16 muls, 0 divs, 8 negs, 0 sin_cos, 0 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's dense `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
 #[inline]
 #[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
@@ -660,17 +660,17 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     dqdd_dqd: &mut [S; 4],
     minv: &mut [S; 4],
 ) {
-    *dqdd_dq = [
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
+    let dtau_dq: [S; 4] = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
     ];
-    *dqdd_dqd = [
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
-        S::from_f64(f64::NAN),
+    let dtau_dqd: [S; 4] = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
     ];
     *minv = [
         S::from_f64(f64::NAN),
@@ -678,6 +678,8 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
     ];
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dq, dqdd_dq);
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dqd, dqdd_dqd);
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
 ///
