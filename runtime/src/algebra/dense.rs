@@ -7,9 +7,13 @@ use crate::scalar::Scalar;
 /// `out = -(a b)` for row-major n x n matrices (`out_ij = -sum_k a_ik b_kj`), with one
 /// multiply-add per term (`(-a_ik) b_kj + acc`, which rounds as `-(a_ik b_kj + acc')`
 /// does, negation being exact). Forward dynamics derivatives are `-M^-1 d tau/d(q, qd)`
-/// ([`aba_derivatives`](crate::dynamics::aba_derivatives)).
+/// ([`aba_derivatives`](crate::dynamics::aba_derivatives)). `a`, `b` and `out` must hold at
+/// least `n n` entries (a shorter one panics; the table's argument checks come first).
 #[inline(always)]
 pub fn neg_product<S: Scalar>(n: usize, a: &[S], b: &[S], out: &mut [S]) {
+    if n == 0 {
+        return; // (`chunks_exact(0)` would panic; there is nothing to write)
+    }
     for (out_row, a_row) in out[..n * n]
         .chunks_exact_mut(n)
         .zip(a[..n * n].chunks_exact(n))
@@ -61,5 +65,9 @@ mod tests {
         let mut fixed = [0.0; 25];
         neg_product_n::<f64, 5>(&a, &b, &mut fixed);
         assert_eq!(fixed, out);
+        // no joints: nothing to write, and no panic
+        let mut none: [f64; 0] = [];
+        neg_product(0, &[], &[], &mut none);
+        neg_product_n::<f64, 0>(&[], &[], &mut none);
     }
 }
