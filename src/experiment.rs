@@ -24,7 +24,7 @@ pub struct Gains {
 }
 
 /// Where the end effector starts and which line it turns about. Missing fields take the
-/// robot's defaults ([`default_trajectory`]).
+/// robot's defaults ([`default_config_for`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrajectoryConfig {

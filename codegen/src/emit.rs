@@ -172,7 +172,7 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
 }
 
 /// The body of a generated function: destructured inputs, one `let` per live operation in
-/// [`emission_order`], and the outputs written as whole arrays; then, for a function with
+/// `emission_order`, and the outputs written as whole arrays; then, for a function with
 /// an [`Epilogue`], the one call into the runtime for it (the operation counts include
 /// the epilogue's). No loops, no indexing, no allocation, no panics in the body.
 pub fn function_tokens(

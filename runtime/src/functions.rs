@@ -1,6 +1,6 @@
 //! The table of the functions udq computes for a chain: each listed once, with its name,
 //! documentation, inputs and outputs, and bound once to the algorithms that compute it
-//! ([`evaluate`], generic over [`Scalar`]).
+//! ([`evaluate`], generic over [`Scalar`](crate::Scalar)).
 //!
 //! Everything else is driven from this table: `udq-codegen` traces [`evaluate`] on its
 //! symbolic scalar for every entry and emits one function per entry and the
