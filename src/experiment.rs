@@ -784,7 +784,7 @@ pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog
 }
 
 /// [`run`], writing every tick to the CSV file `csv` as it goes ([`csv_header`],
-/// [`csv_line`]).
+/// [`write_csv_line`]).
 pub fn run_to(
     setup: &Setup,
     name: &str,
@@ -927,8 +927,7 @@ pub fn run_with<K: Kinodynamics>(
         );
         stats.push(&r);
         if let Some((w, p)) = &mut csv {
-            w.write_all(csv_line(&r).as_bytes())
-                .map_err(|e| format!("{}: {e}", p.display()))?;
+            write_csv_line(w, &r).map_err(|e| format!("{}: {e}", p.display()))?;
         }
         if k % stride == 0 {
             rows.push(r);
@@ -1040,8 +1039,8 @@ pub fn csv_header(joint_names: &[String]) -> String {
 }
 
 /// One tick of the CSV log (with its newline).
-pub fn csv_line(r: &Row) -> String {
-    let mut f: Vec<String> = vec![format!("{:.3}", r.t)];
+pub fn write_csv_line(w: &mut impl std::io::Write, r: &Row) -> std::io::Result<()> {
+    write!(w, "{:.3}", r.t)?;
     for v in r
         .p_d
         .iter()
@@ -1055,13 +1054,11 @@ pub fn csv_line(r: &Row) -> String {
         .chain([&r.e_pos, &r.e_orient])
         .chain(&r.tau)
     {
-        f.push(format!("{v:e}"));
+        write!(w, ",{v:e}")?;
     }
-    f.push(r.clipped.to_string());
-    f.push(format!("{:e}", r.sigma_min));
-    f.push(r.tick_ns.to_string());
-    f.push(format!("{:e}", r.pose_norm_err));
-    let mut s = f.join(",");
-    s.push('\n');
-    s
+    writeln!(
+        w,
+        ",{},{:e},{},{:e}",
+        r.clipped, r.sigma_min, r.tick_ns, r.pose_norm_err
+    )
 }
