@@ -15,6 +15,8 @@ struct Run {
 
 fn track(run_time: &str, dir: &std::path::Path) -> Run {
     let o = Command::new(env!("CARGO_BIN_EXE_udq"))
+        // one glibc arena: a peak that does not depend on how the column threads interleave
+        .env("MALLOC_ARENA_MAX", "1")
         .args(["track", "--run-time", run_time, "--no-plots"])
         .args(["--columns", "coupled,decoupled_same", "--out"])
         .arg(dir)
@@ -78,10 +80,14 @@ fn ten_minutes_of_both_controllers_stay_unit_bounded_and_flat_in_memory() {
         let lines = std::io::BufRead::lines(std::io::BufReader::new(csv)).count();
         assert_eq!(lines, 1 + 600 * 200 + 1);
     }
-    // six times the ticks, the same memory: the rows kept in memory are bounded and the
-    // statistics are accumulated
+    // six times the ticks, bounded memory: the rows kept in memory are bounded and the
+    // statistics are accumulated. Keeping every row would add about 2 x 100 000 x 360 B
+    // = 72 MB for the extra 500 s (before the bound, 300 s peaked at 116 MB). What is left
+    // levels off: with one malloc arena (set in `track`, as the peak otherwise moves by
+    // 15 MB between identical runs with the timing of the two column threads) it was 30,
+    // 43, 49, 52 and 54 MB for 100, 300, 600, 1200 and 2400 s.
     assert!(
-        long.peak_mb < short.peak_mb + 10.0,
+        long.peak_mb < short.peak_mb + 30.0,
         "peak memory {} MB for 600 s vs {} MB for 100 s",
         long.peak_mb,
         short.peak_mb
