@@ -9,6 +9,11 @@ fn udq() -> Command {
     Command::new(env!("CARGO_BIN_EXE_udq"))
 }
 
+/// The JSON file `track --json` wrote.
+fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 #[test]
 fn track_writes_table_json_csv_and_figures() {
     let dir = std::env::temp_dir().join(format!("udq-track-{}", std::process::id()));
@@ -41,8 +46,7 @@ fn track_writes_table_json_csv_and_figures() {
     ] {
         assert!(stdout.contains(key), "{key} missing:\n{stdout}");
     }
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = read_json(&json);
     // every column carries its gains: the paper's three, the matched one, the tuned ones
     let gains = |col: &str| (v[col]["kp"].as_f64(), v[col]["kv"].as_f64());
     assert_eq!(gains("coupled"), (Some(190.0), Some(6.0)));
@@ -184,8 +188,7 @@ fn track_with_hardware_logs() {
         .unwrap_or_else(|| panic!("{stdout}"));
     let cells: Vec<&str> = row.split_whitespace().skip(3).collect();
     assert_eq!(cells[..4], ["0.01000", "0.01000", "0.01000", "-"], "{row}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = read_json(&json);
     let h = &v["decoupled_opt"]["hardware"];
     assert!((h["rmse_pos_m"].as_f64().unwrap() - 0.01).abs() < 1e-12);
     assert!(h["rmse_orient_rad"].as_f64().unwrap() < 1e-6);
@@ -226,8 +229,7 @@ fn track_with_hardware_logs() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = read_json(&json);
     let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
     assert_eq!(keys, ["coupled"]);
     assert!(v["coupled"]["hardware"]["rmse_pos_m"].is_number());
@@ -269,8 +271,7 @@ fn ideal_track_on_the_generic_path() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = read_json(&json);
     assert!(v["coupled"]["max_pos_m"].as_f64().unwrap() < 1e-5);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -356,8 +357,7 @@ fn track_at_1_khz() {
     let csv = std::fs::read_to_string(dir.join("coupled.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2501);
     // the ideal plant tracks (the 2 s motion is fast, so the bar is looser than at T = 18 s)
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v = read_json(&json);
     let e = v["coupled"]["max_pos_m"].as_f64().unwrap();
     assert!(e < 1e-4, "{e}");
     // a rate the simulator cannot follow is refused with a message
