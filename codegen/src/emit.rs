@@ -385,6 +385,7 @@ pub fn function_tokens(
         values.push((name, len, vals));
     }
     let mut ops = ops;
+    let mut epilogue_note = String::new();
     match t.epilogue {
         None => {
             for (name, _, vals) in &values {
@@ -410,20 +411,17 @@ pub fn function_tokens(
             ops.adds += adds;
             ops.muls += muls;
             ops.negs += negs;
+            epilogue_note = format!(
+                " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
+                 `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
+            );
         }
     }
     let fname = format_ident!("{}", t.name);
-    let mut counts = format!(
-        "Operations: {} adds, {} muls, {} divs, {} negs, {} sin_cos, {} sqrt.",
+    let counts = format!(
+        "Operations: {} adds, {} muls, {} divs, {} negs, {} sin_cos, {} sqrt.{epilogue_note}",
         ops.adds, ops.muls, ops.divs, ops.negs, ops.sincos, ops.sqrts
     );
-    if let Some(e) = t.epilogue {
-        let (adds, muls, negs) = e.op_count(n);
-        counts.push_str(&format!(
-            " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
-             `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
-        ));
-    }
     let tokens = quote! {
         #[doc = #doc]
         #[doc = ""]
