@@ -2,8 +2,9 @@
 //! documentation, inputs and outputs, and bound once to the algorithms that compute it
 //! ([`evaluate`], generic over [`Scalar`](crate::Scalar)).
 //!
-//! Everything else is driven from this table: `udq-codegen` traces [`evaluate`] on its
-//! symbolic scalar for every entry and emits one function per entry and the
+//! Everything else is driven from this table: `udq-codegen` traces [`evaluate_traced`]
+//! ([`evaluate`] up to an entry's [`Epilogue`], if it has one) on its symbolic scalar for
+//! every entry and emits one function per entry and the
 //! [`Kinodynamics::eval`](crate::Kinodynamics::eval) dispatch of generated modules; the
 //! generic path ([`GenericChain`](crate::GenericChain)) checks arguments from it; the
 //! command line's cross-check, the reference-case format (`udq eval`) and the benchmarks

@@ -62,7 +62,8 @@ pub trait Scalar:
     /// `f64` and `f32` make it one fused multiply-add where the target has the
     /// instruction (one rounding instead of two) and the plain expression where it has
     /// not; the default (and the tracer) is the plain expression. The traced algorithms
-    /// do not call it.
+    /// do not call it; the dense kernels that generated code calls
+    /// ([`algebra::dense`](crate::algebra::dense)) do.
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
         self * b + c

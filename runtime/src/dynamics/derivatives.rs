@@ -115,9 +115,8 @@ fn base_frame_torques<S: Scalar>(ws: &Workspace<S>, tau: &mut [S]) {
 
 /// Pass 3 (tip to base), what does not depend on `qdd` either: the composite inertias
 /// `I^c_i` (in `ws.icc`), their rates `I'^c_i` (in place of the bodies') and momenta
-/// `h^c_i` (in `ws.hcc`), and per
-/// row `I^c_i S_i` (in `ws.ic_s`), `(B^c_i)^T S_i` (in `ws.bt_s`) and `B^c_i S_i` (in
-/// `ws.b_s`).
+/// `h^c_i` (in `ws.hcc`), and per row `I^c_i S_i` (in `ws.ic_s`), `(B^c_i)^T S_i` (in
+/// `ws.bt_s`) and `B^c_i S_i` (in `ws.b_s`).
 #[inline(always)]
 fn composite_inertias<S: Scalar>(ws: &mut Workspace<S>) {
     let n = ws.s.len();
