@@ -50,6 +50,9 @@ impl Kinodynamics for GenericChain {
     fn path(&self) -> &'static str {
         "generic"
     }
+    fn massless_from(&self) -> Option<usize> {
+        self.massless_from
+    }
     fn eval(
         &mut self,
         f: FunctionId,

@@ -29,6 +29,15 @@ pub enum EvalError {
         first_joint: usize,
         dof: usize,
     },
+    /// A batch array (row-major, one state per row) that is not a whole number of rows
+    /// of length `row` (`states: None`), or not `states` of them, the count the first
+    /// array gave.
+    Rows {
+        arg: &'static str,
+        row: usize,
+        got: usize,
+        states: Option<usize>,
+    },
     /// A call through [`Kinodynamics::eval`] with the wrong number of input or output
     /// arrays: `(expected, got)` of each.
     Arity {
@@ -61,6 +70,25 @@ impl core::fmt::Display for EvalError {
                 f,
                 "{function}: the bodies of joints {first_joint} to {} (of {dof}) have no mass or inertia, so the mass matrix is singular (a kinematics-only URDF?)",
                 dof.saturating_sub(1)
+            ),
+            EvalError::Rows {
+                arg,
+                row,
+                got,
+                states: None,
+            } => write!(
+                f,
+                "{arg} has length {got}, which is not a whole number of rows of {row} (one state per row)"
+            ),
+            EvalError::Rows {
+                arg,
+                row,
+                got,
+                states: Some(states),
+            } => write!(
+                f,
+                "{arg} has length {got}, expected {states} rows of {row} ({}), one per state",
+                states * row
             ),
             EvalError::Arity {
                 function,
@@ -193,6 +221,30 @@ pub trait Kinodynamics {
         inputs: &[&[f64]],
         outputs: &mut [&mut [f64]],
     ) -> Result<(), EvalError>;
+
+    /// The first joint from which every body outward has no mass or inertia (`None`:
+    /// the mass matrix is regular); the functions that divide by it then fail with
+    /// [`EvalError::Massless`].
+    fn massless_from(&self) -> Option<usize> {
+        None
+    }
+
+    /// Evaluates `f` on a block of states: each input a row-major `(count, n)` array,
+    /// each output `(count, len)` (module [`batch`](crate::batch)). A state that a single
+    /// [`eval`](Self::eval) would refuse is passed to `failed` with its row and the
+    /// error, and its outputs are NaN; an `Err` refuses the whole block (array lengths,
+    /// arity, a massless chain) before anything is written. The default evaluates the
+    /// states one by one through `eval`; generated code runs them on SIMD lanes.
+    /// [`batch::eval_batch`](crate::batch) adds threads and collects the failures.
+    fn eval_rows(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+        failed: &mut dyn FnMut(usize, EvalError),
+    ) -> Result<(), EvalError> {
+        crate::batch::scalar_rows(self, f, inputs, outputs, failed)
+    }
 
     /// Forward kinematics, the tip pose `x_c(q)` (eq 18).
     #[inline]
@@ -332,6 +384,18 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     }
     fn path(&self) -> &'static str {
         (**self).path()
+    }
+    fn massless_from(&self) -> Option<usize> {
+        (**self).massless_from()
+    }
+    fn eval_rows(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+        failed: &mut dyn FnMut(usize, EvalError),
+    ) -> Result<(), EvalError> {
+        (**self).eval_rows(f, inputs, outputs, failed)
     }
     fn eval(
         &mut self,

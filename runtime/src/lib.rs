@@ -31,6 +31,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod algebra;
+pub mod batch;
 #[cfg(feature = "std")]
 pub mod control;
 #[cfg(feature = "std")]
@@ -41,6 +42,7 @@ pub mod generic;
 pub mod interface;
 #[cfg(feature = "std")]
 pub mod kinematics;
+pub mod lanes;
 pub mod model;
 #[cfg(feature = "std")]
 pub mod registry;

@@ -174,10 +174,11 @@ const SIN_COS_RANGE: f64 = 8.0e5;
 
 /// [`sin_cos_f64`] of every entry, written branch-free so that the compiler vectorises it
 /// (the quadrant is read from the bits of the rounded multiple of pi/2 and applied by sign
-/// and swap masks); the same arithmetic per entry, so the same values.
-#[inline]
+/// and swap masks); the same arithmetic per entry, so the same values. Inlined always,
+/// so that a lane kernel compiles it with its own vector instructions.
+#[inline(always)]
 pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    if !x.iter().all(|&v| abs64(v) < SIN_COS_RANGE) {
+    if !sin_cos_in_range(&x) {
         let sc = x.map(sin_cos_f64);
         return (sc.map(|p| p.0), sc.map(|p| p.1));
     }
@@ -191,10 +192,19 @@ pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     (s, c)
 }
 
+/// The argument reduction and the two polynomials of the fast `sin_cos`, written once for
+/// `f64` and for the lane types (which must give the same values bit for bit, so both
+/// use exactly these operations, unfused): returns `(shifted, s, c)`, where the low two
+/// bits of `shifted` are the quadrant `n mod 4` and `(s, c)` are the sine and cosine of
+/// the reduced argument `r = x - n pi/2`, |r| <= pi/4. Cody-Waite reduction by pi/2
+/// (three-part constant, exact for |x| < 2^19 pi/2); Taylor kernels, sine to r^17,
+/// cosine to r^18 (truncation error below 1e-19). The quadrant is applied by
+/// [`sin_cos_kernel`] (bits of `f64`) or by the lane type (vector integer masks).
+#[doc(hidden)]
 #[inline(always)]
 #[allow(clippy::excessive_precision)]
-fn sin_cos_kernel(x: f64) -> (f64, f64) {
-    const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
+pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
+    let k = S::from_f64;
     // pi/2 = P1 + P2 + P3, P1 and P2 with 33 significant bits (n * P1, n * P2 exact).
     const P1: f64 = 1.570_796_326_734_125_614_17e0;
     const P2: f64 = 6.077_100_506_303_965_976_60e-11;
@@ -202,32 +212,38 @@ fn sin_cos_kernel(x: f64) -> (f64, f64) {
     // round to nearest by the 1.5 * 2^52 trick (f64::round is a libm call on baseline
     // x86-64); the low bits of the shifted value are n mod 4, also for negative n
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    let shifted = x * TWO_OVER_PI + ROUND;
-    let quadrant = shifted.to_bits() & 3;
-    let n = shifted - ROUND;
-    let r = ((x - n * P1) - n * P2) - n * P3;
+    let shifted = x * k(core::f64::consts::FRAC_2_PI) + k(ROUND);
+    let n = shifted - k(ROUND);
+    let r = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
     let z = r * r;
     // sin r = r + r z (s3 + z (s5 + ...)), cos r = 1 - z/2 + z^2 (c4 + z (c6 + ...))
     let s = r + r
         * z
-        * (-1.666_666_666_666_666_6e-1
-            + z * (8.333_333_333_333_333e-3
-                + z * (-1.984_126_984_126_984_1e-4
-                    + z * (2.755_731_922_398_589e-6
-                        + z * (-2.505_210_838_544_172e-8
-                            + z * (1.605_904_383_682_161_3e-10
-                                + z * (-7.647_163_731_819_816e-13
-                                    + z * 2.811_457_254_345_520_6e-15)))))));
-    let c = 1.0 - 0.5 * z
+        * (k(-1.666_666_666_666_666_6e-1)
+            + z * (k(8.333_333_333_333_333e-3)
+                + z * (k(-1.984_126_984_126_984_1e-4)
+                    + z * (k(2.755_731_922_398_589e-6)
+                        + z * (k(-2.505_210_838_544_172e-8)
+                            + z * (k(1.605_904_383_682_161_3e-10)
+                                + z * (k(-7.647_163_731_819_816e-13)
+                                    + z * k(2.811_457_254_345_520_6e-15))))))));
+    let c = k(1.0) - k(0.5) * z
         + z * z
-            * (4.166_666_666_666_666_4e-2
-                + z * (-1.388_888_888_888_888_9e-3
-                    + z * (2.480_158_730_158_730_2e-5
-                        + z * (-2.755_731_922_398_589e-7
-                            + z * (2.087_675_698_786_81e-9
-                                + z * (-1.147_074_559_772_972_5e-11
-                                    + z * (4.779_477_332_387_385e-14
-                                        + z * (-1.561_920_696_858_622_6e-16))))))));
+            * (k(4.166_666_666_666_666_4e-2)
+                + z * (k(-1.388_888_888_888_888_9e-3)
+                    + z * (k(2.480_158_730_158_730_2e-5)
+                        + z * (k(-2.755_731_922_398_589e-7)
+                            + z * (k(2.087_675_698_786_81e-9)
+                                + z * (k(-1.147_074_559_772_972_5e-11)
+                                    + z * (k(4.779_477_332_387_385e-14)
+                                        + z * k(-1.561_920_696_858_622_6e-16))))))));
+    (shifted, s, c)
+}
+
+#[inline(always)]
+fn sin_cos_kernel(x: f64) -> (f64, f64) {
+    let (shifted, s, c) = sin_cos_reduced(x);
+    let quadrant = shifted.to_bits() & 3;
     // quadrant 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s)
     let swap = 0u64.wrapping_sub(quadrant & 1); // all ones when odd
     let (sb, cb) = (s.to_bits(), c.to_bits());
@@ -239,6 +255,13 @@ fn sin_cos_kernel(x: f64) -> (f64, f64) {
         f64::from_bits(first ^ sin_sign),
         f64::from_bits(second ^ cos_sign),
     )
+}
+
+/// Whether every entry is within the fast `sin_cos` kernel's range (and finite).
+#[doc(hidden)]
+#[inline(always)]
+pub fn sin_cos_in_range(x: &[f64]) -> bool {
+    x.iter().all(|&v| abs64(v) < SIN_COS_RANGE)
 }
 
 macro_rules! impl_float {

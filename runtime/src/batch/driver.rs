@@ -1,0 +1,241 @@
+//! [`eval_batch`]: the checks, the split over threads, and the per-state report.
+
+use super::rows::{check_massless, row_count, MAX_ARGS};
+use crate::functions::FunctionId;
+use crate::interface::{EvalError, Kinodynamics};
+use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
+
+/// How a batch is run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchOptions {
+    /// Threads to split the states over: 1 (the default) runs on the calling thread and
+    /// spawns nothing; 0 takes every core (`std::thread::available_parallelism`).
+    pub threads: usize,
+}
+
+impl Default for BatchOptions {
+    fn default() -> Self {
+        Self { threads: 1 }
+    }
+}
+
+impl BatchOptions {
+    /// `threads` threads (0: every core).
+    pub const fn threads(threads: usize) -> Self {
+        Self { threads }
+    }
+    /// Every core.
+    pub const fn all_cores() -> Self {
+        Self { threads: 0 }
+    }
+    /// The number of threads a batch of `states` runs on: no more than there are
+    /// groups of [`CHUNK_ALIGN`] states.
+    fn resolve(&self, states: usize) -> usize {
+        let want = match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |t| t.get()),
+            t => t,
+        };
+        want.min(states.div_ceil(CHUNK_ALIGN)).max(1)
+    }
+}
+
+/// Threads get whole multiples of the widest lane count, so that no lane group is cut.
+const CHUNK_ALIGN: usize = 8;
+
+/// One state that failed, with the error a single call on it returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateError {
+    /// Its row in the arrays.
+    pub state: usize,
+    pub error: EvalError,
+}
+
+/// Why a batch did not compute every state.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BatchError {
+    /// The call was refused before anything was written: an array of the wrong length
+    /// ([`EvalError::Rows`]), the wrong number of arrays, or a massless chain.
+    Call(EvalError),
+    /// These states failed (in increasing order; their outputs are NaN); every other
+    /// state's outputs are written.
+    States {
+        failed: Vec<StateError>,
+        /// The number of states in the batch.
+        states: usize,
+    },
+}
+
+impl std::fmt::Display for BatchError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BatchError::Call(e) => e.fmt(f),
+            BatchError::States { failed, states } => {
+                write!(f, "{} of {states} states failed", failed.len())?;
+                for s in failed.iter().take(3) {
+                    write!(f, "; state {}: {}", s.state, s.error)?;
+                }
+                if failed.len() > 3 {
+                    write!(f, "; ...")?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl std::error::Error for BatchError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            BatchError::Call(e) => Some(e),
+            BatchError::States { failed, .. } => failed
+                .first()
+                .map(|s| &s.error as &(dyn std::error::Error + 'static)),
+        }
+    }
+}
+
+impl From<EvalError> for BatchError {
+    fn from(e: EvalError) -> Self {
+        BatchError::Call(e)
+    }
+}
+
+/// Evaluates function `f` on every state of row-major arrays: `inputs[k]` is `(N, n)`,
+/// `outputs[k]` is `(N, len)` with `len` the length of output `k` of `f`'s table entry.
+/// See the [module](self) docs for the lanes, the threads and the errors.
+///
+/// ```
+/// # use udq_runtime::{batch::{eval_batch, BatchOptions}, model::chain_from_urdf_str, FunctionId, GenericChain};
+/// # let urdf = r#"<robot name="r"><link name="a"/><link name="b"><inertial><mass value="1"/><origin xyz="0 0 0.1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+/// # <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="5" velocity="1"/></joint></robot>"#;
+/// let mut arm = GenericChain::new(chain_from_urdf_str(urdf, "a", "b")?);
+/// let q = [0.1, 0.2, 0.3]; // three states of a one-joint arm
+/// let (qd, qdd) = ([0.0; 3], [0.0; 3]);
+/// let mut tau = [0.0; 3];
+/// eval_batch(&mut arm, FunctionId::Rnea, &[&q, &qd, &qdd], &mut [&mut tau], &BatchOptions::default())?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn eval_batch<K: Kinodynamics + Clone + Send>(
+    kd: &mut K,
+    f: FunctionId,
+    inputs: &[&[f64]],
+    outputs: &mut [&mut [f64]],
+    opts: &BatchOptions,
+) -> Result<(), BatchError> {
+    let spec = f.spec();
+    let n = kd.dof();
+    let states = row_count(spec, n, inputs, outputs)?;
+    check_massless(spec, n, kd.massless_from())?;
+    let threads = opts.resolve(states);
+    let mut failed = Vec::new();
+    if threads <= 1 {
+        kd.eval_rows(f, inputs, outputs, &mut |state, error| {
+            failed.push(StateError { state, error })
+        })?;
+    } else {
+        failed = split(kd, f, n, states, threads, inputs, outputs)?;
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(BatchError::States { failed, states })
+    }
+}
+
+/// One thread's share of a batch: its states' rows of every array.
+struct Chunk<'a, 'b, K> {
+    kd: K,
+    first: usize,
+    inputs: [&'a [f64]; MAX_ARGS],
+    outputs: [&'b mut [f64]; MAX_ARGS],
+    result: Result<(), EvalError>,
+    failed: Vec<StateError>,
+}
+
+/// The batch in `threads` chunks of whole lane groups, on a pool of that many threads.
+fn split<K: Kinodynamics + Clone + Send>(
+    kd: &K,
+    f: FunctionId,
+    n: usize,
+    states: usize,
+    threads: usize,
+    inputs: &[&[f64]],
+    outputs: &mut [&mut [f64]],
+) -> Result<Vec<StateError>, EvalError> {
+    let spec = f.spec();
+    let per = states.div_ceil(threads).div_ceil(CHUNK_ALIGN) * CHUNK_ALIGN;
+    let mut rest_in: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
+    rest_in[..inputs.len()].copy_from_slice(inputs);
+    let mut rest_out: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
+    for (slot, y) in rest_out.iter_mut().zip(outputs.iter_mut()) {
+        *slot = &mut y[..];
+    }
+    let mut chunks = Vec::with_capacity(threads);
+    let mut first = 0;
+    while first < states {
+        let m = per.min(states - first);
+        let mut ci: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
+        for (k, slot) in ci.iter_mut().enumerate().take(spec.inputs.len()) {
+            let (head, tail) = rest_in[k].split_at(m * n);
+            *slot = head;
+            rest_in[k] = tail;
+        }
+        let mut co: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
+        for (k, o) in spec.outputs.iter().enumerate() {
+            let rest = std::mem::take(&mut rest_out[k]);
+            let (head, tail) = rest.split_at_mut(m * o.shape.len(n));
+            co[k] = head;
+            rest_out[k] = tail;
+        }
+        chunks.push(Chunk {
+            kd: kd.clone(),
+            first,
+            inputs: ci,
+            outputs: co,
+            result: Ok(()),
+            failed: Vec::new(),
+        });
+        first += m;
+    }
+    let (ni, no) = (spec.inputs.len(), spec.outputs.len());
+    let run = |c: &mut Chunk<'_, '_, K>| {
+        let (first, failed) = (c.first, &mut c.failed);
+        c.result =
+            c.kd.eval_rows(f, &c.inputs[..ni], &mut c.outputs[..no], &mut |s, error| {
+                failed.push(StateError {
+                    state: first + s,
+                    error,
+                })
+            });
+    };
+    match pool(threads) {
+        Some(pool) => pool.install(|| chunks.par_iter_mut().for_each(run)),
+        // no pool could be made: the same chunks on this thread (the same results)
+        None => chunks.iter_mut().for_each(run),
+    }
+    let mut failed = Vec::new();
+    for c in chunks {
+        c.result?;
+        failed.extend(c.failed);
+    }
+    Ok(failed)
+}
+
+/// A rayon pool of `threads` threads, made once per thread count and kept.
+fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
+    static POOLS: Mutex<Vec<Arc<rayon::ThreadPool>>> = Mutex::new(Vec::new());
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = pools.iter().find(|p| p.current_num_threads() == threads) {
+        return Some(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("udq-batch-{i}"))
+            .build()
+            .ok()?,
+    );
+    pools.push(p.clone());
+    Some(p)
+}

@@ -1,0 +1,481 @@
+//! Lane scalars: a value that holds `L` independent `f64` (`L` states of a batch, one per
+//! lane) and implements [`Scalar`](crate::Scalar) lane-wise. Every algorithm and every
+//! generated function is straight-line code generic over `Scalar` with no branch on a
+//! value, so on a lane scalar it computes `L` states per call with the instruction count
+//! of one.
+//!
+//! The lane types wrap the `core::arch` vector registers: `__m256d` under AVX2 + FMA (4
+//! lanes), `__m512d` under AVX-512F (8 lanes), each operation one vector instruction.
+//! (Plain `[f64; L]` arrays that LLVM re-vectorises were tried first: the generated
+//! crate then took over 50 CPU minutes to compile, the SLP vectoriser working on four
+//! and eight times the scalar code; with the registers the IR stays the size of the
+//! scalar code.) Those instructions need the CPU features, so the types are not public:
+//! the hidden macro `__lane_type!` defines one as a private type `V` inside each
+//! generated module's kernel module, whose functions are all
+//! `#[target_feature(enable = ...)]` and are called only after [`Isa::current`] found the
+//! features at run time. A default build (no `target-cpu` flag) gets them too; without
+//! them (or off x86-64) the batch path runs the scalar code state by state.
+//!
+//! Accuracy: addition, multiplication, division and `sqrt` are IEEE-754 in every lane, as
+//! for `f64`. `mul_add` is one fused multiply-add per lane, so lane results equal those
+//! of `f64` code that fuses the same products (generated code compiled with FMA, e.g.
+//! `target-cpu=native` here) and differ from unfused code by roundings. `sin_cos` is
+//! [`sin_cos_f64_array`](crate::scalar::sin_cos_f64_array) on the lanes, the scalar path's
+//! own kernel, so it gives its values bit for bit: within 2 ulps of `f64::sin_cos` over
+//! +-20 rad and within 3e-16 absolute (`tests::lane_sin_cos_within_ulps_of_libm`). A lane
+//! whose argument is outside the kernel's range (|x| >= 8e5, or not finite) takes libm's
+//! value, and its neighbours keep the kernel's.
+
+#[cfg(target_arch = "x86_64")]
+#[doc(hidden)]
+pub use core::arch::x86_64 as arch;
+
+/// Defines the private lane type `V` of a generated kernel module: `avx2` (4 lanes of
+/// `__m256d`, needs AVX2 and FMA) or `avx512` (8 lanes of `__m512d`, needs AVX-512F).
+/// For generated code only: every operation of `V` executes those instructions, so `V`
+/// must stay private to functions compiled with the features and called where
+/// [`Isa::available`] says the CPU has them.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __lane_type {
+    (avx2 $(, $vis:vis)?) => {
+        $crate::__lane_type!(@def [$($vis)?] 4, __m256d, _mm256_set1_pd, _mm256_add_pd, _mm256_sub_pd,
+            _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd, _mm256_fmadd_pd,
+            _mm256_loadu_pd, _mm256_storeu_pd,
+            _mm256_castpd_si256, _mm256_castsi256_pd, _mm256_set1_epi64x, _mm256_and_si256,
+            _mm256_andnot_si256, _mm256_or_si256, _mm256_xor_si256, _mm256_add_epi64,
+            _mm256_sub_epi64, _mm256_slli_epi64);
+    };
+    (avx512 $(, $vis:vis)?) => {
+        $crate::__lane_type!(@def [$($vis)?] 8, __m512d, _mm512_set1_pd, _mm512_add_pd, _mm512_sub_pd,
+            _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd, _mm512_fmadd_pd,
+            _mm512_loadu_pd, _mm512_storeu_pd,
+            _mm512_castpd_si512, _mm512_castsi512_pd, _mm512_set1_epi64, _mm512_and_si512,
+            _mm512_andnot_si512, _mm512_or_si512, _mm512_xor_si512, _mm512_add_epi64,
+            _mm512_sub_epi64, _mm512_slli_epi64);
+    };
+    (@def [$($vis:tt)*] $lanes:literal, $reg:ident, $set1:ident, $add:ident, $sub:ident, $mul:ident,
+        $div:ident, $sqrt:ident, $fma:ident, $load:ident, $store:ident,
+        $to_int:ident, $to_f64:ident, $set1i:ident, $and:ident, $andnot:ident, $or:ident,
+        $xor:ident, $addi:ident, $subi:ident, $shl:ident) => {
+        /// `$lanes` lanes of `f64` in one vector register (see `udq_runtime::lanes`).
+        #[derive(Clone, Copy, Debug)]
+        #[repr(transparent)]
+        $($vis)* struct V($crate::lanes::arch::$reg);
+
+        // SAFETY (every `unsafe` below): `V` exists only inside this module's
+        // `#[target_feature]` kernels, which run where the CPU has the features; the
+        // transmutes are between `[f64; $lanes]` and a register of the same size, for
+        // which every bit pattern is valid.
+        #[allow(unused_unsafe)]
+        impl V {
+            #[inline(always)]
+            fn to_array(self) -> [f64; $lanes] {
+                unsafe { core::mem::transmute::<$crate::lanes::arch::$reg, [f64; $lanes]>(self.0) }
+            }
+            #[inline(always)]
+            fn from_array(a: [f64; $lanes]) -> Self {
+                V(unsafe { core::mem::transmute::<[f64; $lanes], $crate::lanes::arch::$reg>(a) })
+            }
+            /// The rows of a row-major block, lane `l` from row `l` (a short block
+            /// repeats its last row, `lanes::gather_rows`).
+            #[inline(always)]
+            fn gather<const N: usize>(rows: &[f64]) -> [V; N] {
+                let a = $crate::lanes::gather_rows::<N, $lanes>(rows);
+                let mut v = [V(unsafe { $crate::lanes::arch::$set1(0.0) }); N];
+                for (x, r) in v.iter_mut().zip(&a) {
+                    x.0 = unsafe { $crate::lanes::arch::$load(r.as_ptr()) };
+                }
+                v
+            }
+            /// The lanes back into the rows the block has.
+            #[inline(always)]
+            fn scatter<const N: usize>(v: &[V; N], rows: &mut [f64]) {
+                let mut a = [[0.0; $lanes]; N];
+                for (x, r) in a.iter_mut().zip(v) {
+                    unsafe { $crate::lanes::arch::$store(x.as_mut_ptr(), r.0) }
+                }
+                $crate::lanes::scatter_rows(&a, rows)
+            }
+        }
+        #[allow(unused_unsafe)]
+        impl core::ops::Add for V {
+            type Output = V;
+            #[inline(always)]
+            fn add(self, b: V) -> V { V(unsafe { $crate::lanes::arch::$add(self.0, b.0) }) }
+        }
+        #[allow(unused_unsafe)]
+        impl core::ops::Sub for V {
+            type Output = V;
+            #[inline(always)]
+            fn sub(self, b: V) -> V { V(unsafe { $crate::lanes::arch::$sub(self.0, b.0) }) }
+        }
+        #[allow(unused_unsafe)]
+        impl core::ops::Mul for V {
+            type Output = V;
+            #[inline(always)]
+            fn mul(self, b: V) -> V { V(unsafe { $crate::lanes::arch::$mul(self.0, b.0) }) }
+        }
+        #[allow(unused_unsafe)]
+        impl core::ops::Div for V {
+            type Output = V;
+            #[inline(always)]
+            fn div(self, b: V) -> V { V(unsafe { $crate::lanes::arch::$div(self.0, b.0) }) }
+        }
+        impl core::ops::Neg for V {
+            type Output = V;
+            /// The sign bit flipped in every lane (exact, as `-x` for `f64`).
+            #[inline(always)]
+            fn neg(self) -> V {
+                let mut a = self.to_array();
+                for x in a.iter_mut() {
+                    *x = -*x;
+                }
+                V::from_array(a)
+            }
+        }
+        impl core::ops::AddAssign for V {
+            #[inline(always)]
+            fn add_assign(&mut self, b: V) { *self = *self + b; }
+        }
+        impl core::ops::SubAssign for V {
+            #[inline(always)]
+            fn sub_assign(&mut self, b: V) { *self = *self - b; }
+        }
+        impl core::ops::MulAssign for V {
+            #[inline(always)]
+            fn mul_assign(&mut self, b: V) { *self = *self * b; }
+        }
+        #[allow(unused_unsafe)]
+        impl $crate::Scalar for V {
+            #[inline(always)]
+            fn from_f64(c: f64) -> V { V(unsafe { $crate::lanes::arch::$set1(c) }) }
+            #[inline(always)]
+            fn sin(self) -> V { self.sin_cos().0 }
+            #[inline(always)]
+            fn cos(self) -> V { self.sin_cos().1 }
+            #[inline(always)]
+            fn sqrt(self) -> V { V(unsafe { $crate::lanes::arch::$sqrt(self.0) }) }
+            #[inline(always)]
+            fn sin_cos(self) -> (V, V) {
+                let ([s], [c]) = <V as $crate::Scalar>::sin_cos_array([self]);
+                (s, c)
+            }
+            #[inline(always)]
+            fn sin_cos_array<const N: usize>(x: [V; N]) -> ([V; N], [V; N]) {
+                let (mut s, mut c) = (x, x);
+                if !x.iter().all(|v| $crate::scalar::sin_cos_in_range(&v.to_array())) {
+                    // lane by lane: libm for the lanes out of range, the kernel for the rest
+                    for i in 0..N {
+                        let (si, ci) = $crate::scalar::sin_cos_f64_array(x[i].to_array());
+                        (s[i], c[i]) = (V::from_array(si), V::from_array(ci));
+                    }
+                    return (s, c);
+                }
+                // one branch-free block for every entry, so that their polynomial chains
+                // interleave: the scalar kernel's reduction and polynomials, then its
+                // quadrant masks on vector integers (quadrant 0: (s, c); 1: (c, -s);
+                // 2: (-s, -c); 3: (-c, s))
+                for i in 0..N {
+                    let (shifted, si, ci) = $crate::scalar::sin_cos_reduced(x[i]);
+                    use $crate::lanes::arch::*;
+                    unsafe {
+                        let (one, two, three) = ($set1i(1), $set1i(2), $set1i(3));
+                        let quadrant = $and($to_int(shifted.0), three);
+                        let swap = $subi($set1i(0), $and(quadrant, one)); // ones when odd
+                        let (sb, cb) = ($to_int(si.0), $to_int(ci.0));
+                        let first = $or($andnot(swap, sb), $and(cb, swap));
+                        let second = $or($andnot(swap, cb), $and(sb, swap));
+                        let sin_sign = $shl::<62>($and(quadrant, two));
+                        let cos_sign = $shl::<62>($and($addi(quadrant, one), two));
+                        s[i] = V($to_f64($xor(first, sin_sign)));
+                        c[i] = V($to_f64($xor(second, cos_sign)));
+                    }
+                }
+                (s, c)
+            }
+            #[inline(always)]
+            fn mul_add(self, b: V, c: V) -> V {
+                V(unsafe { $crate::lanes::arch::$fma(self.0, b.0, c.0) })
+            }
+        }
+    };
+}
+
+/// The vector instruction sets a batch can run on, widest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Isa {
+    /// x86-64 AVX-512F with FMA: 8 lanes of `f64`.
+    Avx512,
+    /// x86-64 AVX2 with FMA: 4 lanes.
+    Avx2,
+    /// No lane kernels: the scalar `f64` code, one state at a time.
+    Scalar,
+}
+
+impl Isa {
+    /// The number of states one kernel call computes.
+    pub const fn lanes(self) -> usize {
+        match self {
+            Isa::Avx512 => 8,
+            Isa::Avx2 => 4,
+            Isa::Scalar => 1,
+        }
+    }
+    /// Its name as `udq robots` prints it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Isa::Avx512 => "avx512f+fma (8 x f64)",
+            Isa::Avx2 => "avx2+fma (4 x f64)",
+            Isa::Scalar => "scalar (1 x f64)",
+        }
+    }
+    /// Whether this CPU can run it.
+    pub fn available(self) -> bool {
+        match self {
+            Isa::Scalar => true,
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            Isa::Avx2 => {
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+            }
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            Isa::Avx512 => {
+                std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma")
+            }
+            #[cfg(all(not(feature = "std"), target_arch = "x86_64"))]
+            Isa::Avx2 => cfg!(all(target_feature = "avx2", target_feature = "fma")),
+            #[cfg(all(not(feature = "std"), target_arch = "x86_64"))]
+            Isa::Avx512 => cfg!(all(target_feature = "avx512f", target_feature = "fma")),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+    /// The widest instruction set this CPU has (detected at run time with `std`, from the
+    /// build's target features without). The environment variable `UDQ_ISA` (`avx512`,
+    /// `avx2` or `scalar`) asks for a narrower one, e.g. to compare them; one the CPU
+    /// lacks is ignored.
+    pub fn detect() -> Isa {
+        #[cfg(feature = "std")]
+        if let Some(isa) = std::env::var("UDQ_ISA")
+            .ok()
+            .and_then(|v| Isa::parse(&v))
+            .filter(|isa| isa.available())
+        {
+            return isa;
+        }
+        [Isa::Avx512, Isa::Avx2]
+            .into_iter()
+            .find(|isa| isa.available())
+            .unwrap_or(Isa::Scalar)
+    }
+    /// [`Isa::detect`], computed once and then read from a cache: what the batch path
+    /// runs on (no allocation, no system call after the first call).
+    #[inline]
+    pub fn current() -> Isa {
+        use core::sync::atomic::{AtomicU8, Ordering};
+        static CACHE: AtomicU8 = AtomicU8::new(0);
+        match CACHE.load(Ordering::Relaxed) {
+            1 => Isa::Avx512,
+            2 => Isa::Avx2,
+            3 => Isa::Scalar,
+            _ => {
+                let isa = Isa::detect();
+                let code = match isa {
+                    Isa::Avx512 => 1,
+                    Isa::Avx2 => 2,
+                    Isa::Scalar => 3,
+                };
+                CACHE.store(code, Ordering::Relaxed);
+                isa
+            }
+        }
+    }
+    /// `avx512`, `avx2` or `scalar`.
+    pub fn parse(s: &str) -> Option<Isa> {
+        match s {
+            "avx512" => Some(Isa::Avx512),
+            "avx2" => Some(Isa::Avx2),
+            "scalar" => Some(Isa::Scalar),
+            _ => None,
+        }
+    }
+}
+
+/// The rows of a row-major `(m, N)` block (`m = rows.len() / N`, at most `L`) as `N`
+/// entries of `L` lanes, lane `l` from row `l`: what a lane kernel loads. Lanes beyond
+/// `m` repeat the last row, so a tail shorter than `L` computes copies of a real state,
+/// never uninitialised or made-up values.
+#[inline(always)]
+pub fn gather_rows<const N: usize, const L: usize>(rows: &[f64]) -> [[f64; L]; N] {
+    let have = rows.len() / N.max(1);
+    let mut out = [[0.0; L]; N];
+    for l in 0..L {
+        let r = l.min(have.saturating_sub(1));
+        for (i, x) in out.iter_mut().enumerate() {
+            x[l] = rows.get(r * N + i).copied().unwrap_or(0.0);
+        }
+    }
+    out
+}
+
+/// The first `rows.len() / N` lanes of `v` into the rows of a row-major block (the
+/// other lanes are dropped).
+#[inline(always)]
+pub fn scatter_rows<const N: usize, const L: usize>(v: &[[f64; L]; N], rows: &mut [f64]) {
+    for (l, row) in rows.chunks_exact_mut(N.max(1)).take(L).enumerate() {
+        for (r, x) in row.iter_mut().zip(v) {
+            *r = x[l];
+        }
+    }
+}
+
+#[cfg(all(test, feature = "std", target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::Scalar;
+
+    mod avx2 {
+        // visible to the tests (generated modules keep it private)
+        crate::__lane_type!(avx2, pub(super));
+        pub type Lanes = V;
+        pub fn gather<const N: usize>(rows: &[f64]) -> [V; N] {
+            V::gather(rows)
+        }
+        pub fn scatter<const N: usize>(v: &[V; N], rows: &mut [f64]) {
+            V::scatter(v, rows)
+        }
+        pub fn lanes(v: V) -> [f64; 4] {
+            v.to_array()
+        }
+        pub fn make(a: [f64; 4]) -> V {
+            V::from_array(a)
+        }
+    }
+    use avx2::{lanes, make};
+
+    fn have_avx2() -> bool {
+        Isa::Avx2.available()
+    }
+
+    /// Distance in units in the last place between two finite f64.
+    fn ulps(a: f64, b: f64) -> u64 {
+        let key = |x: f64| {
+            let b = x.to_bits() as i64;
+            if b < 0 {
+                i64::MIN - b
+            } else {
+                b
+            }
+        };
+        key(a).abs_diff(key(b))
+    }
+
+    #[test]
+    fn lane_sin_cos_within_ulps_of_libm() {
+        if !have_avx2() {
+            return;
+        }
+        // the joint ranges of the manifest arms are within +-2 pi (their half angles,
+        // which the algorithms take, within +-pi); +-20 covers continuous joints
+        let (mut worst_s, mut worst_c, mut worst_abs) = (0u64, 0u64, 0.0f64);
+        let mut x = -20.0;
+        while x < 20.0 {
+            let v = [x, x + 1e-3, -x * 0.5, x * 0.01];
+            let (s, c) = make(v).sin_cos();
+            let (s, c) = (lanes(s), lanes(c));
+            for l in 0..4 {
+                let (ls, lc) = v[l].sin_cos();
+                // the lane kernel is the scalar path's, bit for bit
+                assert_eq!((s[l], c[l]), crate::scalar::sin_cos_f64(v[l]));
+                worst_abs = worst_abs.max((s[l] - ls).abs()).max((c[l] - lc).abs());
+                // ulps where the value is not tiny (near a zero they measure the
+                // argument's rounding, not the kernel's)
+                if ls.abs() > 1e-3 {
+                    worst_s = worst_s.max(ulps(s[l], ls));
+                }
+                if lc.abs() > 1e-3 {
+                    worst_c = worst_c.max(ulps(c[l], lc));
+                }
+            }
+            x += 0.000_917;
+        }
+        assert!(
+            worst_s <= 2 && worst_c <= 2,
+            "ulps sin {worst_s} cos {worst_c}"
+        );
+        assert!(worst_abs < 3e-16, "{worst_abs:e}");
+        // a lane out of the kernel's range, or not finite, takes libm's value; the
+        // others keep the kernel's
+        let (s, c) = make([0.5, 1e7, f64::NAN, -3.0]).sin_cos();
+        let (s, c) = (lanes(s), lanes(c));
+        assert_eq!(s[1], 1e7f64.sin());
+        assert!(s[2].is_nan() && c[2].is_nan());
+        assert_eq!((s[0], c[0]), crate::scalar::sin_cos_f64(0.5));
+        assert_eq!((s[3], c[3]), crate::scalar::sin_cos_f64(-3.0));
+    }
+
+    #[test]
+    fn lanes_are_independent_and_round_as_f64() {
+        if !have_avx2() {
+            return;
+        }
+        let (a, b, c) = (
+            [1.5, -2.0, 3.25, 1e-3],
+            [0.5, 4.0, -1.0, 7.0],
+            [2.0, -0.5, 0.125, 3.0],
+        );
+        let (va, vb, vc) = (make(a), make(b), make(c));
+        let r = lanes((va * vb + vc) / vb - (-vc));
+        let fused = lanes(va.mul_add(vb, vc));
+        let root = lanes(vb.sqrt());
+        let mut m = va;
+        m += vb;
+        m -= vc;
+        m *= vb;
+        let m = lanes(m);
+        for l in 0..4 {
+            assert_eq!(r[l], (a[l] * b[l] + c[l]) / b[l] - (-c[l]));
+            assert_eq!(fused[l], a[l].mul_add(b[l], c[l]));
+            assert_eq!(root[l].to_bits(), b[l].sqrt().to_bits());
+            assert_eq!(m[l], ((a[l] + b[l]) - c[l]) * b[l]);
+        }
+        assert_eq!(lanes(avx2::Lanes::from_f64(2.5)), [2.5; 4]);
+        // -0.0 keeps its sign, as f64 negation does
+        assert_eq!(lanes(-make([0.0; 4]))[0].to_bits(), (-0.0f64).to_bits());
+    }
+
+    #[test]
+    fn gather_and_scatter_transpose_and_pad_a_tail() {
+        // 3 rows of 2 into 4 lanes: the fourth lane repeats row 2
+        let rows = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let v = gather_rows::<2, 4>(&rows);
+        assert_eq!(v, [[1.0, 3.0, 5.0, 5.0], [2.0, 4.0, 6.0, 6.0]]);
+        let mut back = [0.0; 6];
+        scatter_rows(&v, &mut back);
+        assert_eq!(back, rows);
+        // a shorter block is written only where it has rows
+        let mut short = [9.0; 2];
+        scatter_rows(&v, &mut short);
+        assert_eq!(short, [1.0, 2.0]);
+        if have_avx2() {
+            let g = avx2::gather::<2>(&rows);
+            assert_eq!(lanes(g[1]), [2.0, 4.0, 6.0, 6.0]);
+            let mut out = [0.0; 4];
+            avx2::scatter(&g, &mut out);
+            assert_eq!(out, [1.0, 2.0, 3.0, 4.0]);
+        }
+    }
+
+    #[test]
+    fn detect_names_an_available_isa() {
+        let isa = Isa::detect();
+        assert!(isa.available());
+        assert!(Isa::Scalar.available());
+        assert_eq!(Isa::current(), Isa::current());
+        assert_eq!(Isa::parse("avx2"), Some(Isa::Avx2));
+        assert_eq!(Isa::parse("sse"), None);
+        if std::env::var_os("UDQ_ISA").is_none() && have_avx2() {
+            assert_ne!(isa, Isa::Scalar, "this CPU has AVX2 and FMA");
+        }
+    }
+}
