@@ -257,6 +257,33 @@ fn emitted_source_is_straight_line_and_readable() {
     assert!(abad
         .trim_end()
         .ends_with("neg_product_n::<S, 6>(&*minv, &dtau_dqd, dqdd_dqd);"));
+    // the traced part is straight-line code alone; the public function calls it
+    let traced = &g.code[g.code.find("fn aba_derivatives_traced<").unwrap()..];
+    let traced = &traced[..traced.find("\n}\n").unwrap()];
+    assert!(!traced.contains("neg_product"));
+    assert!(abad.contains("aba_derivatives_traced::<S>("));
+    // one lane kernel per function and instruction set, each compiled for its features
+    for (module, features) in [("lanes_avx2", "avx2,fma"), ("lanes_avx512", "avx512f,fma")] {
+        let m = &g.code[g.code.find(&format!("mod {module} {{")).unwrap()..];
+        let attr = format!("#[target_feature(enable = \"{features}\")]");
+        assert_eq!(
+            m.matches(&attr).count(),
+            udq::runtime::FUNCTIONS.len() + 1,
+            "{module}"
+        );
+        for f in &udq::runtime::FUNCTIONS {
+            assert!(
+                m.contains(&format!("fn {}(inputs: &[&[f64]]", f.name)),
+                "{module} {}",
+                f.name
+            );
+            assert!(
+                m.contains(&format!("{}_traced::<V>(", f.name)),
+                "{module} {}",
+                f.name
+            );
+        }
+    }
     let bodies: String = g.code
         [g.code.find("pub fn fk<").unwrap()..g.code.find("pub struct Robot").unwrap()]
         .lines()

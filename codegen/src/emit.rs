@@ -384,55 +384,106 @@ pub fn function_tokens(
         let vals: Vec<TokenStream> = o.values.iter().map(|&v| operand(v, &names)).collect();
         values.push((name, len, vals));
     }
+    for (name, _, vals) in &values {
+        writes.push(quote!(*#name = [#(#vals),*];));
+    }
     let mut ops = ops;
     let mut epilogue_note = String::new();
-    match t.epilogue {
-        None => {
-            for (name, _, vals) in &values {
-                writes.push(quote!(*#name = [#(#vals),*];));
-            }
-        }
-        Some(e @ Epilogue::NegMinvProducts) => {
-            // the traced d tau / d(q, qd) in locals, M^-1 in its output, then the products
-            let [(dq, dq_len, dq_vals), (dqd, dqd_len, dqd_vals), (minv, _, minv_vals)] =
-                &values[..]
-            else {
-                unreachable!("NegMinvProducts ends a function with three outputs")
-            };
-            let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
-            writes.push(quote! {
-                let dtau_dq: [S; #dq_len] = [#(#dq_vals),*];
-                let dtau_dqd: [S; #dqd_len] = [#(#dqd_vals),*];
-                *#minv = [#(#minv_vals),*];
-                #rt::algebra::dense::neg_product_n::<S, #n_lit>(&*#minv, &dtau_dq, #dq);
-                #rt::algebra::dense::neg_product_n::<S, #n_lit>(&*#minv, &dtau_dqd, #dqd);
-            });
-            let (adds, muls, negs) = e.op_count(n);
-            ops.adds += adds;
-            ops.muls += muls;
-            ops.negs += negs;
-            epilogue_note = format!(
-                " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
-                 `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
-            );
-        }
+    if let Some(e) = t.epilogue {
+        let (adds, muls, negs) = e.op_count(n);
+        ops.adds += adds;
+        ops.muls += muls;
+        ops.negs += negs;
+        epilogue_note = format!(
+            " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
+             `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
+        );
     }
     let fname = format_ident!("{}", t.name);
+    let traced = traced_ident(t.name);
     let counts = format!(
         "Operations: {} adds, {} muls, {} divs, {} negs, {} sin_cos, {} sqrt.{epilogue_note}",
         ops.adds, ops.muls, ops.divs, ops.negs, ops.sincos, ops.sqrts
+    );
+    let args: Vec<Ident> = t
+        .inputs
+        .iter()
+        .map(|k| format_ident!("{}", k.name()))
+        .chain(t.outputs.iter().map(|o| format_ident!("{}", o.name)))
+        .collect();
+    let call = call_tokens(
+        t,
+        n,
+        rt,
+        &quote!(S),
+        &args,
+        |a, b, o| quote!(#rt::algebra::dense::neg_product_n::<S, #a>(#b, #o)),
+    );
+    let traced_doc = format!(
+        "The traced part of [`{}`], inlined into it and into the lane kernels.",
+        t.name
     );
     let tokens = quote! {
         #[doc = #doc]
         #[doc = ""]
         #[doc = #counts]
         #[inline]
-        #[allow(clippy::all, unused_variables, non_snake_case)]
         pub fn #fname<S: #rt::Scalar>(#(#params),*) {
+            #call
+        }
+
+        #[doc = #traced_doc]
+        #[inline(always)]
+        #[allow(clippy::all, unused_variables, non_snake_case)]
+        fn #traced<S: #rt::Scalar>(#(#params),*) {
             #(#destructure)*
             #(#stmts)*
             #(#writes)*
         }
     };
     (tokens, ops)
+}
+
+/// The name of a function's traced part (`rnea_traced`): everything before its
+/// [`Epilogue`], written once per function and inlined into the public function and the
+/// lane kernels.
+pub fn traced_ident(name: &str) -> Ident {
+    format_ident!("{}_traced", name)
+}
+
+/// A call of function `t`'s traced part on the arrays named `args` (inputs, then
+/// outputs, all references to `[S; len]`), followed by its [`Epilogue`] if it has one:
+/// `product(n, a, out)` writes the tokens of `out = -a b` for the epilogue's product
+/// (`b` is the traced value, held in a local). `scalar` names the scalar type.
+pub fn call_tokens(
+    t: &Traced,
+    n: usize,
+    rt: &TokenStream,
+    scalar: &TokenStream,
+    args: &[Ident],
+    product: impl Fn(&proc_macro2::Literal, TokenStream, TokenStream) -> TokenStream,
+) -> TokenStream {
+    let traced = traced_ident(t.name);
+    match t.epilogue {
+        None => quote!(#traced::<#scalar>(#(#args),*);),
+        Some(Epilogue::NegMinvProducts) => {
+            // the traced d tau / d(q, qd) in locals, M^-1 in its output, then the products
+            let k = t.inputs.len();
+            let (ins, outs) = args.split_at(k);
+            let [dq, dqd, minv] = outs else {
+                unreachable!("NegMinvProducts ends a function with three outputs")
+            };
+            let len = proc_macro2::Literal::usize_unsuffixed(n * n);
+            let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
+            let first = product(&n_lit, quote!(&*#minv, &dtau_dq), quote!(#dq));
+            let second = product(&n_lit, quote!(&*#minv, &dtau_dqd), quote!(#dqd));
+            quote! {
+                let mut dtau_dq = [<#scalar as #rt::Scalar>::zero(); #len];
+                let mut dtau_dqd = [<#scalar as #rt::Scalar>::zero(); #len];
+                #traced::<#scalar>(#(#ins,)* &mut dtau_dq, &mut dtau_dqd, #minv);
+                #first;
+                #second;
+            }
+        }
+    }
 }

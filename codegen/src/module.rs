@@ -145,7 +145,121 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
     }
 }
 
+/// The instruction sets generated modules compile lane kernels for: module name, lanes,
+/// target features, and the `Isa` variant that selects them.
+const LANE_ISAS: [(&str, usize, &str, &str); 2] = [
+    ("lanes_avx2", 4, "avx2,fma", "Avx2"),
+    ("lanes_avx512", 8, "avx512f,fma", "Avx512"),
+];
+
+/// One module of lane kernels per instruction set (x86-64 only): for every traced
+/// function, a `#[target_feature]` function that gathers `L` states from row-major
+/// blocks into `Lanes<L>`, runs the function's traced part (inlined, so compiled for
+/// those features) and its epilogue on them, and scatters the results back; and `eval`,
+/// the dispatch on the table entry.
+fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenStream {
+    let nl = proc_macro2::Literal::usize_unsuffixed(n);
+    let modules = LANE_ISAS.iter().map(|&(module, lanes, features, _)| {
+        let module = format_ident!("{}", module);
+        let lane_ty = quote!(V);
+        let isa_arg = format_ident!("{}", module.to_string().trim_start_matches("lanes_"));
+        let doc = format!(
+            "Lane kernels for `{features}`: {lanes} states per call. Callers must check that \
+             the CPU has these features (`Isa::available`)."
+        );
+        let kernels = traced.iter().map(|t| {
+            let fname = format_ident!("{}", t.name);
+            let f = FUNCTIONS.iter().find(|f| f.name == t.name).expect("traced from the table");
+            let ins: Vec<Ident> = f.inputs.iter().map(|k| format_ident!("{}", k.name())).collect();
+            let outs: Vec<Ident> = f.outputs.iter().map(|o| format_ident!("{}", o.name)).collect();
+            let lens: Vec<proc_macro2::Literal> = f
+                .outputs
+                .iter()
+                .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
+                .collect();
+            let lane_outs: Vec<Ident> = outs.iter().map(|o| format_ident!("{}_lanes", o)).collect();
+            let args: Vec<Ident> = ins.iter().chain(&lane_outs).cloned().collect();
+            let call = emit::call_tokens(t, n, rt, &lane_ty, &args, |a, b, o| {
+                quote!(#rt::algebra::dense::neg_product::<#lane_ty>(#a, #b, #o))
+            });
+            let doc = format!("[`{}`](super::{}) on {lanes} states.", t.name, t.name);
+            quote! {
+                #[doc = #doc]
+                #[inline(never)]
+                #[target_feature(enable = #features)]
+                fn #fname(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+                    let (&[#(#ins),*], [#(#outs),*]) = (inputs, outputs) else { return };
+                    #(let #ins = &V::gather::<#nl>(#ins);)*
+                    #(let #lane_outs = &mut [<V as #rt::Scalar>::zero(); #lens];)*
+                    #call
+                    #(V::scatter(#lane_outs, #outs);)*
+                }
+            }
+        });
+        let arms = FUNCTIONS.iter().map(|f| {
+            let variant = format_ident!("{}", format!("{:?}", f.id));
+            let fname = format_ident!("{}", f.name);
+            quote!(#rt::FunctionId::#variant => #fname(inputs, outputs),)
+        });
+        quote! {
+            #[doc = #doc]
+            #[cfg(target_arch = "x86_64")]
+            #[allow(clippy::all, unused_variables, non_snake_case)]
+            mod #module {
+                use super::*;
+                #rt::__lane_type!(#isa_arg);
+                #(#kernels)*
+                /// Function `f` on the states of row-major blocks of at most the lane
+                /// count (checked by the caller, `lanes::lane_rows`).
+                #[target_feature(enable = #features)]
+                pub(super) fn eval(f: #rt::FunctionId, inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+                    match f {
+                        #(#arms)*
+                    }
+                }
+            }
+        }
+    });
+    quote!(#(#modules)*)
+}
+
+/// The `eval_rows` of the generated `Kinodynamics` impl: the lane kernels of the widest
+/// instruction set the CPU has, else the scalar code state by state.
+fn eval_rows_tokens(rt: &TokenStream) -> TokenStream {
+    let arms = LANE_ISAS.iter().map(|&(module, lanes, _, isa)| {
+        let module = format_ident!("{}", module);
+        let isa = format_ident!("{}", isa);
+        let ll = proc_macro2::Literal::usize_unsuffixed(lanes);
+        quote! {
+            #[cfg(target_arch = "x86_64")]
+            #rt::lanes::Isa::#isa => {
+                // SAFETY: Isa::current() names only an instruction set the CPU has
+                #rt::batch::lane_rows(f.spec(), DOF, #ll, inputs, outputs, failed, |i, o| unsafe {
+                    #module::eval(f, i, o)
+                })
+            }
+        }
+    });
+    quote! {
+        fn massless_from(&self) -> Option<usize> { MASSLESS_FROM }
+        fn eval_rows(
+            &mut self,
+            f: #rt::FunctionId,
+            inputs: &[&[f64]],
+            outputs: &mut [&mut [f64]],
+            failed: &mut dyn FnMut(usize, #rt::EvalError),
+        ) -> Result<(), #rt::EvalError> {
+            #rt::batch::check_massless(f.spec(), DOF, MASSLESS_FROM)?;
+            match #rt::lanes::Isa::current() {
+                #(#arms)*
+                _ => #rt::batch::scalar_rows(self, f, inputs, outputs, failed),
+            }
+        }
+    }
+}
+
 fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
+    let rows = eval_rows_tokens(rt);
     let arms: Vec<TokenStream> = FUNCTIONS.iter().map(|f| eval_arm(f, n, rt)).collect();
     quote! {
         /// This chain's generated code behind the common interface.
@@ -165,6 +279,7 @@ fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
                 })
             }
             fn path(&self) -> &'static str { "generated" }
+            #rows
             #[inline]
             fn eval(
                 &mut self,
@@ -400,6 +515,7 @@ pub fn generate_module_with(
         }
     };
     let imp = trait_impl(n, rt);
+    let kernels = lane_kernels(&traced, n, rt);
     let file = quote! {
         /// The robot's name in the manifest.
         pub const NAME: &str = #name;
@@ -429,6 +545,7 @@ pub fn generate_module_with(
         #snap_items
         #(#fns)*
         #imp
+        #kernels
     };
     let parsed: syn::File = syn::parse2(file)
         .map_err(|e| CodegenError(format!("generated code for '{name}' does not parse: {e}")))?;

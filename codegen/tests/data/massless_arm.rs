@@ -317,8 +317,13 @@ pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 13]> = Non
 ///
 ///Operations: 8 adds, 20 muls, 0 divs, 1 negs, 2 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn fk<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
+    fk_traced::<S>(q, pose);
+}
+///The traced part of [`fk`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     let [q0, q1] = *q;
     let t1 = q0 * S::from_f64(0.5);
     let t2 = q1 * S::from_f64(0.5);
@@ -348,8 +353,13 @@ pub fn fk<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
 ///
 ///Operations: 5 adds, 10 muls, 0 divs, 3 negs, 1 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn jacobian<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
+    jacobian_traced::<S>(q, jacobian);
+}
+///The traced part of [`jacobian`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
     let [q0, _] = *q;
     let t1 = q0 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
@@ -386,8 +396,17 @@ pub fn jacobian<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
 ///
 ///Operations: 2 adds, 9 muls, 0 divs, 3 negs, 1 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn jacobian_dot<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jacobian_dot: &mut [S; 12],
+) {
+    jacobian_dot_traced::<S>(q, qd, jacobian_dot);
+}
+///The traced part of [`jacobian_dot`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_dot_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     jacobian_dot: &mut [S; 12],
@@ -427,8 +446,17 @@ pub fn jacobian_dot<S: udq_runtime::Scalar>(
 ///
 ///Operations: 2 adds, 13 muls, 0 divs, 3 negs, 1 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn jdot_qd<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], jdot_qd: &mut [S; 6]) {
+    jdot_qd_traced::<S>(q, qd, jdot_qd);
+}
+///The traced part of [`jdot_qd`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jdot_qd_traced<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jdot_qd: &mut [S; 6],
+) {
     let [q0, _] = *q;
     let [qd0, qd1] = *qd;
     let t1 = q0 * S::from_f64(0.5);
@@ -455,8 +483,19 @@ pub fn jdot_qd<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], jdot_qd: &mut [S
 ///
 ///Operations: 22 adds, 46 muls, 0 divs, 8 negs, 2 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn kinematics<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    pose: &mut [S; 8],
+    jacobian: &mut [S; 12],
+    jdot_qd: &mut [S; 6],
+) {
+    kinematics_traced::<S>(q, qd, pose, jacobian, jdot_qd);
+}
+///The traced part of [`kinematics`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn kinematics_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     pose: &mut [S; 8],
@@ -549,8 +588,18 @@ pub fn kinematics<S: udq_runtime::Scalar>(
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn rnea<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    qdd: &[S; 2],
+    tau: &mut [S; 2],
+) {
+    rnea_traced::<S>(q, qd, qdd, tau);
+}
+///The traced part of [`rnea`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn rnea_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     qdd: &[S; 2],
@@ -562,8 +611,13 @@ pub fn rnea<S: udq_runtime::Scalar>(
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn mass_matrix<S: udq_runtime::Scalar>(q: &[S; 2], mass_matrix: &mut [S; 4]) {
+    mass_matrix_traced::<S>(q, mass_matrix);
+}
+///The traced part of [`mass_matrix`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn mass_matrix_traced<S: udq_runtime::Scalar>(q: &[S; 2], mass_matrix: &mut [S; 4]) {
     *mass_matrix = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -575,24 +629,44 @@ pub fn mass_matrix<S: udq_runtime::Scalar>(q: &[S; 2], mass_matrix: &mut [S; 4])
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn nonlinear<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], h: &mut [S; 2]) {
+    nonlinear_traced::<S>(q, qd, h);
+}
+///The traced part of [`nonlinear`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn nonlinear_traced<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], h: &mut [S; 2]) {
     *h = [S::from_f64(0.0), S::from_f64(0.0)];
 }
 ///The gravity torque `g(q)`.
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn gravity<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
+    gravity_traced::<S>(q, g);
+}
+///The traced part of [`gravity`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
     *g = [S::from_f64(0.0), S::from_f64(0.0)];
 }
 ///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
 ///
 ///Operations: 16 adds, 20 muls, 1 divs, 0 negs, 1 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn aba<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    tau: &[S; 2],
+    qdd: &mut [S; 2],
+) {
+    aba_traced::<S>(q, qd, tau, qdd);
+}
+///The traced part of [`aba`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn aba_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     tau: &[S; 2],
@@ -636,8 +710,19 @@ pub fn aba<S: udq_runtime::Scalar>(
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn rnea_derivatives<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    qdd: &[S; 2],
+    dtau_dq: &mut [S; 4],
+    dtau_dqd: &mut [S; 4],
+) {
+    rnea_derivatives_traced::<S>(q, qd, qdd, dtau_dq, dtau_dqd);
+}
+///The traced part of [`rnea_derivatives`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     qdd: &[S; 2],
@@ -651,7 +736,6 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 ///
 ///Operations: 16 adds, 16 muls, 0 divs, 8 negs, 0 sin_cos, 0 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's dense `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
@@ -660,33 +744,43 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     dqdd_dqd: &mut [S; 4],
     minv: &mut [S; 4],
 ) {
-    let dtau_dq: [S; 4] = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-    ];
-    let dtau_dqd: [S; 4] = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-    ];
+    let mut dtau_dq = [<S as udq_runtime::Scalar>::zero(); 4];
+    let mut dtau_dqd = [<S as udq_runtime::Scalar>::zero(); 4];
+    aba_derivatives_traced::<S>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv);
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dq, dqdd_dq);
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dqd, dqdd_dqd);
+}
+///The traced part of [`aba_derivatives`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn aba_derivatives_traced<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    tau: &[S; 2],
+    dqdd_dq: &mut [S; 4],
+    dqdd_dqd: &mut [S; 4],
+    minv: &mut [S; 4],
+) {
+    *dqdd_dq = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
+    *dqdd_dqd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
     *minv = [
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
     ];
-    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dq, dqdd_dq);
-    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dqd, dqdd_dqd);
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
 ///
 ///Operations: 11 adds, 9 muls, 1 divs, 1 negs, 1 sin_cos, 0 sqrt.
 #[inline]
-#[allow(clippy::all, unused_variables, non_snake_case)]
 pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
+    mass_matrix_inverse_traced::<S>(q, minv);
+}
+///The traced part of [`mass_matrix_inverse`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn mass_matrix_inverse_traced<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
     let [_, q1] = *q;
     let t1 = q1 * S::from_f64(0.5);
     let (t2, t3) = S::sin_cos(t1);
@@ -735,6 +829,45 @@ impl udq_runtime::Kinodynamics for Robot {
     }
     fn path(&self) -> &'static str {
         "generated"
+    }
+    fn massless_from(&self) -> Option<usize> {
+        MASSLESS_FROM
+    }
+    fn eval_rows(
+        &mut self,
+        f: udq_runtime::FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+        failed: &mut dyn FnMut(usize, udq_runtime::EvalError),
+    ) -> Result<(), udq_runtime::EvalError> {
+        udq_runtime::batch::check_massless(f.spec(), DOF, MASSLESS_FROM)?;
+        match udq_runtime::lanes::Isa::current() {
+            #[cfg(target_arch = "x86_64")]
+            udq_runtime::lanes::Isa::Avx2 => {
+                udq_runtime::batch::lane_rows(
+                    f.spec(),
+                    DOF,
+                    4,
+                    inputs,
+                    outputs,
+                    failed,
+                    |i, o| unsafe { lanes_avx2::eval(f, i, o) },
+                )
+            }
+            #[cfg(target_arch = "x86_64")]
+            udq_runtime::lanes::Isa::Avx512 => {
+                udq_runtime::batch::lane_rows(
+                    f.spec(),
+                    DOF,
+                    8,
+                    inputs,
+                    outputs,
+                    failed,
+                    |i, o| unsafe { lanes_avx512::eval(f, i, o) },
+                )
+            }
+            _ => udq_runtime::batch::scalar_rows(self, f, inputs, outputs, failed),
+        }
     }
     #[inline]
     fn eval(
@@ -906,5 +1039,395 @@ impl udq_runtime::Kinodynamics for Robot {
             }
         }
         Ok(())
+    }
+}
+///Lane kernels for `avx2,fma`: 4 states per call. Callers must check that the CPU has these features (`Isa::available`).
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+mod lanes_avx2 {
+    use super::*;
+    udq_runtime::__lane_type!(avx2);
+    ///[`fk`](super::fk) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn fk(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [pose]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let pose_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 8];
+        fk_traced::<V>(q, pose_lanes);
+        V::scatter(pose_lanes, pose);
+    }
+    ///[`jacobian`](super::jacobian) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_traced::<V>(q, jacobian_lanes);
+        V::scatter(jacobian_lanes, jacobian);
+    }
+    ///[`jacobian_dot`](super::jacobian_dot) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
+        V::scatter(jacobian_dot_lanes, jacobian_dot);
+    }
+    ///[`jdot_qd`](super::jdot_qd) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jdot_qd(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jdot_qd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jdot_qd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 6];
+        jdot_qd_traced::<V>(q, qd, jdot_qd_lanes);
+        V::scatter(jdot_qd_lanes, jdot_qd);
+    }
+    ///[`kinematics`](super::kinematics) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn kinematics(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [pose, jacobian, jdot_qd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let pose_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 8];
+        let jacobian_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        let jdot_qd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 6];
+        kinematics_traced::<V>(q, qd, pose_lanes, jacobian_lanes, jdot_qd_lanes);
+        V::scatter(pose_lanes, pose);
+        V::scatter(jacobian_lanes, jacobian);
+        V::scatter(jdot_qd_lanes, jdot_qd);
+    }
+    ///[`rnea`](super::rnea) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn rnea(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, qdd], [tau]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let qdd = &V::gather::<2>(qdd);
+        let tau_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        rnea_traced::<V>(q, qd, qdd, tau_lanes);
+        V::scatter(tau_lanes, tau);
+    }
+    ///[`mass_matrix`](super::mass_matrix) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn mass_matrix(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [mass_matrix]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let mass_matrix_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        mass_matrix_traced::<V>(q, mass_matrix_lanes);
+        V::scatter(mass_matrix_lanes, mass_matrix);
+    }
+    ///[`nonlinear`](super::nonlinear) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn nonlinear(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [h]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let h_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        nonlinear_traced::<V>(q, qd, h_lanes);
+        V::scatter(h_lanes, h);
+    }
+    ///[`gravity`](super::gravity) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn gravity(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [g]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let g_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        gravity_traced::<V>(q, g_lanes);
+        V::scatter(g_lanes, g);
+    }
+    ///[`aba`](super::aba) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn aba(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, tau], [qdd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let tau = &V::gather::<2>(tau);
+        let qdd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        aba_traced::<V>(q, qd, tau, qdd_lanes);
+        V::scatter(qdd_lanes, qdd);
+    }
+    ///[`rnea_derivatives`](super::rnea_derivatives) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn rnea_derivatives(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, qdd], [dtau_dq, dtau_dqd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let qdd = &V::gather::<2>(qdd);
+        let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        V::scatter(dtau_dq_lanes, dtau_dq);
+        V::scatter(dtau_dqd_lanes, dtau_dqd);
+    }
+    ///[`aba_derivatives`](super::aba_derivatives) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn aba_derivatives(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, tau], [dqdd_dq, dqdd_dqd, minv]) = (inputs, outputs) else {
+            return
+        };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let tau = &V::gather::<2>(tau);
+        let dqdd_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let dqdd_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut dtau_dq = [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut dtau_dqd = [<V as udq_runtime::Scalar>::zero(); 4];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv_lanes);
+        udq_runtime::algebra::dense::neg_product::<
+            V,
+        >(2, &*minv_lanes, &dtau_dq, dqdd_dq_lanes);
+        udq_runtime::algebra::dense::neg_product::<
+            V,
+        >(2, &*minv_lanes, &dtau_dqd, dqdd_dqd_lanes);
+        V::scatter(dqdd_dq_lanes, dqdd_dq);
+        V::scatter(dqdd_dqd_lanes, dqdd_dqd);
+        V::scatter(minv_lanes, minv);
+    }
+    ///[`mass_matrix_inverse`](super::mass_matrix_inverse) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn mass_matrix_inverse(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [minv]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        mass_matrix_inverse_traced::<V>(q, minv_lanes);
+        V::scatter(minv_lanes, minv);
+    }
+    /// Function `f` on the states of row-major blocks of at most the lane
+    /// count (checked by the caller, `lanes::lane_rows`).
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn eval(
+        f: udq_runtime::FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) {
+        match f {
+            udq_runtime::FunctionId::Fk => fk(inputs, outputs),
+            udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
+            udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
+            udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
+            udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),
+            udq_runtime::FunctionId::MassMatrix => mass_matrix(inputs, outputs),
+            udq_runtime::FunctionId::Nonlinear => nonlinear(inputs, outputs),
+            udq_runtime::FunctionId::Gravity => gravity(inputs, outputs),
+            udq_runtime::FunctionId::Aba => aba(inputs, outputs),
+            udq_runtime::FunctionId::RneaDerivatives => rnea_derivatives(inputs, outputs),
+            udq_runtime::FunctionId::AbaDerivatives => aba_derivatives(inputs, outputs),
+            udq_runtime::FunctionId::MassMatrixInverse => {
+                mass_matrix_inverse(inputs, outputs)
+            }
+        }
+    }
+}
+///Lane kernels for `avx512f,fma`: 8 states per call. Callers must check that the CPU has these features (`Isa::available`).
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+mod lanes_avx512 {
+    use super::*;
+    udq_runtime::__lane_type!(avx512);
+    ///[`fk`](super::fk) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn fk(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [pose]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let pose_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 8];
+        fk_traced::<V>(q, pose_lanes);
+        V::scatter(pose_lanes, pose);
+    }
+    ///[`jacobian`](super::jacobian) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_traced::<V>(q, jacobian_lanes);
+        V::scatter(jacobian_lanes, jacobian);
+    }
+    ///[`jacobian_dot`](super::jacobian_dot) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
+        V::scatter(jacobian_dot_lanes, jacobian_dot);
+    }
+    ///[`jdot_qd`](super::jdot_qd) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jdot_qd(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jdot_qd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jdot_qd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 6];
+        jdot_qd_traced::<V>(q, qd, jdot_qd_lanes);
+        V::scatter(jdot_qd_lanes, jdot_qd);
+    }
+    ///[`kinematics`](super::kinematics) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn kinematics(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [pose, jacobian, jdot_qd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let pose_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 8];
+        let jacobian_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        let jdot_qd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 6];
+        kinematics_traced::<V>(q, qd, pose_lanes, jacobian_lanes, jdot_qd_lanes);
+        V::scatter(pose_lanes, pose);
+        V::scatter(jacobian_lanes, jacobian);
+        V::scatter(jdot_qd_lanes, jdot_qd);
+    }
+    ///[`rnea`](super::rnea) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn rnea(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, qdd], [tau]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let qdd = &V::gather::<2>(qdd);
+        let tau_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        rnea_traced::<V>(q, qd, qdd, tau_lanes);
+        V::scatter(tau_lanes, tau);
+    }
+    ///[`mass_matrix`](super::mass_matrix) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn mass_matrix(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [mass_matrix]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let mass_matrix_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        mass_matrix_traced::<V>(q, mass_matrix_lanes);
+        V::scatter(mass_matrix_lanes, mass_matrix);
+    }
+    ///[`nonlinear`](super::nonlinear) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn nonlinear(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [h]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let h_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        nonlinear_traced::<V>(q, qd, h_lanes);
+        V::scatter(h_lanes, h);
+    }
+    ///[`gravity`](super::gravity) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn gravity(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [g]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let g_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        gravity_traced::<V>(q, g_lanes);
+        V::scatter(g_lanes, g);
+    }
+    ///[`aba`](super::aba) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn aba(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, tau], [qdd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let tau = &V::gather::<2>(tau);
+        let qdd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 2];
+        aba_traced::<V>(q, qd, tau, qdd_lanes);
+        V::scatter(qdd_lanes, qdd);
+    }
+    ///[`rnea_derivatives`](super::rnea_derivatives) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn rnea_derivatives(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, qdd], [dtau_dq, dtau_dqd]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let qdd = &V::gather::<2>(qdd);
+        let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        V::scatter(dtau_dq_lanes, dtau_dq);
+        V::scatter(dtau_dqd_lanes, dtau_dqd);
+    }
+    ///[`aba_derivatives`](super::aba_derivatives) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn aba_derivatives(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd, tau], [dqdd_dq, dqdd_dqd, minv]) = (inputs, outputs) else {
+            return
+        };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let tau = &V::gather::<2>(tau);
+        let dqdd_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let dqdd_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut dtau_dq = [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut dtau_dqd = [<V as udq_runtime::Scalar>::zero(); 4];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv_lanes);
+        udq_runtime::algebra::dense::neg_product::<
+            V,
+        >(2, &*minv_lanes, &dtau_dq, dqdd_dq_lanes);
+        udq_runtime::algebra::dense::neg_product::<
+            V,
+        >(2, &*minv_lanes, &dtau_dqd, dqdd_dqd_lanes);
+        V::scatter(dqdd_dq_lanes, dqdd_dq);
+        V::scatter(dqdd_dqd_lanes, dqdd_dqd);
+        V::scatter(minv_lanes, minv);
+    }
+    ///[`mass_matrix_inverse`](super::mass_matrix_inverse) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn mass_matrix_inverse(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [minv]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
+        mass_matrix_inverse_traced::<V>(q, minv_lanes);
+        V::scatter(minv_lanes, minv);
+    }
+    /// Function `f` on the states of row-major blocks of at most the lane
+    /// count (checked by the caller, `lanes::lane_rows`).
+    #[target_feature(enable = "avx512f,fma")]
+    pub(super) fn eval(
+        f: udq_runtime::FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+    ) {
+        match f {
+            udq_runtime::FunctionId::Fk => fk(inputs, outputs),
+            udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
+            udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
+            udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
+            udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),
+            udq_runtime::FunctionId::MassMatrix => mass_matrix(inputs, outputs),
+            udq_runtime::FunctionId::Nonlinear => nonlinear(inputs, outputs),
+            udq_runtime::FunctionId::Gravity => gravity(inputs, outputs),
+            udq_runtime::FunctionId::Aba => aba(inputs, outputs),
+            udq_runtime::FunctionId::RneaDerivatives => rnea_derivatives(inputs, outputs),
+            udq_runtime::FunctionId::AbaDerivatives => aba_derivatives(inputs, outputs),
+            udq_runtime::FunctionId::MassMatrixInverse => {
+                mass_matrix_inverse(inputs, outputs)
+            }
+        }
     }
 }
