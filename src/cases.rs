@@ -2,8 +2,9 @@
 //! evaluating every quantity of that format through a [`Kinodynamics`] implementation.
 
 use serde_json::{json, Map, Value};
+use udq_runtime::batch::{eval_batch, BatchError, BatchOptions};
 use udq_runtime::{
-    ChainModel, DualQuat, EvalError, Input, Kinodynamics, Shape, UnitDualQuat, FUNCTIONS,
+    ChainModel, DualQuat, EvalError, Function, Input, Kinodynamics, Shape, UnitDualQuat, FUNCTIONS,
 };
 
 /// The inputs of one case.
@@ -131,6 +132,24 @@ fn read_vector(
 
 /// Parses a cases file for a chain of `n` joints (`q`, `qd`, `qdd`, `tau_in` per case).
 pub fn parse_cases(text: &str, n: usize) -> Result<(Value, Vec<CaseInput>), CasesError> {
+    parse_cases_for(text, n, &[Input::Q, Input::Qd, Input::Qdd, Input::Tau])
+}
+
+/// The inputs the functions `fs` read, in [`Input`] order.
+pub fn inputs_of(fs: &[&Function]) -> Vec<Input> {
+    let mut v: Vec<Input> = fs.iter().flat_map(|f| f.inputs.iter().copied()).collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// [`parse_cases`] reading only the inputs `needed` (the others may be absent; they are
+/// left empty and not written back).
+pub fn parse_cases_for(
+    text: &str,
+    n: usize,
+    needed: &[Input],
+) -> Result<(Value, Vec<CaseInput>), CasesError> {
     let doc: Value = serde_json::from_str(&quote_non_finite_tokens(text))
         .map_err(|e| CasesError::Json(e.to_string()))?;
     let cases = doc
@@ -141,11 +160,18 @@ pub fn parse_cases(text: &str, n: usize) -> Result<(Value, Vec<CaseInput>), Case
         .iter()
         .enumerate()
         .map(|(i, c)| {
+            let read = |k: Input| -> Result<Vec<f64>, CasesError> {
+                if needed.contains(&k) {
+                    read_vector(i, c, k.case_key(), n)
+                } else {
+                    Ok(Vec::new())
+                }
+            };
             Ok(CaseInput {
-                q: read_vector(i, c, "q", n)?,
-                qd: read_vector(i, c, "qd", n)?,
-                qdd: read_vector(i, c, "qdd", n)?,
-                tau_in: read_vector(i, c, "tau_in", n)?,
+                q: read(Input::Q)?,
+                qd: read(Input::Qd)?,
+                qdd: read(Input::Qdd)?,
+                tau_in: read(Input::Tau)?,
             })
         })
         .collect::<Result<Vec<_>, CasesError>>()?;
@@ -207,10 +233,7 @@ pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> CaseOutput {
     let n = kd.dof();
     let mut values = Vec::new();
     let mut failed = Vec::new();
-    for f in FUNCTIONS
-        .iter()
-        .filter(|f| f.outputs.iter().any(|o| o.case_key.is_some()))
-    {
+    for f in format_functions() {
         let inputs: Vec<&[f64]> = f.inputs.iter().map(|&k| c.get(k)).collect();
         let mut out: Vec<Vec<f64>> = f.output_buffers(n);
         let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
@@ -219,28 +242,112 @@ pub fn evaluate(kd: &mut dyn Kinodynamics, c: &CaseInput) -> CaseOutput {
             failed.push((f.name, keys, e));
             continue;
         }
-        for (o, v) in f.outputs.iter().zip(&out) {
-            let Some(key) = o.case_key else { continue };
-            let value = match o.shape {
-                Shape::Pose => {
-                    let mut x = [0.0; 8];
-                    x.copy_from_slice(v);
-                    let x = UnitDualQuat::new_unchecked(DualQuat::from_array(x)).canonical();
-                    let m4 = x.to_matrix4();
-                    let rows: Vec<Vec<f64>> = (0..4)
-                        .map(|r| (0..4).map(|c| m4[(r, c)]).collect())
-                        .collect();
-                    values.push((POSE_MATRIX_KEY, json!(rows)));
-                    json!(x.to_array())
-                }
-                Shape::Twist | Shape::Joints => json!(v),
-                Shape::Jacobian => json!(rows_of_col_major(v, 6, n)),
-                Shape::JointMatrix => json!(v.chunks(n.max(1)).collect::<Vec<_>>()),
-            };
-            values.push((key, value));
-        }
+        let rows: Vec<&[f64]> = out.iter().map(|v| &v[..]).collect();
+        push_values(&mut values, f, &rows, n);
     }
     CaseOutput { values, failed }
+}
+
+/// The case keys of function `f`'s outputs `out` (one state) with their values.
+fn push_values(values: &mut Vec<(&'static str, Value)>, f: &Function, out: &[&[f64]], n: usize) {
+    for (o, v) in f.outputs.iter().zip(out) {
+        let Some(key) = o.case_key else { continue };
+        let value = match o.shape {
+            Shape::Pose => {
+                let mut x = [0.0; 8];
+                x.copy_from_slice(v);
+                let x = UnitDualQuat::new_unchecked(DualQuat::from_array(x)).canonical();
+                let m4 = x.to_matrix4();
+                let rows: Vec<Vec<f64>> = (0..4)
+                    .map(|r| (0..4).map(|c| m4[(r, c)]).collect())
+                    .collect();
+                values.push((POSE_MATRIX_KEY, json!(rows)));
+                json!(x.to_array())
+            }
+            Shape::Twist | Shape::Joints => json!(v),
+            Shape::Jacobian => json!(rows_of_col_major(v, 6, n)),
+            Shape::JointMatrix => json!(v.chunks(n.max(1)).collect::<Vec<_>>()),
+        };
+        values.push((key, value));
+    }
+}
+
+/// The functions of the table that have a key in the reference format, in table order.
+pub fn format_functions() -> Vec<&'static Function> {
+    FUNCTIONS
+        .iter()
+        .filter(|f| f.outputs.iter().any(|o| o.case_key.is_some()))
+        .collect()
+}
+
+/// Evaluates the functions `fs` at every case through the batch path
+/// ([`eval_batch`], SIMD lanes on generated code, `opts.threads` threads): the same
+/// values and the same failures as [`evaluate_all`] restricted to `fs`, one call per
+/// function for all the cases.
+pub fn evaluate_batch<K: Kinodynamics + Clone + Send>(
+    kd: &mut K,
+    cases: &[CaseInput],
+    fs: &[&'static Function],
+    opts: &BatchOptions,
+) -> Vec<CaseOutput> {
+    let n = kd.dof();
+    let mut outputs: Vec<CaseOutput> = cases
+        .iter()
+        .map(|_| CaseOutput {
+            values: Vec::new(),
+            failed: Vec::new(),
+        })
+        .collect();
+    for f in fs {
+        let inputs: Vec<Vec<f64>> = f
+            .inputs
+            .iter()
+            .map(|&k| {
+                cases
+                    .iter()
+                    .flat_map(|c| c.get(k).iter().copied())
+                    .collect()
+            })
+            .collect();
+        let ins: Vec<&[f64]> = inputs.iter().map(|v| &v[..]).collect();
+        let mut out: Vec<Vec<f64>> = f
+            .outputs
+            .iter()
+            .map(|o| vec![0.0; cases.len() * o.shape.len(n)])
+            .collect();
+        let result = {
+            let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
+            eval_batch(kd, f.id, &ins, &mut refs, opts)
+        };
+        let keys: Vec<&'static str> = f.outputs.iter().filter_map(|o| o.case_key).collect();
+        let mut failed: Vec<Option<EvalError>> = vec![None; cases.len()];
+        match result {
+            Ok(()) => {}
+            Err(BatchError::Call(e)) => failed.iter_mut().for_each(|s| *s = Some(e.clone())),
+            Err(BatchError::States { failed: states, .. }) => {
+                for s in states {
+                    failed[s.state] = Some(s.error);
+                }
+            }
+        }
+        for (k, (o, why)) in outputs.iter_mut().zip(failed).enumerate() {
+            if let Some(e) = why {
+                o.failed.push((f.name, keys.clone(), e));
+                continue;
+            }
+            let rows: Vec<&[f64]> = f
+                .outputs
+                .iter()
+                .zip(&out)
+                .map(|(spec, v)| {
+                    let len = spec.shape.len(n);
+                    &v[k * len..(k + 1) * len]
+                })
+                .collect();
+            push_values(&mut o.values, f, &rows, n);
+        }
+    }
+    outputs
 }
 
 /// Evaluates all cases. Unlike [`evaluate_all_or_fail`], a function that fails leaves its
@@ -396,7 +503,10 @@ pub fn to_json(
         .map(|(c, o)| {
             let mut case = Map::new();
             for k in [Input::Q, Input::Qd, Input::Qdd, Input::Tau] {
-                case.insert(k.case_key().into(), json!(c.get(k)));
+                // an input the evaluated functions do not read may be absent
+                if !(c.get(k).is_empty() && model.dof() > 0) {
+                    case.insert(k.case_key().into(), json!(c.get(k)));
+                }
             }
             for (k, v) in &o.values {
                 case.insert((*k).into(), v.clone());

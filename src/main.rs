@@ -4,6 +4,8 @@ use clap::{Args, FromArgMatches, Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use udq::cases;
+use udq::runtime::batch::BatchOptions;
+use udq::runtime::registry::RobotFn;
 use udq::runtime::{model::chain_from_urdf_file, ChainModel, GenericChain, Kinodynamics};
 
 #[derive(Parser)]
@@ -641,6 +643,14 @@ struct EvalArgs {
     /// Write the output here instead of standard output.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Evaluate only these functions (comma-separated names of `udq robots`); the cases
+    /// then need only the inputs they read [default: every function with a key in the
+    /// format].
+    #[arg(long, value_delimiter = ',')]
+    functions: Vec<String>,
+    /// Threads for the batch evaluation (0: every core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 #[derive(Args)]
@@ -702,14 +712,80 @@ fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
     Ok((robot.clone(), file_name(Path::new(info.urdf)), model, kd))
 }
 
+/// The functions `--functions` names (every function of the format without it).
+fn eval_functions(names: &[String]) -> Result<Vec<&'static udq::runtime::Function>, String> {
+    let all = cases::format_functions();
+    if names.is_empty() {
+        return Ok(all);
+    }
+    names
+        .iter()
+        .map(|name| {
+            all.iter().copied().find(|f| f.name == name).ok_or_else(|| {
+                let known: Vec<&str> = all.iter().map(|f| f.name).collect();
+                format!(
+                    "--functions: no function '{name}' (functions: {})",
+                    known.join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+/// `cases::evaluate_batch` on a generated robot, with its own type.
+struct EvalCases<'a> {
+    cases: &'a [cases::CaseInput],
+    functions: &'a [&'static udq::runtime::Function],
+    opts: BatchOptions,
+}
+
+impl RobotFn for EvalCases<'_> {
+    type Output = Vec<cases::CaseOutput>;
+    fn call<K: Kinodynamics + Clone + Send + 'static>(self, mut robot: K) -> Self::Output {
+        cases::evaluate_batch(&mut robot, self.cases, self.functions, &self.opts)
+    }
+}
+
 fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
-    let (name, file, model, mut kd) = load_chain(a)?;
+    let started = std::time::Instant::now();
+    let (name, file, model, kd) = load_chain(a)?;
+    let functions = eval_functions(&a.functions)?;
     let text = std::fs::read_to_string(&a.cases)
         .map_err(|e| format!("cannot read cases file {}: {e}", a.cases.display()))?;
-    let (doc, inputs) = cases::parse_cases(&text, model.dof())
+    let (doc, inputs) = cases::parse_cases_for(&text, model.dof(), &cases::inputs_of(&functions))
         .map_err(|e| format!("{}: {e}", a.cases.display()))?;
     let robot = doc["robot"].as_str().map(str::to_owned).unwrap_or(name);
-    let outputs = cases::evaluate_all(kd.as_mut(), &inputs);
+    let opts = BatchOptions::threads(a.threads);
+    let outputs = match (&a.robot, kd.path()) {
+        (Some(r), "generated") => udq::generated::with_robot(
+            r,
+            EvalCases {
+                cases: &inputs,
+                functions: &functions,
+                opts,
+            },
+        )
+        .map_err(|e| e.to_string())?,
+        _ => cases::evaluate_batch(
+            &mut GenericChain::new(model.clone()),
+            &inputs,
+            &functions,
+            &opts,
+        ),
+    };
+    eprintln!(
+        "udq eval: {} function(s) x {} case(s) of {robot} ({} path, {} joints, {}) in {:.0} ms",
+        functions.len(),
+        inputs.len(),
+        kd.path(),
+        model.dof(),
+        if kd.path() == "generated" {
+            udq::runtime::lanes::Isa::current().name()
+        } else {
+            "scalar"
+        },
+        started.elapsed().as_secs_f64() * 1e3
+    );
     let failures = cases::failure_report(kd.as_ref(), &outputs);
     for f in &failures {
         eprintln!("udq eval: {f}");
@@ -783,6 +859,19 @@ fn run_robots() -> Result<(), String> {
             println!("    ops: {}", line.join(", "));
         }
     }
+    // what the batch path runs on here (the lane kernels are chosen at run time)
+    use udq::runtime::lanes::Isa;
+    let isa = Isa::current();
+    let compiled: Vec<&str> = [Isa::Avx512, Isa::Avx2]
+        .iter()
+        .filter(|_| cfg!(target_arch = "x86_64"))
+        .map(|i| i.name())
+        .collect();
+    println!(
+        "batch lanes: {} on this CPU (lane kernels in this build: {}; UDQ_ISA=avx512|avx2|scalar picks a narrower one)",
+        isa.name(),
+        if compiled.is_empty() { "none, scalar only".to_string() } else { compiled.join(", ") }
+    );
     Ok(())
 }
 

@@ -53,15 +53,26 @@ fn eval_writes_every_key_and_matches_the_reference() {
     for (k, d) in cases::compare(&computed, &reference) {
         assert!(d < 1e-9, "{k}: {d:e}");
     }
-    // to stdout when --out is absent; the same document
+    // to stdout when --out is absent: the same document from the same (generic) path
     let o = udq()
-        .args(["eval", "--robot", "baxter_right", "--cases"])
+        .args(["eval", "--robot", "baxter_right", "--dynamics", "generic", "--cases"])
         .arg(repo.join("tests/data/baxter_right.json"))
         .output()
         .unwrap();
     assert!(o.status.success());
     let stdout: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(stdout["cases"], computed["cases"]);
+    // the generated path (SIMD lane kernels, which fuse multiply-adds) agrees to rounding
+    let o = udq()
+        .args(["eval", "--robot", "baxter_right", "--cases"])
+        .arg(repo.join("tests/data/baxter_right.json"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let generated: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (k, d) in cases::compare(&generated, &computed) {
+        assert!(d < 1e-10, "{k}: {d:e}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -253,4 +264,68 @@ fn a_closed_output_pipe_is_not_a_panic() {
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// `--functions` evaluates only the functions named, from cases that hold only the
+/// inputs those read; `--threads` changes no byte of the output; an unknown name is an
+/// error that lists the functions.
+#[test]
+fn eval_functions_and_threads() {
+    let dir = std::env::temp_dir().join(format!("udq-cli-eval-fns-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let repo = common::repo();
+    let reference = repo.join("tests/data/ur5.json");
+    let run = |args: &[&str], cases: &std::path::Path| {
+        udq()
+            .args(["eval", "--robot", "ur5", "--cases"])
+            .arg(cases)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // every function, on 1 and 2 threads: the same document
+    let one = run(&["--threads", "1"], &reference);
+    let two = run(&["--threads", "2"], &reference);
+    assert!(one.status.success() && two.status.success());
+    assert_eq!(one.stdout, two.stdout);
+    let summary = String::from_utf8_lossy(&one.stderr);
+    assert!(
+        summary.contains("udq eval:") && summary.contains("generated path"),
+        "{summary}"
+    );
+    // a pose needs q alone: cases with q and nothing else
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&reference).unwrap()).unwrap();
+    let qs: Vec<serde_json::Value> = doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| serde_json::json!({"q": c["q"]}))
+        .collect();
+    let only_q = dir.join("only_q.json");
+    std::fs::write(&only_q, serde_json::json!({"cases": qs}).to_string()).unwrap();
+    let o = run(&["--functions", "fk,jacobian"], &only_q);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c0 = out["cases"][0].as_object().unwrap();
+    let mut keys: Vec<&str> = c0.keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    assert_eq!(keys, ["jacobian", "pose_matrix", "pose_udq", "q"]);
+    // the same values as the full evaluation
+    let full: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    for key in ["pose_udq", "jacobian"] {
+        assert_eq!(out["cases"][3][key], full["cases"][3][key], "{key}");
+    }
+    // a function that needs qd, from the same file: the missing key is named
+    let o = run(&["--functions", "rnea"], &only_q);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing key \"qd\""));
+    // an unknown function: the list of functions
+    let o = run(&["--functions", "rnea,fwd_kin"], &reference);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("no function 'fwd_kin'") && e.contains("aba_derivatives"),
+        "{e}"
+    );
 }
