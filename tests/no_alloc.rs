@@ -152,3 +152,44 @@ fn every_generated_and_generic_function_allocates_nothing() {
         assert_eq!(calls_allocate(&mut generic), 0, "{} generic", info.name);
     }
 }
+
+/// One single-threaded batch of 37 states (9 groups of 4 lanes and a tail) of every
+/// function, after one warm-up batch (which caches the instruction set).
+fn batch_calls_allocate<K: Kinodynamics + Clone + Send>(kd: &mut K) -> u64 {
+    use udq::runtime::batch::{eval_batch, BatchOptions};
+    let n = kd.dof();
+    let count = 37;
+    let q: Vec<f64> = (0..count * n).map(|i| 0.01 * i as f64 - 0.5).collect();
+    let qd: Vec<f64> = (0..count * n).map(|i| 0.3 - 0.005 * i as f64).collect();
+    let mut total = 0;
+    for f in &FUNCTIONS {
+        let inputs: Vec<&[f64]> = f
+            .inputs
+            .iter()
+            .map(|_| &q[..])
+            .chain([&qd[..]])
+            .take(f.inputs.len())
+            .collect();
+        let mut out: Vec<Vec<f64>> = f
+            .outputs
+            .iter()
+            .map(|o| vec![0.0; count * o.shape.len(n)])
+            .collect();
+        let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
+        let opts = BatchOptions::default();
+        eval_batch(kd, f.id, &inputs, &mut refs, &opts).unwrap();
+        total += allocations(|| {
+            eval_batch(kd, f.id, &inputs, &mut refs, &opts).unwrap();
+        });
+    }
+    total
+}
+
+#[test]
+fn single_threaded_batches_allocate_nothing() {
+    let (_, model) = udq::generated_robot("baxter_right").unwrap();
+    let mut generated = udq::generated::baxter_right::Robot;
+    let mut generic = GenericChain::new(model);
+    assert_eq!(batch_calls_allocate(&mut generated), 0);
+    assert_eq!(batch_calls_allocate(&mut generic), 0);
+}
