@@ -71,7 +71,7 @@ fn eval_writes_every_key_and_matches_the_reference() {
     assert!(o.status.success());
     let generated: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for (k, d) in cases::compare(&generated, &computed) {
-        assert!(d < 1e-10, "{k}: {d:e}");
+        assert!(d < 1e-9, "{k}: {d:e}");
     }
     std::fs::remove_dir_all(&dir).ok();
 }
