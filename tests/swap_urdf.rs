@@ -89,8 +89,16 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     assert!(o.status.success());
     // one line per robot, then its operation counts (indented), derivatives included
     assert_eq!(
-        listing.lines().filter(|l| !l.starts_with(' ')).count(),
+        listing
+            .lines()
+            .filter(|l| !l.starts_with(' ') && !l.starts_with("batch lanes:"))
+            .count(),
         2,
+        "{listing}"
+    );
+    // and, last, the lanes the batch path runs on
+    assert!(
+        listing.lines().last().unwrap().starts_with("batch lanes:"),
         "{listing}"
     );
     assert!(listing.contains("rnea_derivatives "), "{listing}");
