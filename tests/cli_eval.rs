@@ -55,7 +55,14 @@ fn eval_writes_every_key_and_matches_the_reference() {
     }
     // to stdout when --out is absent: the same document from the same (generic) path
     let o = udq()
-        .args(["eval", "--robot", "baxter_right", "--dynamics", "generic", "--cases"])
+        .args([
+            "eval",
+            "--robot",
+            "baxter_right",
+            "--dynamics",
+            "generic",
+            "--cases",
+        ])
         .arg(repo.join("tests/data/baxter_right.json"))
         .output()
         .unwrap();
