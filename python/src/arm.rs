@@ -1,0 +1,265 @@
+//! `udq._udq.Arm`: one arm (generated or generic) and the call of any function of the
+//! table on it, for one state or a batch.
+
+use crate::convert::{alloc_dims, float64, returned, states};
+use crate::errors::{batch_error, eval_error, raise};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::sync::Mutex;
+use udq_runtime::batch::{eval_batch, BatchError, BatchOptions, MAX_ARGS};
+use udq_runtime::registry::RobotFn;
+use udq_runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
+
+/// An arm of either path behind one object-safe face, keeping the batch path's static
+/// dispatch (generated robots' lane kernels) inside.
+trait Held: Send {
+    fn kd(&mut self) -> &mut dyn Kinodynamics;
+    fn batch(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+        opts: &BatchOptions,
+    ) -> Result<(), BatchError>;
+}
+
+struct Typed<K>(K);
+
+impl<K: Kinodynamics + Clone + Send> Held for Typed<K> {
+    fn kd(&mut self) -> &mut dyn Kinodynamics {
+        &mut self.0
+    }
+    fn batch(
+        &mut self,
+        f: FunctionId,
+        inputs: &[&[f64]],
+        outputs: &mut [&mut [f64]],
+        opts: &BatchOptions,
+    ) -> Result<(), BatchError> {
+        eval_batch(&mut self.0, f, inputs, outputs, opts)
+    }
+}
+
+struct Make;
+impl RobotFn for Make {
+    type Output = Box<dyn Held>;
+    fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Box<dyn Held> {
+        Box::new(Typed(robot))
+    }
+}
+
+/// An arm: a generated robot or a generic chain. Use it through `udq.Robot` and
+/// `udq.Chain`, which add one method per function of the table.
+#[pyclass(module = "udq._udq", frozen)]
+pub struct Arm {
+    inner: Mutex<Box<dyn Held>>,
+    dof: usize,
+    path: &'static str,
+    joint_names: Vec<String>,
+    joint_kinds: Vec<&'static str>,
+    /// `(lower, upper, velocity, effort)` per joint, as the URDF gives them.
+    limits: Vec<[f64; 4]>,
+}
+
+impl Arm {
+    fn new(mut held: Box<dyn Held>) -> Arm {
+        let kd = held.kd();
+        let dof = kd.dof();
+        let joint_names = (0..dof).map(|i| kd.joint_name(i).to_string()).collect();
+        let joint_kinds = (0..dof).map(|i| kd.joint_kind(i).as_str()).collect();
+        let limits = (0..dof)
+            .map(|i| {
+                let l = kd.joint_limits(i);
+                [l.lower, l.upper, l.velocity, l.effort]
+            })
+            .collect();
+        let path = kd.path();
+        Arm {
+            inner: Mutex::new(held),
+            dof,
+            path,
+            joint_names,
+            joint_kinds,
+            limits,
+        }
+    }
+}
+
+fn unknown_robot(py: Python<'_>, e: udq_generated::UnknownRobot) -> PyErr {
+    let known = e.known.clone().into_pyobject(py).map(|k| k.into_any());
+    match known {
+        Ok(k) => raise(py, "UnknownRobotError", e.to_string(), &[("known", k)]),
+        Err(err) => err,
+    }
+}
+
+/// The generated robot `name` of this build.
+#[pyfunction]
+pub fn generated_robot(py: Python<'_>, name: &str) -> PyResult<Arm> {
+    udq_generated::with_robot(name, Make)
+        .map(Arm::new)
+        .map_err(|e| unknown_robot(py, e))
+}
+
+/// The generic path on the chain the generated robot `name` was made from.
+#[pyfunction]
+pub fn registry_chain(py: Python<'_>, name: &str) -> PyResult<Arm> {
+    let info = udq_generated::info(name).map_err(|e| unknown_robot(py, e))?;
+    Ok(Arm::new(Box::new(Typed(GenericChain::new((info.model)())))))
+}
+
+/// The generic path on the chain from link `base` to link `tip` of a URDF document.
+#[pyfunction]
+pub fn chain_from_urdf_string(py: Python<'_>, text: &str, base: &str, tip: &str) -> PyResult<Arm> {
+    match udq_runtime::model::chain_from_urdf_str(text, base, tip) {
+        Ok(model) => Ok(Arm::new(Box::new(Typed(GenericChain::new(model))))),
+        Err(e) => {
+            // the variant's name (`UnknownLink`, `Parse`, ...) as the exception's `kind`
+            let debug = format!("{e:?}");
+            let kind = debug
+                .split(|c: char| !c.is_alphanumeric())
+                .next()
+                .unwrap_or("")
+                .to_string();
+            let kind = kind.into_pyobject(py)?.into_any();
+            Err(raise(py, "ModelError", e.to_string(), &[("kind", kind)]))
+        }
+    }
+}
+
+#[pymethods]
+impl Arm {
+    /// The number of movable joints `n`.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+    /// `"generated"` or `"generic"`.
+    #[getter]
+    fn path(&self) -> &'static str {
+        self.path
+    }
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+    /// `"revolute"`, `"continuous"` or `"prismatic"` per joint.
+    #[getter]
+    fn joint_kinds(&self) -> Vec<&'static str> {
+        self.joint_kinds.clone()
+    }
+    /// `{lower, upper, velocity, effort}`, each a list of n floats.
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, key) in ["lower", "upper", "velocity", "effort"].iter().enumerate() {
+            let v: Vec<f64> = self.limits.iter().map(|l| l[k]).collect();
+            d.set_item(key, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Evaluates function `function` (its index in `functions()`) on `inputs` (a tuple in
+    /// the order of its table entry, each `(n,)` or all `(N, n)`); returns its output, or
+    /// a tuple of them. A batch runs on `threads` threads (0: every core) without the GIL.
+    #[pyo3(signature = (function, inputs, threads=1))]
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        function: usize,
+        inputs: &Bound<'py, PyTuple>,
+        threads: isize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let spec = FUNCTIONS.get(function).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "no function {function} (the table has {})",
+                FUNCTIONS.len()
+            ))
+        })?;
+        let name = spec.name;
+        if inputs.len() != spec.inputs.len() {
+            let names: Vec<&str> = spec.inputs.iter().map(|k| k.name()).collect();
+            return Err(PyTypeError::new_err(format!(
+                "{name}() takes {} array(s) ({}), got {}",
+                names.len(),
+                names.join(", "),
+                inputs.len()
+            )));
+        }
+        let threads = usize::try_from(threads).map_err(|_| {
+            PyValueError::new_err(format!(
+                "{name}: threads must be >= 0 (0: every core), got {threads}"
+            ))
+        })?;
+        let n = self.dof;
+        let arrays: Vec<PyReadonlyArrayDyn<'py, f64>> = inputs
+            .iter()
+            .map(|x| float64(&x))
+            .collect::<PyResult<_>>()?;
+        let names: Vec<&str> = spec.inputs.iter().map(|k| k.name()).collect();
+        let shapes: Vec<&[usize]> = arrays.iter().map(|a| a.shape()).collect();
+        let batch = states(name, &names, &shapes, n)?;
+        let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = spec
+            .outputs
+            .iter()
+            .map(|o| PyArrayDyn::<f64>::zeros(py, alloc_dims(o.shape, n, batch), false))
+            .collect();
+        let mut ins: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
+        for (slot, a) in ins.iter_mut().zip(&arrays) {
+            *slot = a.as_slice()?;
+        }
+        let ins = &ins[..arrays.len()];
+        let mut slots: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
+        for (slot, a) in slots.iter_mut().zip(&outs) {
+            // SAFETY: each array was made just above and is not yet shared with Python
+            *slot = unsafe { a.as_slice_mut()? };
+        }
+        let slots = &mut slots[..outs.len()];
+        let result = |outs: &[Bound<'py, PyArrayDyn<f64>>]| -> PyResult<Bound<'py, PyAny>> {
+            let mut made = Vec::with_capacity(outs.len());
+            for (o, a) in spec.outputs.iter().zip(outs) {
+                made.push(returned(o.shape, a.clone())?);
+            }
+            if made.len() == 1 {
+                Ok(made.remove(0))
+            } else {
+                Ok(PyTuple::new(py, made)?.into_any())
+            }
+        };
+        let f = spec.id;
+        match batch {
+            None => {
+                let r: Result<(), EvalError> = self.lock().kd().eval(f, ins, slots);
+                r.map_err(|e| eval_error(py, name, &e))?;
+                result(&outs)
+            }
+            Some(_) => {
+                let opts = BatchOptions::threads(threads);
+                let inner = &self.inner;
+                let r = py.detach(|| {
+                    let mut held = inner.lock().unwrap_or_else(|e| e.into_inner());
+                    held.batch(f, ins, slots, &opts)
+                });
+                match r {
+                    Ok(()) => result(&outs),
+                    Err(e) => {
+                        let partial = result(&outs)?;
+                        Err(batch_error(py, name, &e, partial))
+                    }
+                }
+            }
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<udq arm: {} joints, {} path>", self.dof, self.path)
+    }
+}
+
+impl Arm {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Box<dyn Held>> {
+        // a panic inside a call cannot leave the arm half-updated: its state is its model
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}

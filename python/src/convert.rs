@@ -1,0 +1,103 @@
+//! numpy in and out: inputs taken as C-contiguous float64 (anything else converted by
+//! `numpy.asarray`), their shapes checked against the function and the arm,
+//! outputs allocated in the shapes the table gives.
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use udq_runtime::Shape;
+
+/// `x` as a C-contiguous float64 array: itself when it is one, else a converted copy
+/// (`numpy.asarray(x, dtype=float64, order="C")`, so a list or a 0-d value keeps its shape).
+pub fn float64<'py>(x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.readonly());
+        }
+    }
+    let py = x.py();
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    kwargs.set_item("order", "C")?;
+    let converted = np.getattr("asarray")?.call((x,), Some(&kwargs))?;
+    Ok(converted.cast_into::<PyArrayDyn<f64>>()?.readonly())
+}
+
+/// A shape as Python prints it: `(7,)`, `(3, 7)`.
+pub fn fmt_shape(s: &[usize]) -> String {
+    match s {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            s.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// The number of states of a call: `None` for one state (every input `(n,)`), `Some(N)`
+/// for a batch (every input `(N, n)`). A `ValueError` names the first input that fits
+/// neither, or disagrees with the first.
+pub fn states(
+    function: &str,
+    names: &[&str],
+    shapes: &[&[usize]],
+    n: usize,
+) -> PyResult<Option<usize>> {
+    let mut batch: Option<Option<usize>> = None;
+    for (name, shape) in names.iter().zip(shapes) {
+        let this = match shape {
+            [m] if *m == n => None,
+            [b, m] if *m == n => Some(*b),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "{function}: {name} has shape {}, expected ({n},) for one state or (N, {n}) for a batch",
+                    fmt_shape(shape)
+                )))
+            }
+        };
+        match batch {
+            None => batch = Some(this),
+            Some(first) if first != this => {
+                let want = match first {
+                    None => format!("({n},)"),
+                    Some(b) => format!("({b}, {n})"),
+                };
+                return Err(PyValueError::new_err(format!(
+                    "{function}: {name} has shape {}, expected {want} like {}",
+                    fmt_shape(shape),
+                    names[0]
+                )));
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(batch.flatten())
+}
+
+/// The dimensions an output is allocated with, batch dimension first. A Jacobian is
+/// stored as the runtime writes it (column `i` at `[6 i ..6 i + 6]`), i.e. `(n, 6)` in
+/// C order, and returned transposed, `(6, n)` (Fortran order, as Pinocchio's are).
+pub fn alloc_dims(shape: Shape, n: usize, batch: Option<usize>) -> Vec<usize> {
+    let mut dims: Vec<usize> = batch.into_iter().collect();
+    match shape {
+        Shape::Pose => dims.push(8),
+        Shape::Twist => dims.push(6),
+        Shape::Joints => dims.push(n),
+        Shape::Jacobian => dims.extend([n, 6]),
+        Shape::JointMatrix => dims.extend([n, n]),
+    }
+    dims
+}
+
+/// The array as returned: a Jacobian's last two axes swapped (a view), others as they are.
+pub fn returned<'py>(shape: Shape, a: Bound<'py, PyArrayDyn<f64>>) -> PyResult<Bound<'py, PyAny>> {
+    match shape {
+        Shape::Jacobian => a.call_method1("swapaxes", (-1, -2)),
+        _ => Ok(a.into_any()),
+    }
+}
