@@ -1,27 +1,29 @@
 //! numpy in and out: inputs taken as C-contiguous float64 (anything else converted by
-//! `numpy.asarray`), their shapes checked against the function and the arm,
+//! `numpy.require`), their shapes checked against the function and the arm,
 //! outputs allocated in the shapes the table gives.
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use udq_runtime::Shape;
 
-/// `x` as a C-contiguous float64 array: itself when it is one, else a converted copy
-/// (`numpy.asarray(x, dtype=float64, order="C")`, so a list or a 0-d value keeps its shape).
+/// `x` as an aligned C-contiguous float64 array: itself when it is one, else a converted
+/// copy (`numpy.require(x, float64, "CA")`, so a list or a 0-d value keeps its shape, and
+/// a misaligned buffer, such as one unpickled from a byte stream, is realigned).
 pub fn float64<'py>(x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
     if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
         if a.is_c_contiguous() {
-            return Ok(a.readonly());
+            let ro = a.readonly();
+            if ro.as_slice().is_ok() {
+                return Ok(ro);
+            }
         }
     }
     let py = x.py();
     let np = py.import("numpy")?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("dtype", np.getattr("float64")?)?;
-    kwargs.set_item("order", "C")?;
-    let converted = np.getattr("asarray")?.call((x,), Some(&kwargs))?;
+    let converted = np
+        .getattr("require")?
+        .call1((x, np.getattr("float64")?, "CA"))?;
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?.readonly())
 }
 

@@ -94,3 +94,17 @@ def test_inputs_are_not_modified(baxter):
 def test_batch_lanes_is_reported():
     lanes = udq.batch_lanes()
     assert lanes.split()[0] in ("avx512f+fma", "avx2+fma", "scalar")
+
+
+def test_misaligned_and_read_only_buffers_are_taken(baxter):
+    # what unpickling from a byte stream can give (dask, multiprocessing): a float64
+    # array at an odd address, and a read-only one
+    s = random_states(baxter, 6, seed=9)
+    want = baxter.rnea(s["q"], s["qd"], s["qdd"])
+    raw = bytearray(s["q"].nbytes + 1)
+    odd = np.frombuffer(raw, dtype=np.float64, offset=1, count=s["q"].size).reshape(s["q"].shape)
+    odd[...] = s["q"]
+    assert not odd.flags.aligned
+    frozen = s["qd"].copy()
+    frozen.flags.writeable = False
+    np.testing.assert_array_equal(baxter.rnea(odd, frozen, s["qdd"]), want)

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The tests (the README's test command): the Rust workspace, then the Python package
+# built from this checkout into a fresh virtual environment and its pytest suite.
+# Needs a Rust toolchain and python3 (with venv); everything else is fetched here.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+
+echo "== cargo test --workspace"
+cargo test --workspace
+
+echo "== Python: pip install ./python into a fresh venv, then pytest python/tests"
+venv="${UDQ_TEST_VENV:-target/python-test-venv}"
+rm -rf "$venv"
+python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet -r python/requirements-test.txt
+"$venv/bin/python" -m pip install --quiet ./python
+# run from the repository root: python/udq (the sources, without the compiled module)
+# must not shadow the installed package
+"$venv/bin/python" -m pytest -q python/tests
