@@ -1,6 +1,7 @@
 //! `udq._udq.Arm`: one arm (generated or generic) and the call of any function of the
 //! table on it, for one state or a batch.
 
+use crate::control::{self, control_error, Controller, Ctl};
 use crate::convert::{alloc_dims, float64, returned, states};
 use crate::errors::{batch_error, eval_error, raise};
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -9,6 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Mutex;
 use udq_runtime::batch::{eval_batch, BatchError, BatchOptions, MAX_ARGS};
+use udq_runtime::control::{ControlError, Redundancy, TaskLaw};
 use udq_runtime::registry::RobotFn;
 use udq_runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
@@ -23,11 +25,17 @@ trait Held: Send {
         outputs: &mut [&mut [f64]],
         opts: &BatchOptions,
     ) -> Result<(), BatchError>;
+    fn controller(
+        &self,
+        law: TaskLaw,
+        redundancy: Redundancy,
+        gravity_compensated: bool,
+    ) -> Result<Box<dyn Ctl>, ControlError>;
 }
 
 struct Typed<K>(K);
 
-impl<K: Kinodynamics + Clone + Send> Held for Typed<K> {
+impl<K: Kinodynamics + Clone + Send + 'static> Held for Typed<K> {
     fn kd(&mut self) -> &mut dyn Kinodynamics {
         &mut self.0
     }
@@ -39,6 +47,14 @@ impl<K: Kinodynamics + Clone + Send> Held for Typed<K> {
         opts: &BatchOptions,
     ) -> Result<(), BatchError> {
         eval_batch(&mut self.0, f, inputs, outputs, opts)
+    }
+    fn controller(
+        &self,
+        law: TaskLaw,
+        redundancy: Redundancy,
+        gravity_compensated: bool,
+    ) -> Result<Box<dyn Ctl>, ControlError> {
+        control::make(&self.0, law, redundancy, gravity_compensated)
     }
 }
 
@@ -250,6 +266,43 @@ impl Arm {
                 }
             }
         }
+    }
+
+    /// A resolved-acceleration controller on a copy of this arm: `law` `"coupled"`
+    /// (eq 35) or `"decoupled"` (eq 39; `kp_orient` / `kv_orient` give its orientation
+    /// its own gains), torque law eq 2, redundancy settings from a dict (the rest
+    /// posture defaults to the middle of the joint ranges, 0 for continuous joints).
+    #[pyo3(signature = (law, kp, kv, kp_orient=None, kv_orient=None, redundancy=None, gravity_compensated=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn controller(
+        &self,
+        py: Python<'_>,
+        law: &str,
+        kp: f64,
+        kv: f64,
+        kp_orient: Option<f64>,
+        kv_orient: Option<f64>,
+        redundancy: Option<&Bound<'_, PyDict>>,
+        gravity_compensated: bool,
+    ) -> PyResult<Controller> {
+        let law = control::task_law(law, kp, kv, kp_orient, kv_orient)?;
+        let rest = self
+            .limits
+            .iter()
+            .zip(&self.joint_kinds)
+            .map(
+                |(l, kind)| match (*kind, l[0].is_finite() && l[1].is_finite()) {
+                    ("continuous", _) | (_, false) => 0.0,
+                    _ => 0.5 * (l[0] + l[1]),
+                },
+            )
+            .collect();
+        let redundancy = control::redundancy(redundancy, rest)?;
+        let ctl = self
+            .lock()
+            .controller(law, redundancy, gravity_compensated)
+            .map_err(|e| control_error(py, &e))?;
+        Ok(Controller::new(ctl))
     }
 
     fn __repr__(&self) -> String {

@@ -14,6 +14,7 @@
 use pyo3::prelude::*;
 
 mod arm;
+mod control;
 mod convert;
 mod errors;
 mod table;
@@ -34,6 +35,8 @@ fn batch_lanes() -> &'static str {
 #[pymodule]
 fn _udq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arm::Arm>()?;
+    m.add_class::<control::Controller>()?;
+    m.add_class::<control::Trajectory>()?;
     m.add_function(wrap_pyfunction!(robots, m)?)?;
     m.add_function(wrap_pyfunction!(batch_lanes, m)?)?;
     m.add_function(wrap_pyfunction!(arm::generated_robot, m)?)?;

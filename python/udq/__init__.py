@@ -36,6 +36,7 @@ from ._errors import (
     SingularError,
     UnknownRobotError,
 )
+from ._control import Desired, ResolvedAcceleration, ScrewTrajectory, at_rest
 from ._table import FUNCTIONS, make_method
 
 __all__ = [
@@ -45,6 +46,10 @@ __all__ = [
     "robots",
     "batch_lanes",
     "FUNCTIONS",
+    "ResolvedAcceleration",
+    "ScrewTrajectory",
+    "Desired",
+    "at_rest",
     "Error",
     "ModelError",
     "UnknownRobotError",

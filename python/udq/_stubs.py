@@ -59,6 +59,43 @@ class Chain(Arm):
     def from_urdf(cls, path: Union[str, PathLike], base: str, tip: str) -> Chain: ...
     @classmethod
     def from_urdf_string(cls, text: str, base: str, tip: str) -> Chain: ...
+
+class Desired(Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]):
+    pose: NDArray[np.float64]
+    twist: NDArray[np.float64]
+    accel: NDArray[np.float64]
+
+def at_rest(pose: ArrayLike) -> Desired: ...
+
+class ScrewTrajectory:
+    def __init__(
+        self,
+        point: ArrayLike,
+        direction: ArrayLike,
+        start: ArrayLike,
+        angle: float,
+        duration: float,
+        back_and_forth: bool = False,
+    ) -> None: ...
+    def sample(self, t: float) -> Desired: ...
+
+class ResolvedAcceleration:
+    def __init__(
+        self,
+        arm: Arm,
+        law: str = "coupled",
+        kp: float = 190.0,
+        kv: float = 6.0,
+        kp_orient: Union[float, None] = None,
+        kv_orient: Union[float, None] = None,
+        redundancy: Union[dict[str, Any], None] = None,
+        gravity_compensated: bool = False,
+    ) -> None: ...
+    @property
+    def settings(self) -> dict[str, Any]: ...
+    def tick(
+        self, q: ArrayLike, qd: ArrayLike, desired: Tuple[ArrayLike, ArrayLike, ArrayLike], full: bool = False
+    ) -> Any: ...
 '''
 
 

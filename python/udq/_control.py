@@ -1,0 +1,150 @@
+"""The paper's controllers and desired motion, from Python.
+
+``ResolvedAcceleration(arm, law="coupled", kp=190, kv=6)`` is udq's resolved-acceleration
+controller (the coupled UDQ law, eq 35 with the two-equilibria sign fix, or the decoupled
+law, eq 39; torque law eq 2) on its own copy of ``arm``; ``tick(q, qd, desired)`` returns
+the joint torques, clipped to the URDF's effort limits. ``ScrewTrajectory`` is the
+paper's motion: a turn about a fixed line by a rest-to-rest cubic. Both pickle by their
+settings."""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from . import _udq
+
+#: A desired motion at one instant: ``pose`` (8, unit dual quaternion), ``twist`` and
+#: ``accel`` (6 each, spatial: angular first, then the velocity of the body point at the
+#: base origin).
+Desired = namedtuple("Desired", "pose twist accel")
+
+
+def at_rest(pose) -> Desired:
+    """A pose held still."""
+    return Desired(np.asarray(pose, dtype=float), np.zeros(6), np.zeros(6))
+
+
+class ScrewTrajectory:
+    """A turn by ``angle`` (rad) about the line through ``point`` along ``direction``,
+    starting at the pose ``start`` (8), by the cubic ``angle (3 s^2 - 2 s^3)``, ``s = t /
+    duration``, then held (or, with ``back_and_forth``, turned back and forth for ever)."""
+
+    __slots__ = ("_traj", "_args")
+
+    def __init__(self, point, direction, start, angle, duration, back_and_forth=False):
+        args = (
+            [float(x) for x in point],
+            [float(x) for x in direction],
+            [float(x) for x in start],
+            float(angle),
+            float(duration),
+            bool(back_and_forth),
+        )
+        self._traj = _udq.Trajectory(*args)
+        self._args = args
+
+    def sample(self, t: float) -> Desired:
+        """The desired pose, twist and acceleration at time ``t`` (s)."""
+        return Desired(*self._traj.sample(float(t)))
+
+    def __reduce__(self):
+        return (ScrewTrajectory, self._args)
+
+
+class ResolvedAcceleration:
+    """udq's resolved-acceleration controller on ``arm`` (a ``udq.Robot`` or ``udq.Chain``).
+
+    Parameters
+    ----------
+    arm : udq.Robot or udq.Chain
+        The controller keeps its own copy (same path: generated or generic).
+    law : "coupled" or "decoupled"
+        Eq 35 (translation and orientation errors as one screw) or eq 39.
+    kp, kv : float
+        The gains, scalar times identity as in the paper (default: the paper's 190, 6).
+    kp_orient, kv_orient : float, optional
+        For ``law="decoupled"``: separate orientation gains (``kp_orient = 2 kp`` matches
+        the coupled law's small-error stiffness).
+    redundancy : dict, optional
+        Null-space settings for arms with more than 6 joints: ``rest`` (posture; default the
+        middle of each joint's range), ``null_kp``, ``null_kd``, ``epsilon``, ``lambda_max``
+        (damped least squares), ``limit_kp``, ``limit_margin`` (joint-limit avoidance).
+    gravity_compensated : bool
+        The plant compensates gravity itself (as Baxter's firmware does): command
+        ``RNEA - g``.
+    """
+
+    __slots__ = ("_ctl", "_settings")
+
+    def __init__(
+        self,
+        arm,
+        law="coupled",
+        kp=190.0,
+        kv=6.0,
+        kp_orient=None,
+        kv_orient=None,
+        redundancy=None,
+        gravity_compensated=False,
+    ):
+        settings = dict(
+            arm=arm,
+            law=law,
+            kp=float(kp),
+            kv=float(kv),
+            kp_orient=None if kp_orient is None else float(kp_orient),
+            kv_orient=None if kv_orient is None else float(kv_orient),
+            redundancy=None if redundancy is None else dict(redundancy),
+            gravity_compensated=bool(gravity_compensated),
+        )
+        if "rest" in (settings["redundancy"] or {}):
+            settings["redundancy"]["rest"] = [float(x) for x in settings["redundancy"]["rest"]]
+        self._ctl = arm._arm.controller(
+            settings["law"],
+            settings["kp"],
+            settings["kv"],
+            settings["kp_orient"],
+            settings["kv_orient"],
+            settings["redundancy"],
+            settings["gravity_compensated"],
+        )
+        self._settings = settings
+
+    @property
+    def settings(self) -> dict:
+        """What the controller was made with."""
+        return dict(self._settings)
+
+    def tick(self, q, qd, desired, full=False):
+        """One control tick at the measured ``q``, ``qd`` (n each) towards ``desired`` (a
+        ``Desired``, or any ``(pose, twist, accel)``).
+
+        Returns the joint torques (n,), clipped to the effort limits; with ``full=True`` a
+        dict: ``tau``, ``tau_unclipped``, ``clipped`` (joints clipped), ``qdd`` (commanded
+        joint accelerations), ``accel`` (commanded task acceleration), ``pose`` and
+        ``twist`` (the measured task state), ``position_error`` (m) and
+        ``orientation_error`` (rad, Table 1's quantities), ``sigma_min`` and ``damping``.
+        """
+        pose, twist, accel = desired
+        return self._ctl.tick(
+            _vector(q), _vector(qd), _vector(pose), _vector(twist), _vector(accel), full
+        )
+
+    def __reduce__(self):
+        s = self._settings
+        return (
+            _rebuild_controller,
+            (s["arm"], s["law"], s["kp"], s["kv"], s["kp_orient"], s["kv_orient"],
+             s["redundancy"], s["gravity_compensated"]),
+        )
+
+
+def _rebuild_controller(*args):
+    return ResolvedAcceleration(*args)
+
+
+def _vector(x):
+    # one list of floats for the extension (numpy arrays, lists, tuples alike)
+    return np.asarray(x, dtype=np.float64).ravel().tolist()
