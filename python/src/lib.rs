@@ -18,6 +18,7 @@ mod control;
 mod convert;
 mod errors;
 mod table;
+mod track;
 
 /// The names of the robots generated into this build (`udq.robots()`).
 #[pyfunction]
@@ -43,5 +44,6 @@ fn _udq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm::registry_chain, m)?)?;
     m.add_function(wrap_pyfunction!(arm::chain_from_urdf_string, m)?)?;
     m.add_function(wrap_pyfunction!(table::functions, m)?)?;
+    m.add_function(wrap_pyfunction!(track::track_json, m)?)?;
     Ok(())
 }

@@ -36,7 +36,7 @@ from ._errors import (
     SingularError,
     UnknownRobotError,
 )
-from ._control import Desired, ResolvedAcceleration, ScrewTrajectory, at_rest
+from ._control import Desired, ResolvedAcceleration, ScrewTrajectory, at_rest, track
 from ._table import FUNCTIONS, make_method
 
 __all__ = [
@@ -50,6 +50,7 @@ __all__ = [
     "ScrewTrajectory",
     "Desired",
     "at_rest",
+    "track",
     "Error",
     "ModelError",
     "UnknownRobotError",

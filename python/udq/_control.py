@@ -9,6 +9,7 @@ settings."""
 
 from __future__ import annotations
 
+import json
 from collections import namedtuple
 
 import numpy as np
@@ -148,3 +149,20 @@ def _rebuild_controller(*args):
 def _vector(x):
     # one list of floats for the extension (numpy arrays, lists, tuples alike)
     return np.asarray(x, dtype=np.float64).ravel().tolist()
+
+
+def track(config=None, robot=None, ideal=False, dynamics="generated") -> dict:
+    """Runs an experiment file as ``udq track`` does and returns its table.
+
+    ``config`` is a TOML experiment file (``experiments/baxter_paper.toml`` is the paper's;
+    ``None``: the bundled experiment of ``robot``, default ``"baxter_right"``); ``ideal``
+    replaces its plant by the ideal one; ``dynamics`` is ``"generated"`` or ``"generic"``.
+    Returns a dict: ``robot``, ``dynamics``, ``ideal_plant``, ``control_rate``,
+    ``transient`` and ``columns``, a list (in the table's order) of dicts with ``key``
+    (``coupled``, ``decoupled_same``, ...), ``title``, ``law``, the gains and ``summary``:
+    ``rmse_orient_rad``, ``std_orient_rad``, ``rmse_pos_m``, ``std_pos_m``, the maxima,
+    ``rms_torque_nm``, ``clipped_fraction`` (share of ticks with a clipped joint), tick
+    times and limit violations, over ``t >= transient``."""
+    return json.loads(
+        _udq.track_json(None if config is None else str(config), robot, bool(ideal), dynamics)
+    )

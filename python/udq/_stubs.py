@@ -66,6 +66,12 @@ class Desired(Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64
     accel: NDArray[np.float64]
 
 def at_rest(pose: ArrayLike) -> Desired: ...
+def track(
+    config: Union[str, PathLike, None] = None,
+    robot: Union[str, None] = None,
+    ideal: bool = False,
+    dynamics: str = "generated",
+) -> dict[str, Any]: ...
 
 class ScrewTrajectory:
     def __init__(

@@ -1,0 +1,85 @@
+//! `udq.track(...)`: an experiment file run as `udq track` runs it (the same setup, the
+//! same columns, the same simulator), its table returned to Python.
+
+use crate::errors::raise;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use udq::experiment::{self, Path as DynPath};
+use udq::track;
+
+/// Runs the experiment `config` (a TOML file; `None`: the bundled experiment of `robot`)
+/// on the robot it names (or `robot`), with the ideal plant if `ideal`, on the
+/// `dynamics` path; returns JSON text: the robot, the settings and, per column of the
+/// table, its key, title, law, gains and Table-1 statistics. The simulation runs
+/// without the GIL.
+#[pyfunction]
+#[pyo3(signature = (config=None, robot=None, ideal=false, dynamics="generated"))]
+pub fn track_json(
+    py: Python<'_>,
+    config: Option<PathBuf>,
+    robot: Option<String>,
+    ideal: bool,
+    dynamics: &str,
+) -> PyResult<String> {
+    let error = |m: String| raise(py, "Error", m, &[]);
+    let path = match dynamics {
+        "generated" => DynPath::Generated,
+        "generic" => DynPath::Generic,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "dynamics must be \"generated\" or \"generic\", got {other:?}"
+            )))
+        }
+    };
+    let mut cfg = match &config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| error(format!("cannot read {}: {e}", p.display())))?;
+            experiment::parse_config(&text, &p.display().to_string()).map_err(error)?
+        }
+        None => experiment::default_config_for(robot.as_deref().unwrap_or("baxter_right"))
+            .map_err(error)?,
+    };
+    let robot = match (robot, &cfg.robot) {
+        (Some(r), Some(c)) if &r != c => {
+            return Err(error(format!("the experiment is written for {c}, not {r}")))
+        }
+        (Some(r), _) => r,
+        (None, Some(c)) => c.clone(),
+        (None, None) => "baxter_right".to_string(),
+    };
+    if ideal {
+        cfg.plant = udq::runtime::sim::PlantConfig::ideal();
+    }
+    let (_, model) = udq::generated_robot(&robot).map_err(error)?;
+    let setup = experiment::setup(&robot, model, cfg).map_err(error)?;
+    let tuned = track::find_tune_cache(&track::tune_cache_path(&robot), &robot).map_err(error)?;
+    let cols = track::columns(&setup.config, tuned.as_ref().map(|(c, _)| c));
+    let logs = py
+        .detach(|| track::run_columns(&setup, &cols, path, None))
+        .map_err(error)?;
+    let columns: Vec<serde_json::Value> = cols
+        .iter()
+        .zip(&logs)
+        .map(|(c, log)| {
+            let (kp, kv) = c.law.gains();
+            let (kp_orient, kv_orient) = c.law.orientation_gains();
+            serde_json::json!({
+                "key": c.key,
+                "title": c.title,
+                "law": c.law.name(),
+                "kp": kp, "kv": kv, "kp_orient": kp_orient, "kv_orient": kv_orient,
+                "summary": log.summary(),
+            })
+        })
+        .collect();
+    let out = serde_json::json!({
+        "robot": robot,
+        "dynamics": dynamics,
+        "ideal_plant": setup.config.plant.is_ideal(),
+        "control_rate": setup.config.control_rate,
+        "transient": setup.config.transient,
+        "columns": columns,
+    });
+    serde_json::to_string(&out).map_err(|e| error(e.to_string()))
+}
