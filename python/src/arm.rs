@@ -30,6 +30,7 @@ trait Held: Send {
         law: TaskLaw,
         redundancy: Redundancy,
         gravity_compensated: bool,
+        lookahead: f64,
     ) -> Result<Box<dyn Ctl>, ControlError>;
 }
 
@@ -53,8 +54,9 @@ impl<K: Kinodynamics + Clone + Send + 'static> Held for Typed<K> {
         law: TaskLaw,
         redundancy: Redundancy,
         gravity_compensated: bool,
+        lookahead: f64,
     ) -> Result<Box<dyn Ctl>, ControlError> {
-        control::make(&self.0, law, redundancy, gravity_compensated)
+        control::make(&self.0, law, redundancy, gravity_compensated, lookahead)
     }
 }
 
@@ -271,8 +273,9 @@ impl Arm {
     /// A resolved-acceleration controller on a copy of this arm: `law` `"coupled"`
     /// (eq 35) or `"decoupled"` (eq 39; `kp_orient` / `kv_orient` give its orientation
     /// its own gains), torque law eq 2, redundancy settings from a dict (the rest
-    /// posture defaults to the middle of the joint ranges, 0 for continuous joints).
-    #[pyo3(signature = (law, kp, kv, kp_orient=None, kv_orient=None, redundancy=None, gravity_compensated=false))]
+    /// posture defaults to the middle of the joint ranges, 0 for continuous joints),
+    /// the torque evaluated `lookahead` seconds ahead (sample-and-hold compensation).
+    #[pyo3(signature = (law, kp, kv, kp_orient=None, kv_orient=None, redundancy=None, gravity_compensated=false, lookahead=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn controller(
         &self,
@@ -284,6 +287,7 @@ impl Arm {
         kv_orient: Option<f64>,
         redundancy: Option<&Bound<'_, PyDict>>,
         gravity_compensated: bool,
+        lookahead: f64,
     ) -> PyResult<Controller> {
         let law = control::task_law(law, kp, kv, kp_orient, kv_orient)?;
         let rest = self
@@ -300,7 +304,7 @@ impl Arm {
         let redundancy = control::redundancy(redundancy, rest)?;
         let ctl = self
             .lock()
-            .controller(law, redundancy, gravity_compensated)
+            .controller(law, redundancy, gravity_compensated, lookahead)
             .map_err(|e| control_error(py, &e))?;
         Ok(Controller::new(ctl))
     }

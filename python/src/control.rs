@@ -47,9 +47,11 @@ pub fn make<K: Kinodynamics + Clone + Send + 'static>(
     law: TaskLaw,
     redundancy: Redundancy,
     gravity_compensated: bool,
+    lookahead: f64,
 ) -> Result<Box<dyn Ctl>, ControlError> {
     let mut c = ResolvedAcceleration::new(kd.clone(), law, redundancy)?;
     c.set_gravity_compensated(gravity_compensated);
+    c.set_lookahead(lookahead)?;
     Ok(Box::new(c))
 }
 

@@ -117,3 +117,17 @@ def test_controller_and_trajectory_pickle():
     a = ctl.tick(case["q"], case["qd"], traj.sample(case["t"]))
     b = ctl2.tick(case["q"], case["qd"], traj2.sample(case["t"]))
     assert a.tobytes() == b.tobytes()
+
+
+def test_lookahead_evaluates_the_torque_at_the_predicted_state():
+    arm = udq.Robot("baxter_right")
+    h = 0.0025
+    ctl = udq.ResolvedAcceleration(arm, lookahead=h)
+    case = TICKS["cases"][0]
+    q, qd = np.array(case["q"]), np.array(case["qd"])
+    out = ctl.tick(q, qd, trajectory().sample(case["t"]), full=True)
+    qdd = out["qdd"]
+    want = arm.rnea(q + qd * h + 0.5 * qdd * h * h, qd + qdd * h, qdd)
+    np.testing.assert_allclose(out["tau_unclipped"], want, atol=1e-9)
+    with pytest.raises(ValueError, match="lookahead = -1 must be non-negative"):
+        udq.ResolvedAcceleration(arm, lookahead=-1)

@@ -436,6 +436,7 @@ class ResolvedAcceleration:
         kv_orient: Union[float, None] = None,
         redundancy: Union[dict[str, Any], None] = None,
         gravity_compensated: bool = False,
+        lookahead: float = 0.0,
     ) -> None: ...
     @property
     def settings(self) -> dict[str, Any]: ...

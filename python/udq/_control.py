@@ -75,6 +75,10 @@ class ResolvedAcceleration:
     gravity_compensated : bool
         The plant compensates gravity itself (as Baxter's firmware does): command
         ``RNEA - g``.
+    lookahead : float
+        Sample-and-hold compensation (s): the torque, held until the next tick, is
+        evaluated at the state predicted this far ahead (``udq track`` uses half the
+        control period); 0 evaluates it at the measured state.
     """
 
     __slots__ = ("_ctl", "_settings")
@@ -89,6 +93,7 @@ class ResolvedAcceleration:
         kv_orient=None,
         redundancy=None,
         gravity_compensated=False,
+        lookahead=0.0,
     ):
         settings = dict(
             arm=arm,
@@ -99,6 +104,7 @@ class ResolvedAcceleration:
             kv_orient=None if kv_orient is None else float(kv_orient),
             redundancy=None if redundancy is None else dict(redundancy),
             gravity_compensated=bool(gravity_compensated),
+            lookahead=float(lookahead),
         )
         if "rest" in (settings["redundancy"] or {}):
             settings["redundancy"]["rest"] = [float(x) for x in settings["redundancy"]["rest"]]
@@ -110,6 +116,7 @@ class ResolvedAcceleration:
             settings["kv_orient"],
             settings["redundancy"],
             settings["gravity_compensated"],
+            settings["lookahead"],
         )
         self._settings = settings
 
@@ -138,7 +145,7 @@ class ResolvedAcceleration:
         return (
             _rebuild_controller,
             (s["arm"], s["law"], s["kp"], s["kv"], s["kp_orient"], s["kv_orient"],
-             s["redundancy"], s["gravity_compensated"]),
+             s["redundancy"], s["gravity_compensated"], s["lookahead"]),
         )
 
 
