@@ -2,7 +2,7 @@
 //! table on it, for one state or a batch.
 
 use crate::control::{self, control_error, Controller, Ctl};
-use crate::convert::{alloc_dims, float64, returned, states};
+use crate::convert::{batch_dims, float64, returned, single_output, states};
 use crate::errors::{batch_error, eval_error, raise};
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use udq_runtime::batch::{eval_batch, BatchError, BatchOptions, MAX_ARGS};
 use udq_runtime::control::{ControlError, Redundancy, TaskLaw};
 use udq_runtime::registry::RobotFn;
-use udq_runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
+use udq_runtime::{FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
 /// An arm of either path behind one object-safe face, keeping the batch path's static
 /// dispatch (generated robots' lane kernels) inside.
@@ -211,62 +211,22 @@ impl Arm {
             ))
         })?;
         let n = self.dof;
-        let arrays: Vec<PyReadonlyArrayDyn<'py, f64>> = inputs
-            .iter()
-            .map(|x| float64(&x))
-            .collect::<PyResult<_>>()?;
-        let names: Vec<&str> = spec.inputs.iter().map(|k| k.name()).collect();
-        let shapes: Vec<&[usize]> = arrays.iter().map(|a| a.shape()).collect();
-        let batch = states(name, &names, &shapes, n)?;
-        let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = spec
-            .outputs
-            .iter()
-            .map(|o| PyArrayDyn::<f64>::zeros(py, alloc_dims(o.shape, n, batch), false))
-            .collect();
-        let mut ins: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
-        for (slot, a) in ins.iter_mut().zip(&arrays) {
-            *slot = a.as_slice()?;
+        let ni = spec.inputs.len();
+        let mut arrays: [Option<Bound<'py, PyArrayDyn<f64>>>; MAX_ARGS] = [None, None, None];
+        for (slot, x) in arrays.iter_mut().zip(inputs.iter()) {
+            *slot = Some(float64(&x)?);
         }
-        let ins = &ins[..arrays.len()];
-        let mut slots: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
-        for (slot, a) in slots.iter_mut().zip(&outs) {
-            // SAFETY: each array was made just above and is not yet shared with Python
-            *slot = unsafe { a.as_slice_mut()? };
+        let arrays: Vec<&Bound<'py, PyArrayDyn<f64>>> = arrays[..ni].iter().flatten().collect();
+        let mut names: [&str; MAX_ARGS] = [""; MAX_ARGS];
+        let mut shapes: [&[usize]; MAX_ARGS] = [&[]; MAX_ARGS];
+        for (k, a) in arrays.iter().enumerate() {
+            names[k] = spec.inputs[k].name();
+            shapes[k] = a.shape();
         }
-        let slots = &mut slots[..outs.len()];
-        let result = |outs: &[Bound<'py, PyArrayDyn<f64>>]| -> PyResult<Bound<'py, PyAny>> {
-            let mut made = Vec::with_capacity(outs.len());
-            for (o, a) in spec.outputs.iter().zip(outs) {
-                made.push(returned(o.shape, a.clone())?);
-            }
-            if made.len() == 1 {
-                Ok(made.remove(0))
-            } else {
-                Ok(PyTuple::new(py, made)?.into_any())
-            }
-        };
         let f = spec.id;
-        match batch {
-            None => {
-                let r: Result<(), EvalError> = self.lock().kd().eval(f, ins, slots);
-                r.map_err(|e| eval_error(py, name, &e))?;
-                result(&outs)
-            }
-            Some(_) => {
-                let opts = BatchOptions::threads(threads);
-                let inner = &self.inner;
-                let r = py.detach(|| {
-                    let mut held = inner.lock().unwrap_or_else(|e| e.into_inner());
-                    held.batch(f, ins, slots, &opts)
-                });
-                match r {
-                    Ok(()) => result(&outs),
-                    Err(e) => {
-                        let partial = result(&outs)?;
-                        Err(batch_error(py, name, &e, partial))
-                    }
-                }
-            }
+        match states(name, &names[..ni], &shapes[..ni], n)? {
+            None => self.eval_single(py, spec, &arrays),
+            Some(count) => self.eval_batch(py, spec, f, &arrays, count, threads),
         }
     }
 
@@ -315,6 +275,94 @@ impl Arm {
 }
 
 impl Arm {
+    /// One state, with the GIL held throughout: no Python code runs until it returns, so
+    /// the inputs are read in place.
+    fn eval_single<'py>(
+        &self,
+        py: Python<'py>,
+        spec: &'static udq_runtime::Function,
+        arrays: &[&Bound<'py, PyArrayDyn<f64>>],
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        let mut ins: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
+        for (slot, a) in ins.iter_mut().zip(arrays) {
+            // SAFETY: aligned and C-contiguous (float64 made sure); the GIL is held for
+            // the whole call, so nothing can write the array while it is read
+            *slot = unsafe { a.as_slice()? };
+        }
+        let mut outs: [Option<Bound<'py, PyAny>>; MAX_ARGS] = [None, None, None];
+        let mut slots: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
+        for (k, o) in spec.outputs.iter().enumerate() {
+            outs[k] = Some(single_output(py, o.shape, n));
+        }
+        for (slot, a) in slots.iter_mut().zip(outs.iter().flatten()) {
+            let a = a.cast::<PyArrayDyn<f64>>()?;
+            // SAFETY: made just above, not yet shared with Python
+            *slot = unsafe { a.as_slice_mut()? };
+        }
+        let no = spec.outputs.len();
+        self.lock()
+            .kd()
+            .eval(spec.id, &ins[..arrays.len()], &mut slots[..no])
+            .map_err(|e| eval_error(py, spec.name, &e))?;
+        let mut outs = outs.into_iter().flatten();
+        match no {
+            1 => Ok(outs.next().expect("one output")),
+            _ => Ok(PyTuple::new(py, outs.collect::<Vec<_>>())?.into_any()),
+        }
+    }
+
+    /// A batch of `count` states, without the GIL (the inputs are borrowed read-only
+    /// for the call, as rust-numpy tracks it).
+    fn eval_batch<'py>(
+        &self,
+        py: Python<'py>,
+        spec: &'static udq_runtime::Function,
+        f: FunctionId,
+        arrays: &[&Bound<'py, PyArrayDyn<f64>>],
+        count: usize,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        let readonly: Vec<PyReadonlyArrayDyn<'py, f64>> =
+            arrays.iter().map(|a| a.readonly()).collect();
+        let outs: Vec<Bound<'py, PyArrayDyn<f64>>> = spec
+            .outputs
+            .iter()
+            .map(|o| PyArrayDyn::<f64>::zeros(py, batch_dims(o.shape, n, count), false))
+            .collect();
+        let mut ins: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
+        for (slot, a) in ins.iter_mut().zip(&readonly) {
+            *slot = a.as_slice()?;
+        }
+        let ins = &ins[..readonly.len()];
+        let mut slots: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
+        for (slot, a) in slots.iter_mut().zip(&outs) {
+            // SAFETY: each array was made just above and is not yet shared with Python
+            *slot = unsafe { a.as_slice_mut()? };
+        }
+        let slots = &mut slots[..outs.len()];
+        let opts = BatchOptions::threads(threads);
+        let inner = &self.inner;
+        let r = py.detach(|| {
+            let mut held = inner.lock().unwrap_or_else(|e| e.into_inner());
+            held.batch(f, ins, slots, &opts)
+        });
+        let mut made = Vec::with_capacity(outs.len());
+        for (o, a) in spec.outputs.iter().zip(outs) {
+            made.push(returned(o.shape, a)?);
+        }
+        let result = if made.len() == 1 {
+            made.remove(0)
+        } else {
+            PyTuple::new(py, made)?.into_any()
+        };
+        match r {
+            Ok(()) => Ok(result),
+            Err(e) => Err(batch_error(py, spec.name, &e, result)),
+        }
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, Box<dyn Held>> {
         // a panic inside a call cannot leave the arm half-updated: its state is its model
         self.inner.lock().unwrap_or_else(|e| e.into_inner())

@@ -2,21 +2,19 @@
 //! `numpy.require`), their shapes checked against the function and the arm,
 //! outputs allocated in the shapes the table gives.
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use udq_runtime::Shape;
 
-/// `x` as an aligned C-contiguous float64 array: itself when it is one, else a converted
-/// copy (`numpy.require(x, float64, "CA")`, so a list or a 0-d value keeps its shape, and
-/// a misaligned buffer, such as one unpickled from a byte stream, is realigned).
-pub fn float64<'py>(x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+/// `x` as an aligned C-contiguous float64 array: itself when it is one (no copy, no
+/// borrow bookkeeping: the fast path of a single call), else a converted copy
+/// (`numpy.require(x, float64, "CA")`, so a list or a 0-d value keeps its shape, and a
+/// misaligned buffer, such as one unpickled from a byte stream, is realigned).
+pub fn float64<'py>(x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = x.cast::<PyArrayDyn<f64>>() {
-        if a.is_c_contiguous() {
-            let ro = a.readonly();
-            if ro.as_slice().is_ok() {
-                return Ok(ro);
-            }
+        if a.is_c_contiguous() && a.is_aligned() {
+            return Ok(a.clone());
         }
     }
     let py = x.py();
@@ -24,7 +22,7 @@ pub fn float64<'py>(x: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArrayDyn<'py, f
     let converted = np
         .getattr("require")?
         .call1((x, np.getattr("float64")?, "CA"))?;
-    Ok(converted.cast_into::<PyArrayDyn<f64>>()?.readonly())
+    Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
 }
 
 /// A shape as Python prints it: `(7,)`, `(3, 7)`.
@@ -81,11 +79,24 @@ pub fn states(
     Ok(batch.flatten())
 }
 
-/// The dimensions an output is allocated with, batch dimension first. A Jacobian is
-/// stored as the runtime writes it (column `i` at `[6 i ..6 i + 6]`), i.e. `(n, 6)` in
-/// C order, and returned transposed, `(6, n)` (Fortran order, as Pinocchio's are).
-pub fn alloc_dims(shape: Shape, n: usize, batch: Option<usize>) -> Vec<usize> {
-    let mut dims: Vec<usize> = batch.into_iter().collect();
+/// A new zeroed output array for one state: `(8,)`, `(6,)`, `(n,)`, `(n, n)`, or a
+/// Jacobian `(6, n)` in Fortran order, whose memory is the runtime's layout (column `i`
+/// at `[6 i .. 6 i + 6]`), as Pinocchio's are.
+pub fn single_output(py: Python<'_>, shape: Shape, n: usize) -> Bound<'_, PyAny> {
+    match shape {
+        Shape::Pose => PyArray1::<f64>::zeros(py, 8, false).into_any(),
+        Shape::Twist => PyArray1::<f64>::zeros(py, 6, false).into_any(),
+        Shape::Joints => PyArray1::<f64>::zeros(py, n, false).into_any(),
+        Shape::Jacobian => PyArray2::<f64>::zeros(py, [6, n], true).into_any(),
+        Shape::JointMatrix => PyArray2::<f64>::zeros(py, [n, n], false).into_any(),
+    }
+}
+
+/// The dimensions a batch output is allocated with, `(N, ...)`. A Jacobian is stored as
+/// the runtime writes it, `(N, n, 6)` in C order, and returned with its last two axes
+/// swapped, `(N, 6, n)` ([`returned`]).
+pub fn batch_dims(shape: Shape, n: usize, states: usize) -> Vec<usize> {
+    let mut dims = vec![states];
     match shape {
         Shape::Pose => dims.push(8),
         Shape::Twist => dims.push(6),
@@ -96,8 +107,12 @@ pub fn alloc_dims(shape: Shape, n: usize, batch: Option<usize>) -> Vec<usize> {
     dims
 }
 
-/// The array as returned: a Jacobian's last two axes swapped (a view), others as they are.
-pub fn returned<'py>(shape: Shape, a: Bound<'py, PyArrayDyn<f64>>) -> PyResult<Bound<'py, PyAny>> {
+/// A batch output as returned: a Jacobian's last two axes swapped (a view), others as
+/// they are.
+pub fn returned<'py>(
+    shape: Shape,
+    a: Bound<'py, PyArrayDyn<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
     match shape {
         Shape::Jacobian => a.call_method1("swapaxes", (-1, -2)),
         _ => Ok(a.into_any()),
