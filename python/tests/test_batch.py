@@ -108,3 +108,32 @@ def test_misaligned_and_read_only_buffers_are_taken(baxter):
     frozen = s["qd"].copy()
     frozen.flags.writeable = False
     np.testing.assert_array_equal(baxter.rnea(odd, frozen, s["qdd"]), want)
+
+
+def test_a_batch_releases_the_gil(baxter):
+    # another Python thread keeps running while a long batch is computed: the main
+    # thread's loop iterations fill the middle half of the batch's span. (Were the GIL
+    # held, the main thread could run only at the edges, within one switch interval,
+    # 5 ms, of the call's start or end.)
+    import sys
+    import threading
+    import time
+
+    s = random_states(baxter, 400_000, seed=10)
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        baxter.aba(s["q"], s["qd"], s["tau"])
+        span["end"] = time.perf_counter()
+
+    t = threading.Thread(target=work)
+    ticks = []
+    t.start()
+    while t.is_alive():
+        ticks.append(time.perf_counter())
+    t.join()
+    a, b = span["start"], span["end"]
+    assert b - a > 4 * sys.getswitchinterval(), b - a
+    middle = [x for x in ticks if a + (b - a) / 4 < x < b - (b - a) / 4]
+    assert len(middle) > 1000, (len(middle), b - a)
