@@ -109,10 +109,7 @@ pub fn batch_dims(shape: Shape, n: usize, states: usize) -> Vec<usize> {
 
 /// A batch output as returned: a Jacobian's last two axes swapped (a view), others as
 /// they are.
-pub fn returned<'py>(
-    shape: Shape,
-    a: Bound<'py, PyArrayDyn<f64>>,
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn returned<'py>(shape: Shape, a: Bound<'py, PyArrayDyn<f64>>) -> PyResult<Bound<'py, PyAny>> {
     match shape {
         Shape::Jacobian => a.call_method1("swapaxes", (-1, -2)),
         _ => Ok(a.into_any()),
