@@ -336,3 +336,36 @@ fn eval_functions_and_threads() {
         "{e}"
     );
 }
+
+/// The README's minimal cases file runs as the README says: only `q`, `--functions
+/// fk,jacobian`, and the case comes back with the pose and the Jacobian.
+#[test]
+fn readme_minimal_cases_file() {
+    let readme = std::fs::read_to_string(common::repo().join("README.md")).unwrap();
+    let echo = readme
+        .lines()
+        .find(|l| l.starts_with("echo '{\"cases\""))
+        .expect("the README shows a minimal cases file");
+    let json = echo.split('\'').nth(1).unwrap();
+    let command = readme
+        .lines()
+        .find(|l| l.starts_with("cargo run --release -- eval"))
+        .expect("and the command that reads it");
+    let args: Vec<&str> = command
+        .trim_start_matches("cargo run --release -- ")
+        .split_whitespace()
+        .collect();
+    let dir = std::env::temp_dir().join(format!("udq-readme-cases-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("q.json"), json).unwrap();
+    let o = udq().args(&args).current_dir(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let case = out["cases"][0].as_object().unwrap();
+    for key in ["pose_udq", "pose_matrix", "jacobian"] {
+        assert!(case.contains_key(key), "{key} missing: {:?}", case.keys());
+    }
+    assert_eq!(case["jacobian"].as_array().unwrap().len(), 6);
+    assert!(String::from_utf8_lossy(&o.stderr).starts_with("udq eval:"));
+    std::fs::remove_dir_all(&dir).ok();
+}
