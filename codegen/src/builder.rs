@@ -14,7 +14,13 @@ use std::path::{Path, PathBuf};
 pub const LARGE_CHAIN_DOF: usize = 12;
 
 /// Why [`Builder::compile`] failed. Each variant names the robot and the file involved.
-#[derive(Debug, thiserror::Error)]
+///
+/// Its `Debug` is its message (as `anyhow`'s is), so that the usual build script,
+/// `fn main() -> Result<(), Box<dyn std::error::Error>>` with `.compile()?`, fails with one
+/// readable line, `Error: robot 'ur5' (urdf/ur5.urdf): the tip link 'tool_0' is not
+/// defined in the URDF`, and not a dump of the variant's fields. Match on the variants
+/// for the structure.
+#[derive(thiserror::Error)]
 pub enum BuildError {
     #[error("{var} is not set (run the builder from a build script, or set .out_dir(..))")]
     Env { var: &'static str },
@@ -44,6 +50,12 @@ pub enum BuildError {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl std::fmt::Debug for BuildError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(self, f)
+    }
 }
 
 /// One module the builder wrote (or would write).

@@ -149,6 +149,24 @@ fn builder_errors_name_the_robot_and_the_problem() {
         .unwrap_err();
     assert!(matches!(e, udq_codegen::BuildError::Model { .. }), "{e}");
     assert!(e.to_string().contains("nowhere"), "{e}");
+    // what a build script's `fn main() -> Result<(), Box<dyn Error>>` prints on `?`: the
+    // message on one line, not the variant's fields
+    let message = e.to_string();
+    let boxed: Box<dyn std::error::Error> = Box::new(e);
+    let printed = format!("Error: {boxed:?}");
+    assert_eq!(printed, format!("Error: {message}"));
+    assert!(
+        printed.starts_with("Error: robot 'two_link' ("),
+        "{printed}"
+    );
+    assert!(
+        printed.ends_with("two_link.urdf): the tip link 'nowhere' is not defined in the URDF"),
+        "{printed}"
+    );
+    assert!(
+        !printed.contains('\n') && !printed.contains('{'),
+        "{printed}"
+    );
     let e = udq_codegen::configure()
         .base_dir(data())
         .robot("two_link", "two_link.urdf", "base", "tool")
