@@ -285,7 +285,12 @@ struct TrackArgs {
     #[arg(long, value_delimiter = ',')]
     columns: Option<Vec<String>>,
     /// Start this far (m, "dx,dy,dz" in the base frame) off the trajectory.
-    #[arg(long, value_delimiter = ',', num_args = 3)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        value_name = "DX,DY,DZ"
+    )]
     start_offset: Option<Vec<f64>>,
     /// Start the robot on the trajectory (drop the experiment's robot start pose and start
     /// offset).
@@ -367,7 +372,17 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
         cfg.trajectory.robot_start_quaternion = None;
     }
     if let Some(o) = &a.start_offset {
-        cfg.trajectory.start_offset = Some([o[0], o[1], o[2]]);
+        let &[dx, dy, dz] = o.as_slice() else {
+            return Err(format!(
+                "--start-offset takes three numbers, dx,dy,dz (m), got {} ({})",
+                o.len(),
+                o.iter()
+                    .map(|v| v.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ));
+        };
+        cfg.trajectory.start_offset = Some([dx, dy, dz]);
         // an offset from the path replaces the experiment's own start pose
         cfg.trajectory.robot_start_position = None;
         cfg.trajectory.robot_start_quaternion = None;
@@ -534,7 +549,12 @@ fn run_track(a: &TrackArgs) -> Result<(), String> {
             .map_err(|e| format!("figures: {e}"))?;
     }
     println!(
-        "wrote CSV logs, table.json and figures to {}",
+        "wrote {} to {}",
+        if a.no_plots {
+            "CSV logs and table.json"
+        } else {
+            "CSV logs, table.json and figures"
+        },
         out.display()
     );
     Ok(())

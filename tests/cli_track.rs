@@ -276,6 +276,63 @@ fn ideal_track_on_the_generic_path() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `--start-offset` takes the documented `dx,dy,dz` (negative numbers too), and a wrong
+/// count is a clear error.
+#[test]
+fn start_offset_takes_dx_dy_dz() {
+    let dir = std::env::temp_dir().join(format!("udq-track-offset-{}", std::process::id()));
+    let json = dir.join("t.json");
+    let run = |offset: &str| {
+        udq()
+            .args(["track", "--ideal", "--no-plots", "--columns", "coupled"])
+            .args([
+                "--duration",
+                "1",
+                "--hold",
+                "0",
+                "--start-offset",
+                offset,
+                "--out",
+            ])
+            .arg(&dir)
+            .arg("--json")
+            .arg(&json)
+            .output()
+            .unwrap()
+    };
+    let o = run("0.02,-0.01,0");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // the first tick's position error is the offset's length
+    let csv = std::fs::read_to_string(dir.join("coupled.csv")).unwrap();
+    let mut lines = csv.lines();
+    let col = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "e_pos")
+        .unwrap();
+    let e0: f64 = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .nth(col)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((e0 - 0.02f64.hypot(0.01)).abs() < 1e-9, "{e0}");
+    // --no-plots writes no figures, and says so
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("wrote CSV logs and table.json to"), "{out}");
+    let o = run("0.1,0");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--start-offset takes three numbers, dx,dy,dz (m), got 2 (0.1,0)"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn track_errors_are_clear() {
     let o = udq().args(["track", "--robot", "atlas"]).output().unwrap();
