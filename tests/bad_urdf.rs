@@ -72,17 +72,38 @@ fn malformed_xml() {
 #[test]
 fn unknown_base_or_tip() {
     match err(&good(), "nope", "tool") {
-        ModelError::UnknownLink { role, link } => {
+        ModelError::UnknownLink { role, link, .. } => {
             assert_eq!((role, link.as_str()), ("base", "nope"))
         }
         e => panic!("{e}"),
     }
     match err(&good(), "base", "hand") {
-        ModelError::UnknownLink { role, link } => {
+        ModelError::UnknownLink { role, link, .. } => {
             assert_eq!((role, link.as_str()), ("tip", "hand"))
         }
         e => panic!("{e}"),
     }
+    // a near miss: "did you mean", and the list of links
+    let e = err(&good(), "base", "tol");
+    let message = e.to_string();
+    assert!(
+        message.starts_with(
+            "the tip link 'tol' is not defined in the URDF (did you mean 'tool'? its "
+        ),
+        "{message}"
+    );
+    if let ModelError::UnknownLink { links, .. } = &e {
+        assert!(links.iter().any(|l| l == "tool") && links.windows(2).all(|w| w[0] <= w[1]));
+        for l in links {
+            assert!(message.contains(l.as_str()), "{message}");
+        }
+    }
+    // far from every link: the list alone
+    let message = err(&good(), "base", "gripper_camera_optical_frame").to_string();
+    assert!(
+        !message.contains("did you mean") && message.contains("links: "),
+        "{message}"
+    );
 }
 
 #[test]
@@ -298,7 +319,7 @@ fn error_messages_name_the_problem() {
     let e = err(&good(), "base", "hand");
     assert_eq!(
         e.to_string(),
-        "the tip link 'hand' is not defined in the URDF"
+        "the tip link 'hand' is not defined in the URDF (its 4 links: base, l1, l2, tool)"
     );
 }
 

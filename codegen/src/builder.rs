@@ -18,7 +18,8 @@ pub const LARGE_CHAIN_DOF: usize = 12;
 /// Its `Debug` is its message (as `anyhow`'s is), so that the usual build script,
 /// `fn main() -> Result<(), Box<dyn std::error::Error>>` with `.compile()?`, fails with one
 /// readable line, `Error: robot 'ur5' (urdf/ur5.urdf): the tip link 'tool_0' is not
-/// defined in the URDF`, and not a dump of the variant's fields. Match on the variants
+/// defined in the URDF (did you mean 'tool0'? its 11 links: ...)`, and not a dump of the
+/// variant's fields. Match on the variants
 /// for the structure.
 #[derive(thiserror::Error)]
 pub enum BuildError {

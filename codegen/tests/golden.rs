@@ -160,7 +160,7 @@ fn builder_errors_name_the_robot_and_the_problem() {
         "{printed}"
     );
     assert!(
-        printed.ends_with("two_link.urdf): the tip link 'nowhere' is not defined in the URDF"),
+        printed.contains("two_link.urdf): the tip link 'nowhere' is not defined in the URDF ("),
         "{printed}"
     );
     assert!(

@@ -108,7 +108,7 @@ def test_bad_urdf_is_a_model_error_with_the_reader_error():
         udq.Chain.from_urdf_string("<robot name='x'><link", "a", "b")
     assert e.value.kind == "Parse"
     text = (ROBOTS / "ur5.urdf").read_text()
-    with pytest.raises(udq.ModelError, match="the tip link 'tool_0' is not defined") as e:
+    with pytest.raises(udq.ModelError, match="the tip link 'tool_0' is not defined in the URDF \\(did you mean 'tool0'\\? its") as e:
         udq.Chain.from_urdf_string(text, "base_link", "tool_0")
     assert e.value.kind == "UnknownLink"
     with pytest.raises(udq.ModelError, match=r"ur5\.urdf: .*'nowhere'") as e:

@@ -20,8 +20,13 @@ pub enum ModelError {
         limit: usize,
         line: usize,
     },
-    #[error("the {role} link '{link}' is not defined in the URDF")]
-    UnknownLink { role: &'static str, link: String },
+    /// `links`: the URDF's link names, sorted, for the message's "did you mean" and list.
+    #[error("the {role} link '{link}' is not defined in the URDF{}", link_hint(.link, .links))]
+    UnknownLink {
+        role: &'static str,
+        link: String,
+        links: Vec<String>,
+    },
     #[error(
         "joint '{joint}' refers to the {role} link '{link}', which is not defined in the URDF"
     )]
@@ -66,4 +71,47 @@ pub enum ModelError {
     },
     #[error("the path from '{base}' to '{tip}' has no movable joint")]
     NoMovableJoint { base: String, tip: String },
+}
+
+/// ` (did you mean 'X'? its links: a, b, ...)`: the closest link name by edit distance, if
+/// one is close (at most a third of the name's length, at least 2 edits allowed), and the
+/// first 20 link names.
+fn link_hint(link: &str, links: &[String]) -> String {
+    if links.is_empty() {
+        return " (it defines no links)".into();
+    }
+    let allowed = (link.chars().count() / 3).max(2);
+    let near = links
+        .iter()
+        .map(|l| (edit_distance(link, l), l))
+        .filter(|(d, _)| *d <= allowed)
+        .min();
+    let mut s = String::from(" (");
+    if let Some((_, l)) = near {
+        s += &format!("did you mean '{l}'? ");
+    }
+    let shown: Vec<&str> = links.iter().take(20).map(|l| l.as_str()).collect();
+    s += &format!("its {} links: {}", links.len(), shown.join(", "));
+    if links.len() > shown.len() {
+        s += ", ...";
+    }
+    s + ")"
+}
+
+/// Levenshtein distance over chars.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (diag + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(row[j + 1] + 1);
+            diag = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }

@@ -292,9 +292,12 @@ pub fn chain_from_robot_with(
     } = validate_tree(robot)?;
     for (role, name) in [("base", base), ("tip", tip)] {
         if !links.contains_key(name) {
+            let mut known: Vec<String> = links.keys().map(|l| l.to_string()).collect();
+            known.sort();
             return Err(ModelError::UnknownLink {
                 role,
                 link: name.to_string(),
+                links: known,
             });
         }
     }
