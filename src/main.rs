@@ -303,9 +303,10 @@ struct TrackArgs {
     /// Seed of the plant's model error and noise.
     #[arg(long)]
     seed: Option<u64>,
-    /// Tuning cache: `udq tune` writes it, the Decoupled-opt column of `udq track` reads
-    /// it [default: tuning/ROBOT.toml under the current directory; without that file,
-    /// track uses the cache compiled into udq, if it has one for the robot].
+    /// Tuning cache: `udq tune` writes it; `udq track` reads it for its tuned columns
+    /// (coupled_tuned, decoupled_tuned; Decoup_opt keeps the paper's gains) [default:
+    /// tuning/ROBOT.toml under the current directory; without that file, track uses the
+    /// cache compiled into udq, if it has one for the robot].
     #[arg(long = "cache", alias = "tuning", value_name = "FILE")]
     cache: Option<PathBuf>,
     /// Skip the figures.
