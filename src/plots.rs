@@ -137,7 +137,8 @@ fn svg(file: &Path, size: (u32, u32)) -> DrawingArea<SVGBackend<'_>, plotters::c
     SVGBackend::new(file, size).into_drawing_area()
 }
 
-/// Norms of all columns in two stacked panels, hardware first (underneath): the whole
+/// Norms of all columns in two stacked panels, hardware first (underneath), the first
+/// column last (on top, wider): the whole
 /// run on the left, `t >= transient` (the window of Table 1) on the right, where the
 /// start transient no longer sets the scale.
 #[allow(clippy::too_many_arguments)]
@@ -165,8 +166,15 @@ fn norm_figure(
                 ));
             }
         }
-        for (i, l) in logs.iter().enumerate() {
-            curves.push(time_curve(l.name.clone(), sim_style(i), l, sim[k]));
+        // the first column (coupled, the paper's main one) drawn last and wider, so that
+        // a column that coincides with it (decoupled_matched is within 0.06 degrees)
+        // cannot hide it
+        for i in (1..logs.len()).chain((!logs.is_empty()).then_some(0)) {
+            let style = match i {
+                0 => sim_style(0).stroke_width(2),
+                _ => sim_style(i),
+            };
+            curves.push(time_curve(logs[i].name.clone(), style, &logs[i], sim[k]));
         }
         panel(&grid[2 * k], titles[k].0, "t (s)", titles[k].1, &curves)?;
         let window: Vec<Curve> = curves

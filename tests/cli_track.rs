@@ -122,6 +122,26 @@ fn track_writes_table_json_csv_and_figures() {
     // units as the paper draws them
     let norms = std::fs::read_to_string(dir.join("error_norms.svg")).unwrap();
     assert!(norms.contains("\nmm\n") && norms.contains("\ndeg\n"));
+    // the coupled curve (the first column's colour, wider) is drawn last in each of the
+    // four panels, so that no coinciding column hides it: of the data curves (polylines
+    // of more than two points; legend marks have two), every sixth is it
+    let curves: Vec<&str> = norms
+        .split("<polyline")
+        .skip(1)
+        .filter(|p| {
+            let pts = p
+                .split("points=\"")
+                .nth(1)
+                .and_then(|r| r.split('"').next());
+            pts.is_some_and(|pts| pts.split_whitespace().count() > 2)
+        })
+        .collect();
+    let columns = 6;
+    assert_eq!(curves.len(), 4 * columns, "{} data curves", curves.len());
+    for (k, c) in curves.iter().enumerate() {
+        let coupled = c.contains("stroke=\"#1F77B4\" stroke-width=\"2\"");
+        assert_eq!(coupled, k % columns == columns - 1, "curve {k}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
