@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use udq_runtime::batch::{eval_batch, BatchError, BatchOptions, MAX_ARGS};
 use udq_runtime::control::{ControlError, Redundancy, TaskLaw};
 use udq_runtime::registry::RobotFn;
-use udq_runtime::{FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
+use udq_runtime::{FunctionId, GenericChain, JointKind, JointLimits, Kinodynamics, FUNCTIONS};
 
 /// An arm of either path behind one object-safe face, keeping the batch path's static
 /// dispatch (generated robots' lane kernels) inside.
@@ -76,9 +76,9 @@ pub struct Arm {
     dof: usize,
     path: &'static str,
     joint_names: Vec<String>,
-    joint_kinds: Vec<&'static str>,
-    /// `(lower, upper, velocity, effort)` per joint, as the URDF gives them.
-    limits: Vec<[f64; 4]>,
+    joint_kinds: Vec<JointKind>,
+    /// As the URDF gives them.
+    limits: Vec<JointLimits>,
 }
 
 impl Arm {
@@ -86,13 +86,8 @@ impl Arm {
         let kd = held.kd();
         let dof = kd.dof();
         let joint_names = (0..dof).map(|i| kd.joint_name(i).to_string()).collect();
-        let joint_kinds = (0..dof).map(|i| kd.joint_kind(i).as_str()).collect();
-        let limits = (0..dof)
-            .map(|i| {
-                let l = kd.joint_limits(i);
-                [l.lower, l.upper, l.velocity, l.effort]
-            })
-            .collect();
+        let joint_kinds = (0..dof).map(|i| kd.joint_kind(i)).collect();
+        let limits = (0..dof).map(|i| kd.joint_limits(i)).collect();
         let path = kd.path();
         Arm {
             inner: Mutex::new(held),
@@ -166,15 +161,16 @@ impl Arm {
     /// `"revolute"`, `"continuous"` or `"prismatic"` per joint.
     #[getter]
     fn joint_kinds(&self) -> Vec<&'static str> {
-        self.joint_kinds.clone()
+        self.joint_kinds.iter().map(|k| k.as_str()).collect()
     }
     /// `{lower, upper, velocity, effort}`, each a list of n floats.
     fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (k, key) in ["lower", "upper", "velocity", "effort"].iter().enumerate() {
-            let v: Vec<f64> = self.limits.iter().map(|l| l[k]).collect();
-            d.set_item(key, v)?;
-        }
+        let column = |f: fn(&JointLimits) -> f64| self.limits.iter().map(f).collect::<Vec<_>>();
+        d.set_item("lower", column(|l| l.lower))?;
+        d.set_item("upper", column(|l| l.upper))?;
+        d.set_item("velocity", column(|l| l.velocity))?;
+        d.set_item("effort", column(|l| l.effort))?;
         Ok(d)
     }
 
@@ -223,10 +219,9 @@ impl Arm {
             names[k] = spec.inputs[k].name();
             shapes[k] = a.shape();
         }
-        let f = spec.id;
         match states(name, &names[..ni], &shapes[..ni], n)? {
             None => self.eval_single(py, spec, &arrays),
-            Some(count) => self.eval_batch(py, spec, f, &arrays, count, threads),
+            Some(count) => self.eval_batch(py, spec, &arrays, count, threads),
         }
     }
 
@@ -254,12 +249,10 @@ impl Arm {
             .limits
             .iter()
             .zip(&self.joint_kinds)
-            .map(
-                |(l, kind)| match (*kind, l[0].is_finite() && l[1].is_finite()) {
-                    ("continuous", _) | (_, false) => 0.0,
-                    _ => 0.5 * (l[0] + l[1]),
-                },
-            )
+            .map(|(l, &kind)| match l.position_bounds(kind) {
+                (lo, hi) if lo.is_finite() && hi.is_finite() => 0.5 * (lo + hi),
+                _ => 0.0,
+            })
             .collect();
         let redundancy = control::redundancy(redundancy, rest)?;
         let ctl = self
@@ -305,11 +298,7 @@ impl Arm {
             .kd()
             .eval(spec.id, &ins[..arrays.len()], &mut slots[..no])
             .map_err(|e| eval_error(py, spec.name, &e))?;
-        let mut outs = outs.into_iter().flatten();
-        match no {
-            1 => Ok(outs.next().expect("one output")),
-            _ => Ok(PyTuple::new(py, outs.collect::<Vec<_>>())?.into_any()),
-        }
+        packed(py, outs.into_iter().flatten().collect())
     }
 
     /// A batch of `count` states, without the GIL (the inputs are borrowed read-only
@@ -318,7 +307,6 @@ impl Arm {
         &self,
         py: Python<'py>,
         spec: &'static udq_runtime::Function,
-        f: FunctionId,
         arrays: &[&Bound<'py, PyArrayDyn<f64>>],
         count: usize,
         threads: usize,
@@ -343,20 +331,14 @@ impl Arm {
         }
         let slots = &mut slots[..outs.len()];
         let opts = BatchOptions::threads(threads);
-        let inner = &self.inner;
-        let r = py.detach(|| {
-            let mut held = inner.lock().unwrap_or_else(|e| e.into_inner());
-            held.batch(f, ins, slots, &opts)
-        });
-        let mut made = Vec::with_capacity(outs.len());
-        for (o, a) in spec.outputs.iter().zip(outs) {
-            made.push(returned(o.shape, a)?);
-        }
-        let result = if made.len() == 1 {
-            made.remove(0)
-        } else {
-            PyTuple::new(py, made)?.into_any()
-        };
+        let r = py.detach(|| self.lock().batch(spec.id, ins, slots, &opts));
+        let made = spec
+            .outputs
+            .iter()
+            .zip(outs)
+            .map(|(o, a)| returned(o.shape, a))
+            .collect::<PyResult<_>>()?;
+        let result = packed(py, made)?;
         match r {
             Ok(()) => Ok(result),
             Err(e) => Err(batch_error(py, spec.name, &e, result)),
@@ -366,5 +348,15 @@ impl Arm {
     fn lock(&self) -> std::sync::MutexGuard<'_, Box<dyn Held>> {
         // a panic inside a call cannot leave the arm half-updated: its state is its model
         self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// A function's outputs as Python gets them: the array itself for one output, a tuple in
+/// table order for several.
+fn packed<'py>(py: Python<'py>, mut outs: Vec<Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    if outs.len() == 1 {
+        Ok(outs.remove(0))
+    } else {
+        Ok(PyTuple::new(py, outs)?.into_any())
     }
 }

@@ -144,15 +144,16 @@ pub fn unit_pose(py: Python<'_>, what: &str, v: Vec<f64>) -> PyResult<UnitDualQu
             &[],
         ));
     }
-    let norm = a[..4].iter().map(|x| x * x).sum::<f64>().sqrt();
-    let dot: f64 = (0..4).map(|i| a[i] * a[i + 4]).sum();
+    let x = DualQuat::from_array(a);
+    // |x|^2 = |r|^2 + eps 2 r.d
+    let nn = x.norm_squared();
+    let (norm, dot) = (nn.re.sqrt(), 0.5 * nn.du);
     if (norm - 1.0).abs() > 1e-6 || dot.abs() > 1e-6 {
         return Err(PyValueError::new_err(format!(
             "{what} is not a unit dual quaternion [rw, rx, ry, rz, dw, dx, dy, dz]: |r| = {norm}, r.d = {dot}"
         )));
     }
-    DualQuat::from_array(a)
-        .normalize()
+    x.normalize()
         .map_err(|_| PyValueError::new_err(format!("{what} is degenerate")))
 }
 

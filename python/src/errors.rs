@@ -32,22 +32,16 @@ pub fn raise(
     }
 }
 
-/// The exception class for an [`EvalError`].
-fn class_of(e: &EvalError) -> &'static str {
-    match e {
-        EvalError::NonFinite { .. } => "NonFiniteError",
-        EvalError::Singular { .. } | EvalError::Massless { .. } => "SingularError",
-        _ => "ValueError",
-    }
-}
-
 /// A single call's [`EvalError`]: `NonFiniteError` (naming the input and entry),
 /// `SingularError`, or `ValueError` for a wrong length.
 pub fn eval_error(py: Python<'_>, function: &str, e: &EvalError) -> PyErr {
     let message = format!("{function}: {e}");
-    match class_of(e) {
-        "ValueError" => PyValueError::new_err(message),
-        class => raise(py, class, message, &[]),
+    match e {
+        EvalError::NonFinite { .. } => raise(py, "NonFiniteError", message, &[]),
+        EvalError::Singular { .. } | EvalError::Massless { .. } => {
+            raise(py, "SingularError", message, &[])
+        }
+        _ => PyValueError::new_err(message),
     }
 }
 
@@ -75,19 +69,14 @@ pub fn batch_error<'py>(
                 Ok(l) => l,
                 Err(err) => return err,
             };
+            let Ok(states_count) = states.into_pyobject(py);
             raise(
                 py,
                 "BatchError",
                 format!("{function}: {e}"),
                 &[
                     ("failed", list.into_any()),
-                    (
-                        "states",
-                        states
-                            .into_pyobject(py)
-                            .map(|v| v.into_any())
-                            .unwrap_or_else(|_| py.None().into_bound(py)),
-                    ),
+                    ("states", states_count.into_any()),
                     ("result", result),
                 ],
             )
