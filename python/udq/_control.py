@@ -81,7 +81,7 @@ class ResolvedAcceleration:
         control period); 0 evaluates it at the measured state.
     """
 
-    __slots__ = ("_ctl", "_settings")
+    __slots__ = ("_arm", "_args", "_ctl")
 
     def __init__(
         self,
@@ -95,35 +95,28 @@ class ResolvedAcceleration:
         gravity_compensated=False,
         lookahead=0.0,
     ):
-        settings = dict(
-            arm=arm,
-            law=law,
-            kp=float(kp),
-            kv=float(kv),
-            kp_orient=None if kp_orient is None else float(kp_orient),
-            kv_orient=None if kv_orient is None else float(kv_orient),
-            redundancy=None if redundancy is None else dict(redundancy),
-            gravity_compensated=bool(gravity_compensated),
-            lookahead=float(lookahead),
+        if redundancy is not None:
+            redundancy = dict(redundancy)
+            if "rest" in redundancy:
+                redundancy["rest"] = [float(x) for x in redundancy["rest"]]
+        self._args = (
+            law,
+            float(kp),
+            float(kv),
+            None if kp_orient is None else float(kp_orient),
+            None if kv_orient is None else float(kv_orient),
+            redundancy,
+            bool(gravity_compensated),
+            float(lookahead),
         )
-        if "rest" in (settings["redundancy"] or {}):
-            settings["redundancy"]["rest"] = [float(x) for x in settings["redundancy"]["rest"]]
-        self._ctl = arm._arm.controller(
-            settings["law"],
-            settings["kp"],
-            settings["kv"],
-            settings["kp_orient"],
-            settings["kv_orient"],
-            settings["redundancy"],
-            settings["gravity_compensated"],
-            settings["lookahead"],
-        )
-        self._settings = settings
+        self._arm = arm
+        # the extension's controller takes the settings in this order
+        self._ctl = arm._arm.controller(*self._args)
 
     @property
     def settings(self) -> dict:
         """What the controller was made with."""
-        return dict(self._settings)
+        return dict(zip(_SETTINGS, (self._arm, *self._args)))
 
     def tick(self, q, qd, desired, full=False):
         """One control tick at the measured ``q``, ``qd`` (n each) towards ``desired`` (a
@@ -141,16 +134,12 @@ class ResolvedAcceleration:
         )
 
     def __reduce__(self):
-        s = self._settings
-        return (
-            _rebuild_controller,
-            (s["arm"], s["law"], s["kp"], s["kv"], s["kp_orient"], s["kv_orient"],
-             s["redundancy"], s["gravity_compensated"], s["lookahead"]),
-        )
+        return (ResolvedAcceleration, (self._arm, *self._args))
 
 
-def _rebuild_controller(*args):
-    return ResolvedAcceleration(*args)
+#: ResolvedAcceleration's settings, in the order of its parameters
+_SETTINGS = ("arm", "law", "kp", "kv", "kp_orient", "kv_orient", "redundancy",
+             "gravity_compensated", "lookahead")
 
 
 def _vector(x):
