@@ -162,6 +162,14 @@ pub fn parse_config(text: &str, origin: &str) -> Result<ExperimentConfig, String
     toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
 }
 
+/// Reads and parses the experiment file `path` (`udq track --config`, `udq.track` from
+/// Python); errors name the file.
+pub fn read_config(path: &std::path::Path) -> Result<ExperimentConfig, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_config(&text, &path.display().to_string())
+}
+
 /// The bundled experiment written for `robot`, if there is one: what `udq track` runs
 /// without `--config`.
 pub fn bundled_for(robot: &str) -> Result<Option<ExperimentConfig>, String> {

@@ -333,11 +333,7 @@ impl TrackArgs {
 
 fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig, String> {
     let mut cfg = match &a.config {
-        Some(p) => {
-            let t = std::fs::read_to_string(p)
-                .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-            udq::experiment::parse_config(&t, &p.display().to_string())?
-        }
+        Some(p) => udq::experiment::read_config(p)?,
         None => udq::experiment::default_config_for(&a.robot)?,
     };
     if let Some(p) = &a.plant {

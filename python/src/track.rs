@@ -32,22 +32,14 @@ pub fn track_json(
         }
     };
     let mut cfg = match &config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| error(format!("cannot read {}: {e}", p.display())))?;
-            experiment::parse_config(&text, &p.display().to_string()).map_err(error)?
-        }
+        Some(p) => experiment::read_config(p).map_err(error)?,
         None => experiment::default_config_for(robot.as_deref().unwrap_or("baxter_right"))
             .map_err(error)?,
     };
-    let robot = match (robot, &cfg.robot) {
-        (Some(r), Some(c)) if &r != c => {
-            return Err(error(format!("the experiment is written for {c}, not {r}")))
-        }
-        (Some(r), _) => r,
-        (None, Some(c)) => c.clone(),
-        (None, None) => "baxter_right".to_string(),
-    };
+    // an experiment written for another robot is refused by experiment::setup
+    let robot = robot
+        .or_else(|| cfg.robot.clone())
+        .unwrap_or_else(|| "baxter_right".to_string());
     if ideal {
         cfg.plant = udq::runtime::sim::PlantConfig::ideal();
     }

@@ -55,7 +55,7 @@ def test_track_errors(tmp_path):
     bad.write_text("control_rate = 'fast'\n")
     with pytest.raises(udq.Error, match="bad.toml"):
         udq.track(bad)
-    with pytest.raises(udq.Error, match="written for baxter_right, not panda"):
+    with pytest.raises(udq.Error, match="written for robot 'baxter_right', not 'panda'"):
         udq.track(PAPER, robot="panda")
     with pytest.raises(ValueError, match="dynamics must be"):
         udq.track(PAPER, dynamics="fast")
