@@ -11,27 +11,10 @@ use udq::runtime::kinematics::joint_transform;
 use udq::runtime::model::{chain_from_urdf_str, transform_to_udq};
 use udq::runtime::{GenericChain, Kinodynamics};
 
-/// A serial chain of `n` revolute joints with axes cycling through x, y, z and small
-/// offsets and rotated inertial frames.
-fn long_chain(n: usize) -> String {
-    let mut s = String::from("<robot name=\"long\">\n<link name=\"l0\"/>\n");
-    for i in 1..=n {
-        let _ = writeln!(
-            s,
-            r#"<link name="l{i}"><inertial><origin xyz="0.001 0 0.005" rpy="0.1 0.2 0.3"/><mass value="0.05"/><inertia ixx="2e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="4e-5"/></inertial></link>
-<joint name="j{i}" type="revolute"><parent link="l{p}"/><child link="l{i}"/><origin xyz="0 0.0005 0.01" rpy="0 0 0.01"/><axis xyz="{ax}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>"#,
-            p = i - 1,
-            ax = ["1 0 0", "0 1 0", "0 0 1"][i % 3],
-        );
-    }
-    s.push_str("</robot>\n");
-    s
-}
-
 #[test]
 fn a_2000_joint_chain_loads_and_evaluates() {
     let n = 2000;
-    let m = chain_from_urdf_str(&long_chain(n), "l0", &format!("l{n}")).unwrap();
+    let m = chain_from_urdf_str(&common::long_chain(n), "l0", &format!("l{n}")).unwrap();
     assert_eq!(m.dof(), n);
     let mut rng = common::Rng::new(7);
     let q: Vec<f64> = (0..n).map(|_| rng.uniform(-0.05, 0.05)).collect();

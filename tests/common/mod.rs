@@ -64,3 +64,21 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
 }
+
+/// A serial chain of `n` revolute joints with axes cycling through x, y, z and small
+/// offsets and rotated inertial frames.
+pub fn long_chain(n: usize) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("<robot name=\"long\">\n<link name=\"l0\"/>\n");
+    for i in 1..=n {
+        let _ = writeln!(
+            s,
+            r#"<link name="l{i}"><inertial><origin xyz="0.001 0 0.005" rpy="0.1 0.2 0.3"/><mass value="0.05"/><inertia ixx="2e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="4e-5"/></inertial></link>
+<joint name="j{i}" type="revolute"><parent link="l{p}"/><child link="l{i}"/><origin xyz="0 0.0005 0.01" rpy="0 0 0.01"/><axis xyz="{ax}"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>"#,
+            p = i - 1,
+            ax = ["1 0 0", "0 1 0", "0 0 1"][i % 3],
+        );
+    }
+    s.push_str("</robot>\n");
+    s
+}

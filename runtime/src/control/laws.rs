@@ -64,6 +64,18 @@ impl TaskLaw {
             TaskLaw::Decoupled { .. } | TaskLaw::DecoupledSeparate { .. } => "decoupled",
         }
     }
+    /// The feed-forward part of the command: the law at zero gains (the desired motion's
+    /// acceleration and the velocity product terms), so that
+    /// `acceleration = feedforward + feedback`.
+    pub fn feedforward(&self, cur: &TaskState, des: &Desired) -> Twist<f64> {
+        let zero = match *self {
+            TaskLaw::Coupled { .. } => TaskLaw::Coupled { kp: 0.0, kv: 0.0 },
+            TaskLaw::Decoupled { .. } | TaskLaw::DecoupledSeparate { .. } => {
+                TaskLaw::Decoupled { kp: 0.0, kv: 0.0 }
+            }
+        };
+        zero.acceleration(cur, des)
+    }
     /// Gains must be finite and non-negative.
     pub fn check(&self) -> Result<(), ControlError> {
         for (kp, kv) in [self.gains(), self.orientation_gains()] {

@@ -1,12 +1,14 @@
 //! Task-space control: the paper's trajectory, the coupled UDQ and decoupled laws, the
 //! resolved-acceleration torque law, inverse kinematics.
 
+pub mod bounded;
 pub mod dls;
 pub mod ik;
 pub mod laws;
 pub mod resolved;
 pub mod trajectory;
 
+pub use bounded::{BoundState, Keep, LimitBounds, TorqueBound};
 pub use dls::{DampedLeastSquares, DlsError, DlsInfo};
 pub use ik::solve_ik;
 pub use laws::{

@@ -8,6 +8,7 @@
 //! `ResolvedAcceleration<Box<dyn Kinodynamics + Send>>` serves callers that pick the
 //! implementation at run time.
 
+use super::bounded::{BoundState, BoundedSolver, Keep, TorqueBound};
 use super::dls::{DampedLeastSquares, DlsError};
 use super::laws::{TaskLaw, TaskState};
 use super::trajectory::Desired;
@@ -103,14 +104,19 @@ impl Redundancy {
 /// so that ticking allocates nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tick {
-    /// Torques sent to the joints (clipped to the effort limits).
+    /// Torques sent to the joints, within the effort limits: clipped, or from the
+    /// torque-bounded law ([`TorqueBound`]).
     pub tau: Vec<f64>,
-    /// Torques before clipping.
+    /// The unbounded law's torques (before clipping or bounding).
     pub tau_unclipped: Vec<f64>,
-    /// How many joints were clipped.
+    /// How many joints were clipped ([`TorqueBound::Clip`], or a bounded tick's
+    /// fallback; 0 when the bounded law acted).
     pub clipped: usize,
-    /// The commanded joint accelerations `qdd*`.
+    /// The commanded joint accelerations: `qdd*` of the unbounded law, or the bounded
+    /// law's solution.
     pub qdd: Vec<f64>,
+    /// What the torque bound did ([`BoundState::scale`] is 1 when it did nothing).
+    pub bound: BoundState,
     /// The commanded task acceleration.
     pub accel: Twist<f64>,
     /// The measured task state used.
@@ -136,6 +142,7 @@ impl Tick {
             tau_unclipped: vec![0.0; n],
             clipped: 0,
             qdd: vec![0.0; n],
+            bound: BoundState::default(),
             accel: Twist::zero(),
             state: TaskState {
                 pose: UnitDualQuat::identity(),
@@ -181,6 +188,9 @@ pub struct ResolvedAcceleration<K> {
     /// The plant compensates gravity itself: command `RNEA - g`.
     gravity_compensated: bool,
     gravity: Vec<f64>,
+    torque_bound: TorqueBound,
+    /// The bounded law's solver, made when the law is first asked for.
+    bounded: Option<Box<BoundedSolver>>,
 }
 
 #[inline(always)]
@@ -220,7 +230,52 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             qdd_0: vec![0.0; n],
             gravity_compensated: false,
             gravity: vec![0.0; n],
+            torque_bound: TorqueBound::Clip,
+            bounded: None,
         })
+    }
+
+    /// How the torques are kept within the effort limits: clipped (the default) or by
+    /// the torque-bounded law ([`super::bounded`]; at most
+    /// [`super::bounded::MAX_BOUNDED_JOINTS`] joints).
+    pub fn set_torque_bound(&mut self, bound: TorqueBound) -> Result<(), ControlError> {
+        bound.check(self.dof())?;
+        if matches!(bound, TorqueBound::Bounded { .. }) && self.bounded.is_none() {
+            self.bounded = Some(Box::new(BoundedSolver::new(self.dof())));
+        }
+        self.torque_bound = bound;
+        Ok(())
+    }
+    pub fn torque_bound(&self) -> TorqueBound {
+        self.torque_bound
+    }
+    /// The bounded law's solver (its warm start can be turned off), once
+    /// [`Self::set_torque_bound`] has asked for the law.
+    pub fn bounded_solver(&mut self) -> Option<&mut BoundedSolver> {
+        self.bounded.as_deref_mut()
+    }
+
+    /// Replaces the effort limits (one per joint, positive; infinity for none). They
+    /// start as the URDF's.
+    pub fn set_effort_limits(&mut self, limits: &[f64]) -> Result<(), ControlError> {
+        if limits.len() != self.dof() {
+            return Err(ControlError::Invalid(format!(
+                "{} effort limits for {} joints",
+                limits.len(),
+                self.dof()
+            )));
+        }
+        if let Some((i, e)) = limits
+            .iter()
+            .enumerate()
+            .find(|(_, e)| e.is_nan() || **e <= 0.0)
+        {
+            return Err(ControlError::Invalid(format!(
+                "effort limit {i} = {e} must be positive"
+            )));
+        }
+        self.effort.copy_from_slice(limits);
+        Ok(())
     }
 
     /// Whether the plant compensates gravity itself (as Baxter's firmware does): the
@@ -408,6 +463,45 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         {
             *u = *t;
             clipped += usize::from(t.abs() > e);
+        }
+        out.bound = BoundState::default();
+        if let (TorqueBound::Bounded { keep, limits }, Some(solver)) =
+            (self.torque_bound, self.bounded.as_deref_mut())
+        {
+            let mut outside = clipped > 0;
+            if let Some(lb) = limits {
+                for i in 0..n {
+                    let lim = self.kd.joint_limits(i);
+                    solver.acc[i] = lb.interval(q[i], qd[i], self.position_limits[i], lim.velocity);
+                    let (lo, hi) = solver.acc[i];
+                    outside |= out.qdd[i] < lo || out.qdd[i] > hi;
+                }
+            }
+            if outside {
+                out.bound = bounded_tick(
+                    &mut self.kd,
+                    &self.dls,
+                    solver,
+                    BoundedInputs {
+                        law,
+                        state: &state,
+                        des,
+                        accel,
+                        keep,
+                        with_acc: limits.is_some(),
+                        effort: &self.effort,
+                        jac: &self.jac,
+                    },
+                    out,
+                )?;
+                clipped = if out.bound.infeasible || out.bound.fallback {
+                    clipped
+                } else {
+                    0
+                };
+            }
+        }
+        for (t, &e) in out.tau.iter_mut().zip(&self.effort) {
             *t = t.clamp(-e, e);
         }
         out.clipped = clipped;
@@ -441,6 +535,76 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     /// The pose of the end effector at `q`.
     pub fn fk(&mut self, q: &[f64]) -> Result<UnitDualQuat<f64>, ControlError> {
         Ok(self.kd.fk(q)?)
+    }
+}
+
+/// What [`bounded_tick`] needs of the tick.
+struct BoundedInputs<'a> {
+    law: TaskLaw,
+    state: &'a TaskState,
+    des: &'a Desired,
+    accel: Twist<f64>,
+    keep: Keep,
+    with_acc: bool,
+    effort: &'a [f64],
+    jac: &'a [f64],
+}
+
+/// The bounded law once the unbounded command is known to leave the bounds: `out.qdd`
+/// holds `qdd*` and `out.tau` / `out.tau_unclipped` its torques at the dynamics state.
+/// Writes the bounded `qdd` and `tau` (`M qdd + h` at the same state,
+/// `h = tau* - M qdd*`).
+fn bounded_tick<K: Kinodynamics>(
+    kd: &mut K,
+    dls: &DampedLeastSquares,
+    solver: &mut BoundedSolver,
+    inp: BoundedInputs<'_>,
+    out: &mut Tick,
+) -> Result<BoundState, ControlError> {
+    let n = out.qdd.len();
+    kd.mass_matrix(&out.dynamics_q, &mut solver.m[..n * n])?;
+    // h = tau* - M qdd*, kept in tau (overwritten by the solution)
+    for i in 0..n {
+        let row = &solver.m[i * n..(i + 1) * n];
+        let mut s = 0.0;
+        for j in 0..n {
+            s += row[j] * out.qdd[j];
+        }
+        out.tau[i] = out.tau_unclipped[i] - s;
+    }
+    solver.null_space(inp.jac);
+    let mut h = [0.0; super::bounded::MAX_BOUNDED_JOINTS];
+    h[..n].copy_from_slice(&out.tau);
+    let qdd_star: [f64; super::bounded::MAX_BOUNDED_JOINTS] =
+        core::array::from_fn(|i| if i < n { out.qdd[i] } else { 0.0 });
+    let mut keep = inp.keep;
+    loop {
+        // a_scaled and u1 = J# a_scaled (a copy of the solver, so that its warm start
+        // stays the tick's); u0 = qdd* - u1
+        let scaled = match keep {
+            Keep::Direction => inp.accel,
+            Keep::Feedforward => inp.accel - inp.law.feedforward(inp.state, inp.des),
+        };
+        let mut d2 = dls.clone();
+        d2.solve(inp.jac, &scaled.to_array(), None, &mut solver.u1[..n])
+            .map_err(|e| ControlError::Invalid(e.to_string()))?;
+        for i in 0..n {
+            solver.u0[i] = qdd_star[i] - solver.u1[i];
+        }
+        let sol = solver.solve(
+            &h[..n],
+            inp.effort,
+            inp.with_acc,
+            &mut out.qdd,
+            &mut out.tau,
+        );
+        let mut state = sol.state;
+        state.keep = keep;
+        if state.infeasible && keep == Keep::Feedforward {
+            keep = Keep::Direction;
+            continue;
+        }
+        return Ok(state);
     }
 }
 

@@ -1,0 +1,821 @@
+//! Torque-bounded resolved acceleration: the problem the paper leaves open (section 5),
+//! solved inside the tick.
+//!
+//! The unbounded law commands `qdd*(a) = J# (a - J_dot qd) + N qdd_0` and the torque
+//! `tau = M qdd + h` (`h` the rest of RNEA at the same state, minus gravity when the plant
+//! compensates it). With the command split as `a = a_keep + a_scaled` (see [`Keep`]) and
+//! a basis `Z` (orthonormal, n x m, `m = n - 6`) of the Jacobian's null space, every joint
+//! acceleration that realises the *scaled* command `a_keep + s a_scaled` exactly as the
+//! unbounded law would is
+//!
+//! ```text
+//! qdd(s, y) = qdd*(a_keep) + s J# a_scaled + Z y,      J qdd(s, y) = J qdd*(a_keep + s a_scaled)
+//! ```
+//!
+//! and the law solves, in priority order,
+//!
+//! 1. `s* = max s` over `0 <= s <= 1`, `tau_min <= M qdd(s, y) + h <= tau_max` (and the
+//!    joint-limit acceleration bounds, [`LimitBounds`], when set): the largest share of
+//!    the command that the torques can realise, its direction kept;
+//! 2. `y* = argmin |y|^2 = |qdd - qdd*(a_keep + s* a_scaled)|^2` at `s = s*`: of those,
+//!    the joint accelerations nearest the unbounded law's, i.e. the null-space objective
+//!    kept as well as the bounds allow.
+//!
+//! When the unbounded torques are within the bounds, `s* = 1`, `y* = 0`: the law *is* the
+//! unbounded law (its torques are returned unchanged, not recomputed). Otherwise both
+//! levels are small dense problems in `(s, y)`, 1 + m <= 7 unknowns and at most `4 n + 2`
+//! inequalities, solved by a primal active-set method (level 1 a linear programme,
+//! level 2 a least-distance problem) warm-started from the previous tick's active set.
+//!
+//! **Infeasible.** When not even `s = 0` (the kept part alone) can be realised within the
+//! bounds (with [`Keep::Feedforward`], the law then retries with [`Keep::Direction`];
+//! with that, only when the torques cannot even hold the arm's current motion, e.g.
+//! limits below the gravity torque), the tick falls back to the joint accelerations that
+//! violate the bounds least (the smallest largest violation, a phase-1 linear programme)
+//! and clips their torques; [`BoundState::infeasible`] says so. The same clipped fallback
+//! covers a solver failure (an iteration limit or a degenerate working set,
+//! [`BoundState::fallback`]); neither panics or returns NaN.
+
+use super::ControlError;
+
+/// The largest arm the bounded law takes (its buffers are fixed arrays).
+pub const MAX_BOUNDED_JOINTS: usize = 12;
+
+/// Unknowns: `s`, up to 6 null-space coordinates `y`, and the phase-1 slack `t`.
+const NV: usize = 8;
+/// Rows: torque and acceleration bounds of 12 joints (two each), and `0 <= s <= 1`.
+const NR: usize = 4 * MAX_BOUNDED_JOINTS + 2;
+/// Active-set iterations before the tick falls back to clipping.
+pub const MAX_ACTIVE_SET_ITERATIONS: u32 = 64;
+/// The largest bound violation (after the rows are scaled to unit norm) that still counts
+/// as feasible.
+pub const FEASIBILITY_TOL: f64 = 1e-9;
+
+/// What a bounded tick keeps when the whole command cannot be realised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Keep {
+    /// The direction of the task acceleration `a`: the tick realises `s a` with the
+    /// largest feasible `s` (saturation in the null space's choice).
+    #[default]
+    Direction,
+    /// The feed-forward part (`a` at zero gains: the desired motion's acceleration and
+    /// the velocity product terms) in full, the feedback part scaled. When the
+    /// feed-forward part alone is infeasible, as [`Keep::Direction`].
+    Feedforward,
+}
+
+impl Keep {
+    pub fn name(self) -> &'static str {
+        match self {
+            Keep::Direction => "direction",
+            Keep::Feedforward => "feedforward",
+        }
+    }
+}
+
+/// Joint position and velocity limits as acceleration bounds for the next control
+/// period (Del Prete 2018, "Joint position and velocity bounds in discrete-time
+/// acceleration/torque control of robot manipulators"). With `dt` the period and `D`
+/// the largest deceleration a joint is counted on for, joint `i` at `(q, qd)` gets
+/// `qdd <= min((v_max - qd) / dt, 2 (q_max - q - qd dt) / dt^2,
+/// (-(2 qd + D dt) + sqrt(D (D dt^2 - 4 qd dt + 8 (q_max - q)))) / (2 dt))` and the
+/// mirror image below: the last (viability) term keeps the state one from which the
+/// joint can still stop before its limit at deceleration `D`, so that a limit is never
+/// crossed at the commanded deceleration. Continuous joints have no position term; a
+/// joint without a velocity limit (0 in the URDF) no velocity term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitBounds {
+    /// The control period `dt` (s).
+    pub period: f64,
+    /// `D` (rad/s^2, or m/s^2 for prismatic joints).
+    pub max_deceleration: f64,
+}
+
+impl LimitBounds {
+    pub fn check(&self) -> Result<(), ControlError> {
+        for (what, v) in [
+            ("period", self.period),
+            ("max_deceleration", self.max_deceleration),
+        ] {
+            if !v.is_finite() {
+                return Err(ControlError::NonFinite(format!(
+                    "limit bounds {what} = {v}"
+                )));
+            }
+            if v <= 0.0 {
+                return Err(ControlError::Invalid(format!(
+                    "limit bounds {what} = {v} must be positive"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The acceleration interval of one joint (see the type's docs).
+    pub fn interval(&self, q: f64, qd: f64, (lo, hi): (f64, f64), vmax: f64) -> (f64, f64) {
+        let (dt, d) = (self.period, self.max_deceleration);
+        let upper = |x: f64, v: f64| -> f64 {
+            // x: distance to the limit ahead, v: velocity towards it
+            let mut a = f64::INFINITY;
+            if vmax > 0.0 && vmax.is_finite() {
+                a = a.min((vmax - v) / dt);
+            }
+            if x.is_finite() {
+                a = a.min(2.0 * (x - v * dt) / (dt * dt));
+                let disc = d * (d * dt * dt - 4.0 * v * dt + 8.0 * x);
+                let viable = if disc >= 0.0 {
+                    (-(2.0 * v + d * dt) + disc.sqrt()) / (2.0 * dt)
+                } else {
+                    -d
+                };
+                a = a.min(viable);
+            }
+            a
+        };
+        let up = upper(hi - q, qd);
+        let down = -upper(q - lo, -qd);
+        if down <= up {
+            (down, up)
+        } else {
+            // no acceleration keeps both (the state is already past what D can stop):
+            // the one nearest both, their midpoint
+            let m = 0.5 * (down + up);
+            (m, m)
+        }
+    }
+}
+
+/// How torques are kept within the effort limits.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum TorqueBound {
+    /// The unbounded command, each joint clipped to its limit (the authors' way; it
+    /// changes the direction of the task acceleration).
+    #[default]
+    Clip,
+    /// The torque-bounded law of this module.
+    Bounded {
+        keep: Keep,
+        /// Joint position / velocity limits as acceleration bounds in the same problem.
+        limits: Option<LimitBounds>,
+    },
+}
+
+impl TorqueBound {
+    /// The bounded law, keeping the direction, without joint-limit bounds.
+    pub const BOUNDED: TorqueBound = TorqueBound::Bounded {
+        keep: Keep::Direction,
+        limits: None,
+    };
+    pub fn name(&self) -> &'static str {
+        match self {
+            TorqueBound::Clip => "clip",
+            TorqueBound::Bounded { .. } => "bounded",
+        }
+    }
+    pub fn check(&self, n: usize) -> Result<(), ControlError> {
+        if let TorqueBound::Bounded { limits, .. } = self {
+            if n > MAX_BOUNDED_JOINTS {
+                return Err(ControlError::Invalid(format!(
+                    "the torque-bounded law takes at most {MAX_BOUNDED_JOINTS} joints, not {n}"
+                )));
+            }
+            if let Some(l) = limits {
+                l.check()?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the bound did in one tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundState {
+    /// `s*`: the share of the scaled part of the command that was realised (1: all of
+    /// it; also 1 under [`TorqueBound::Clip`]).
+    pub scale: f64,
+    /// Bounds active at the solution (torque and acceleration rows; joints clipped under
+    /// [`TorqueBound::Clip`] or in a fallback).
+    pub active: u32,
+    /// Active-set iterations (0 when the unbounded command was within the bounds).
+    pub iterations: u32,
+    /// What was kept ([`Keep::Direction`] also when [`Keep::Feedforward`] was asked for
+    /// and its feed-forward part alone was infeasible).
+    pub keep: Keep,
+    /// No joint accelerations satisfy the bounds: the least-violating ones, clipped.
+    pub infeasible: bool,
+    /// The solver gave up (iteration limit, degenerate working set): clipped.
+    pub fallback: bool,
+}
+
+impl Default for BoundState {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            active: 0,
+            iterations: 0,
+            keep: Keep::Direction,
+            infeasible: false,
+            fallback: false,
+        }
+    }
+}
+
+impl BoundState {
+    /// A bound shaped this tick's torques (active, clipped or a fallback).
+    pub fn at_bound(&self) -> bool {
+        self.active > 0 || self.scale < 1.0 || self.infeasible || self.fallback
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Fail {
+    IterationLimit,
+    Degenerate,
+    Unbounded,
+}
+
+/// A working set: indices of the rows held active, in the order they were added.
+#[derive(Clone, Copy, Debug)]
+struct Work {
+    idx: [usize; NV],
+    k: usize,
+}
+
+impl Work {
+    const EMPTY: Work = Work { idx: [0; NV], k: 0 };
+    fn has(&self, r: usize) -> bool {
+        self.idx[..self.k].contains(&r)
+    }
+    fn push(&mut self, r: usize) -> Result<(), Fail> {
+        if self.k == NV {
+            return Err(Fail::Degenerate);
+        }
+        self.idx[self.k] = r;
+        self.k += 1;
+        Ok(())
+    }
+    fn remove(&mut self, j: usize) {
+        self.idx.copy_within(j + 1..self.k, j);
+        self.k -= 1;
+    }
+}
+
+/// `a_r . x <= b_r`, `r < rows`, in `d` unknowns; rows with `b = inf` never bind.
+#[derive(Clone, Debug)]
+struct Polytope {
+    a: [[f64; NV]; NR],
+    b: [f64; NR],
+    rows: usize,
+    d: usize,
+}
+
+fn dot(a: &[f64; NV], b: &[f64; NV], d: usize) -> f64 {
+    let mut s = 0.0;
+    for k in 0..d {
+        s += a[k] * b[k];
+    }
+    s
+}
+
+impl Polytope {
+    const EMPTY: Polytope = Polytope {
+        a: [[0.0; NV]; NR],
+        b: [0.0; NR],
+        rows: 0,
+        d: 0,
+    };
+
+    fn push(&mut self, a: &[f64], b: f64) {
+        let r = self.rows;
+        self.a[r] = [0.0; NV];
+        self.a[r][..a.len()].copy_from_slice(a);
+        self.b[r] = b;
+        self.rows += 1;
+    }
+
+    /// Rows scaled to unit norm (a row of no norm is a constant: it stays, with its `b`,
+    /// and can never be made active).
+    fn normalise(&mut self) {
+        for r in 0..self.rows {
+            let n = dot(&self.a[r], &self.a[r], self.d).sqrt();
+            if n > 1e-300 {
+                for v in &mut self.a[r][..self.d] {
+                    *v /= n;
+                }
+                self.b[r] /= n;
+            }
+        }
+    }
+
+    /// The largest violation `max_r (a_r . x - b_r)` (0 when feasible).
+    fn violation(&self, x: &[f64; NV]) -> f64 {
+        let mut v: f64 = 0.0;
+        for r in 0..self.rows {
+            v = v.max(dot(&self.a[r], x, self.d) - self.b[r]);
+        }
+        v
+    }
+
+    /// The Cholesky factor of the working rows' Gram matrix `A_W A_W^T`.
+    fn gram_factor(&self, w: &Work) -> Result<[[f64; NV]; NV], Fail> {
+        let mut l = [[0.0; NV]; NV];
+        for i in 0..w.k {
+            for j in 0..=i {
+                let mut s = dot(&self.a[w.idx[i]], &self.a[w.idx[j]], self.d);
+                for m in 0..j {
+                    s -= l[i][m] * l[j][m];
+                }
+                if i == j {
+                    if s <= 1e-20 {
+                        return Err(Fail::Degenerate);
+                    }
+                    l[i][i] = s.sqrt();
+                } else {
+                    l[i][j] = s / l[j][j];
+                }
+            }
+        }
+        Ok(l)
+    }
+
+    /// `(A_W A_W^T)^-1 r` from the factor.
+    fn gram_solve(l: &[[f64; NV]; NV], k: usize, mut r: [f64; NV]) -> [f64; NV] {
+        for i in 0..k {
+            let mut s = r[i];
+            for m in 0..i {
+                s -= l[i][m] * r[m];
+            }
+            r[i] = s / l[i][i];
+        }
+        for i in (0..k).rev() {
+            let mut s = r[i];
+            for m in i + 1..k {
+                s -= l[m][i] * r[m];
+            }
+            r[i] = s / l[i][i];
+        }
+        r
+    }
+
+    /// `A_W^T mu`.
+    fn rows_times(&self, w: &Work, mu: &[f64; NV]) -> [f64; NV] {
+        let mut x = [0.0; NV];
+        for i in 0..w.k {
+            for (xv, av) in x[..self.d].iter_mut().zip(&self.a[w.idx[i]]) {
+                *xv += mu[i] * av;
+            }
+        }
+        x
+    }
+
+    /// `g` projected on the null space of the working rows, and the multipliers
+    /// `lambda = (A_W A_W^T)^-1 A_W g`, so that `p = g - A_W^T lambda`.
+    fn project(&self, w: &Work, g: &[f64; NV]) -> Result<([f64; NV], [f64; NV]), Fail> {
+        let l = self.gram_factor(w)?;
+        let mut r = [0.0; NV];
+        for i in 0..w.k {
+            r[i] = dot(&self.a[w.idx[i]], g, self.d);
+        }
+        let lam = Self::gram_solve(&l, w.k, r);
+        let back = self.rows_times(w, &lam);
+        let mut p = *g;
+        for k in 0..self.d {
+            p[k] -= back[k];
+        }
+        Ok((p, lam))
+    }
+
+    /// The point of the working rows' face nearest the origin, `A_W^T (A_W A_W^T)^-1 b_W`
+    /// (the vertex when they are `d`): where a warm start begins.
+    fn face_point(&self, w: &Work) -> Result<[f64; NV], Fail> {
+        let l = self.gram_factor(w)?;
+        let mut r = [0.0; NV];
+        for i in 0..w.k {
+            r[i] = self.b[w.idx[i]];
+            if !r[i].is_finite() {
+                return Err(Fail::Degenerate);
+            }
+        }
+        let mu = Self::gram_solve(&l, w.k, r);
+        let mut x = self.rows_times(w, &mu);
+        // one step of iterative refinement: the Gram matrix squares the rows' condition
+        let mut res = [0.0; NV];
+        for i in 0..w.k {
+            res[i] = self.b[w.idx[i]] - dot(&self.a[w.idx[i]], &x, self.d);
+        }
+        let dx = self.rows_times(w, &Self::gram_solve(&l, w.k, res));
+        for k in 0..self.d {
+            x[k] += dx[k];
+        }
+        Ok(x)
+    }
+
+    /// The solution on its final working set, recomputed in one piece (what the steps
+    /// left of rounding is removed) where that stays feasible: the vertex for a linear
+    /// programme, the face's nearest point for the least-distance problem.
+    fn polish(&self, x: &mut [f64; NV], w: &Work, least_distance: bool) {
+        if w.k == 0 || (!least_distance && w.k < self.d) {
+            return;
+        }
+        if let Ok(xp) = self.face_point(w) {
+            if self.violation(&xp) <= self.violation(x).max(1e-13) {
+                *x = xp;
+            }
+        }
+    }
+
+    /// The primal active-set method from a feasible `x` with working set `w` (rows active
+    /// at `x`): `objective = Some(c)` maximises `c . x`; `None` minimises `|x|^2 / 2`.
+    /// Bland's rule on both sides (the lowest index enters and leaves among ties).
+    fn active_set(
+        &self,
+        objective: Option<&[f64; NV]>,
+        x: &mut [f64; NV],
+        w: &mut Work,
+        iterations: &mut u32,
+    ) -> Result<(), Fail> {
+        let d = self.d;
+        loop {
+            if *iterations >= MAX_ACTIVE_SET_ITERATIONS {
+                return Err(Fail::IterationLimit);
+            }
+            *iterations += 1;
+            let g = match objective {
+                Some(c) => *c,
+                None => {
+                    let mut g = [0.0; NV];
+                    for k in 0..d {
+                        g[k] = -x[k];
+                    }
+                    g
+                }
+            };
+            let (p, lam) = self.project(w, &g)?;
+            let pn = dot(&p, &p, d).sqrt();
+            let gn = dot(&g, &g, d).sqrt();
+            if pn > 1e-12 * gn.max(1.0) && w.k < d {
+                let mut alpha = if objective.is_none() {
+                    1.0
+                } else {
+                    f64::INFINITY
+                };
+                let mut block = None;
+                for r in 0..self.rows {
+                    if w.has(r) || !self.b[r].is_finite() {
+                        continue;
+                    }
+                    let ap = dot(&self.a[r], &p, d);
+                    if ap > 1e-10 * pn {
+                        let slack = (self.b[r] - dot(&self.a[r], x, d)).max(0.0);
+                        let step = slack / ap;
+                        if step < alpha {
+                            alpha = step;
+                            block = Some(r);
+                        }
+                    }
+                }
+                if !alpha.is_finite() {
+                    return Err(Fail::Unbounded);
+                }
+                for k in 0..d {
+                    x[k] += alpha * p[k];
+                }
+                if let Some(r) = block {
+                    w.push(r)?;
+                }
+                continue;
+            }
+            // stationary on the working set: optimal unless a multiplier is negative
+            let tol = 1e-12 * gn.max(1.0);
+            let mut leave = None;
+            for j in 0..w.k {
+                if lam[j] < -tol && leave.is_none_or(|l: usize| w.idx[j] < w.idx[l]) {
+                    leave = Some(j);
+                }
+            }
+            match leave {
+                None => return Ok(()),
+                Some(j) => w.remove(j),
+            }
+        }
+    }
+}
+
+/// The bounded law's solver and its buffers (one per controller): nothing allocates.
+#[derive(Clone, Debug)]
+pub struct BoundedSolver {
+    n: usize,
+    /// `M` at the dynamics state, row-major.
+    pub(crate) m: [f64; MAX_BOUNDED_JOINTS * MAX_BOUNDED_JOINTS],
+    /// `qdd*(a_keep)` and `J# a_scaled`.
+    pub(crate) u0: [f64; MAX_BOUNDED_JOINTS],
+    pub(crate) u1: [f64; MAX_BOUNDED_JOINTS],
+    /// `M u0 + h` and `M u1`.
+    t0: [f64; MAX_BOUNDED_JOINTS],
+    t1: [f64; MAX_BOUNDED_JOINTS],
+    /// The null-space basis (n x m, column `j` at `z[j]`) and `M Z`.
+    z: [[f64; MAX_BOUNDED_JOINTS]; 6],
+    mz: [[f64; MAX_BOUNDED_JOINTS]; 6],
+    mdim: usize,
+    /// Acceleration bounds of the joint-limit rows, when set.
+    pub(crate) acc: [(f64, f64); MAX_BOUNDED_JOINTS],
+    level1: Polytope,
+    level2: Polytope,
+    phase1: Polytope,
+    /// The previous tick's level-1 working set (warm start), when it had one.
+    warm: Option<Work>,
+    /// Turns the warm start off (the tests compare warm and cold solutions).
+    pub warm_start: bool,
+}
+
+/// The solution of [`BoundedSolver::solve`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Solution {
+    pub state: BoundState,
+}
+
+impl BoundedSolver {
+    pub fn new(n: usize) -> Self {
+        Self {
+            n,
+            m: [0.0; MAX_BOUNDED_JOINTS * MAX_BOUNDED_JOINTS],
+            u0: [0.0; MAX_BOUNDED_JOINTS],
+            u1: [0.0; MAX_BOUNDED_JOINTS],
+            t0: [0.0; MAX_BOUNDED_JOINTS],
+            t1: [0.0; MAX_BOUNDED_JOINTS],
+            z: [[0.0; MAX_BOUNDED_JOINTS]; 6],
+            mz: [[0.0; MAX_BOUNDED_JOINTS]; 6],
+            mdim: 0,
+            acc: [(f64::NEG_INFINITY, f64::INFINITY); MAX_BOUNDED_JOINTS],
+            level1: Polytope::EMPTY,
+            level2: Polytope::EMPTY,
+            phase1: Polytope::EMPTY,
+            warm: None,
+            warm_start: true,
+        }
+    }
+
+    /// Forgets the warm start (a new motion, or a test's cold solve).
+    pub fn reset(&mut self) {
+        self.warm = None;
+    }
+
+    /// The null-space basis of the 6 x n column-major Jacobian: the last `n - 6` columns
+    /// of `Q` in the Householder QR factorisation `J^T = Q R` (orthonormal, and in the
+    /// null space of `J` to rounding, whatever its rank).
+    pub(crate) fn null_space(&mut self, jac: &[f64]) {
+        let n = self.n;
+        if n <= 6 {
+            self.mdim = 0;
+            return;
+        }
+        let mdim = n - 6;
+        // J^T as columns of length n: c[k][i] = J[k][i]
+        let mut c = [[0.0; MAX_BOUNDED_JOINTS]; 6];
+        for i in 0..n {
+            for k in 0..6 {
+                c[k][i] = jac[6 * i + k];
+            }
+        }
+        let mut vs = [[0.0; MAX_BOUNDED_JOINTS]; 6];
+        let mut beta = [0.0; 6];
+        for k in 0..6 {
+            let mut norm2 = 0.0;
+            for i in k..n {
+                norm2 += c[k][i] * c[k][i];
+            }
+            let norm = norm2.sqrt();
+            let mut v = [0.0; MAX_BOUNDED_JOINTS];
+            v[k..n].copy_from_slice(&c[k][k..n]);
+            let alpha = if c[k][k] >= 0.0 { -norm } else { norm };
+            v[k] -= alpha;
+            let vn2: f64 = v[k..n].iter().map(|x| x * x).sum();
+            if vn2 > 0.0 {
+                beta[k] = 2.0 / vn2;
+                for col in c.iter_mut().skip(k) {
+                    let mut s = 0.0;
+                    for i in k..n {
+                        s += v[i] * col[i];
+                    }
+                    s *= beta[k];
+                    for i in k..n {
+                        col[i] -= s * v[i];
+                    }
+                }
+            }
+            vs[k] = v;
+        }
+        for j in 0..mdim {
+            let mut e = [0.0; MAX_BOUNDED_JOINTS];
+            e[6 + j] = 1.0;
+            for k in (0..6).rev() {
+                let mut s = 0.0;
+                for i in k..n {
+                    s += vs[k][i] * e[i];
+                }
+                s *= beta[k];
+                for i in k..n {
+                    e[i] -= s * vs[k][i];
+                }
+            }
+            self.z[j] = e;
+        }
+        self.mdim = mdim;
+    }
+
+    /// Builds both levels from `u0`, `u1`, `m`, `acc` (set by the caller), `h` and the
+    /// effort limits, and solves them; writes `qdd` and `tau`.
+    pub(crate) fn solve(
+        &mut self,
+        h: &[f64],
+        effort: &[f64],
+        with_acc: bool,
+        qdd: &mut [f64],
+        tau: &mut [f64],
+    ) -> Solution {
+        let n = self.n;
+        let md = self.mdim;
+        let d = 1 + md;
+        for i in 0..n {
+            let row = &self.m[i * n..(i + 1) * n];
+            let (mut a, mut b) = (h[i], 0.0);
+            for j in 0..n {
+                a += row[j] * self.u0[j];
+                b += row[j] * self.u1[j];
+            }
+            self.t0[i] = a;
+            self.t1[i] = b;
+            for k in 0..md {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += row[j] * self.z[k][j];
+                }
+                self.mz[k][i] = s;
+            }
+        }
+        // level 1 in x = (s, y)
+        let p = &mut self.level1;
+        p.rows = 0;
+        p.d = d;
+        let mut a = [0.0; NV];
+        for i in 0..n {
+            a[0] = self.t1[i];
+            for k in 0..md {
+                a[1 + k] = self.mz[k][i];
+            }
+            let e = effort[i];
+            p.push(&a[..d], e - self.t0[i]);
+            let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
+            p.push(&neg[..d], e + self.t0[i]);
+        }
+        if with_acc {
+            for i in 0..n {
+                a[0] = self.u1[i];
+                for k in 0..md {
+                    a[1 + k] = self.z[k][i];
+                }
+                let (lo, hi) = self.acc[i];
+                p.push(&a[..d], hi - self.u0[i]);
+                let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
+                p.push(&neg[..d], self.u0[i] - lo);
+            }
+        }
+        let mut e0 = [0.0; NV];
+        e0[0] = 1.0;
+        p.push(&e0[..d], 1.0);
+        e0[0] = -1.0;
+        p.push(&e0[..d], 0.0);
+        p.normalise();
+        let rows = p.rows;
+
+        let mut iterations = 0;
+        let mut x = [0.0; NV];
+        let mut w = Work::EMPTY;
+        let mut infeasible = false;
+        let mut result: Result<(), Fail> = Ok(());
+        // a warm start: the previous tick's active rows, where their face point is feasible
+        let mut warm_ok = false;
+        if let (true, Some(prev)) = (self.warm_start, self.warm) {
+            if prev.idx[..prev.k].iter().all(|&r| r < rows) {
+                if let Ok(xw) = self.level1.face_point(&prev) {
+                    if self.level1.violation(&xw) <= 1e-12 {
+                        x = xw;
+                        w = prev;
+                        warm_ok = true;
+                    }
+                }
+            }
+        }
+        if !warm_ok {
+            // a feasible start: (0, 0) when it is, else phase 1 (least largest violation)
+            let v0 = self.level1.violation(&[0.0; NV]);
+            if v0 > 0.0 {
+                let ph = &mut self.phase1;
+                ph.rows = 0;
+                ph.d = d + 1;
+                let l1 = &self.level1;
+                for r in 0..rows - 2 {
+                    let mut row = l1.a[r];
+                    row[d] = -1.0;
+                    ph.push(&row[..d + 1], l1.b[r]);
+                }
+                ph.push(&l1.a[rows - 2][..d], 1.0);
+                ph.push(&l1.a[rows - 1][..d], 0.0);
+                let mut tneg = [0.0; NV];
+                tneg[d] = -1.0;
+                ph.push(&tneg[..d + 1], 0.0);
+                let mut xp = [0.0; NV];
+                xp[d] = v0;
+                let mut wp = Work::EMPTY;
+                let mut c = [0.0; NV];
+                c[d] = -1.0;
+                result = ph.active_set(Some(&c), &mut xp, &mut wp, &mut iterations);
+                if result.is_ok() {
+                    xp[d] = 0.0;
+                    x = xp;
+                    if self.level1.violation(&x) > FEASIBILITY_TOL {
+                        infeasible = true;
+                    }
+                }
+            }
+        }
+        if result.is_ok() && !infeasible {
+            let mut c = [0.0; NV];
+            c[0] = 1.0;
+            result = self
+                .level1
+                .active_set(Some(&c), &mut x, &mut w, &mut iterations);
+            if result.is_ok() {
+                self.level1.polish(&mut x, &w, false);
+            }
+        }
+        if result.is_ok() && !infeasible && md > 0 {
+            // level 2: s fixed at s*, the least |y| (rows without s, re-normalised)
+            let s = x[0];
+            let l1 = &self.level1;
+            let p2 = &mut self.level2;
+            p2.rows = 0;
+            p2.d = md;
+            for r in 0..rows - 2 {
+                p2.push(&l1.a[r][1..d], l1.b[r] - l1.a[r][0] * s);
+            }
+            p2.normalise();
+            let mut y = [0.0; NV];
+            y[..md].copy_from_slice(&x[1..d]);
+            let mut w2 = Work::EMPTY;
+            result = p2.active_set(None, &mut y, &mut w2, &mut iterations);
+            if result.is_ok() {
+                p2.polish(&mut y, &w2, true);
+                x[1..d].copy_from_slice(&y[..md]);
+            }
+        }
+        let fallback = result.is_err();
+        self.warm = if result.is_ok() && !infeasible {
+            Some(w)
+        } else {
+            None
+        };
+        if fallback {
+            // the unbounded command, clipped
+            x = [0.0; NV];
+            x[0] = 1.0;
+        }
+        let s = x[0];
+        for i in 0..n {
+            let mut v = self.u0[i] + s * self.u1[i];
+            for k in 0..md {
+                v += self.z[k][i] * x[1 + k];
+            }
+            qdd[i] = v;
+        }
+        let mut active = 0;
+        for i in 0..n {
+            let mut t = self.t0[i] + s * self.t1[i];
+            for k in 0..md {
+                t += self.mz[k][i] * x[1 + k];
+            }
+            // within the bounds by construction; the clamp removes rounding (and clips
+            // in a fallback)
+            let e = effort[i];
+            active += u32::from(e.is_finite() && e - t.abs() <= 1e-9 * e.max(1.0));
+            tau[i] = t.clamp(-e, e);
+        }
+        if with_acc {
+            for i in 0..n {
+                let (lo, hi) = self.acc[i];
+                let tol = 1e-9 * (lo.abs().max(hi.abs())).max(1.0);
+                active += u32::from(qdd[i] >= hi - tol || qdd[i] <= lo + tol);
+            }
+        }
+        Solution {
+            state: BoundState {
+                scale: s,
+                active,
+                iterations,
+                keep: Keep::Direction,
+                infeasible,
+                fallback,
+            },
+        }
+    }
+}
