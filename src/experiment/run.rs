@@ -1,0 +1,297 @@
+//! The closed-loop simulation of one controller (and the pool that runs several).
+
+use super::*;
+
+/// `f` over `items` on at most `threads` worker threads (each takes the next item when it
+/// is done), results in `items` order; `None` for an item whose worker panicked. `done`
+/// counts the finished items, for a progress line.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    done: &std::sync::atomic::AtomicUsize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
+    use std::sync::atomic::Ordering::SeqCst;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<R>>> =
+        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, items.len().max(1)) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, SeqCst);
+                let Some(item) = items.get(k) else { break };
+                let r = f(item);
+                if let Ok(mut slot) = slots[k].lock() {
+                    *slot = Some(r);
+                }
+                done.fetch_add(1, SeqCst);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|s| s.into_inner().ok().flatten())
+        .collect()
+}
+
+/// The number of cores, for [`parallel_map`].
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Which implementation the controller runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Path {
+    Generic,
+    Generated,
+}
+
+/// Simulates one controller on the setup, on the chosen path. The controller is
+/// statically dispatched on either path (the generated robot through
+/// [`udq_generated::with_robot`]).
+pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog, String> {
+    run_to(setup, name, law, path, None)
+}
+
+/// [`run`], writing every tick to the CSV file `csv` as it goes ([`csv_header`],
+/// [`write_csv_line`]).
+pub fn run_to(
+    setup: &Setup,
+    name: &str,
+    law: TaskLaw,
+    path: Path,
+    csv: Option<&std::path::Path>,
+) -> Result<RunLog, String> {
+    match path {
+        Path::Generic => run_with(
+            setup,
+            name,
+            law,
+            GenericChain::new(setup.model.clone()),
+            csv,
+        ),
+        Path::Generated => {
+            struct Run<'a>(&'a Setup, &'a str, TaskLaw, Option<&'a std::path::Path>);
+            impl udq_generated::RobotFn for Run<'_> {
+                type Output = Result<RunLog, String>;
+                fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output {
+                    run_with(self.0, self.1, self.2, robot, self.3)
+                }
+            }
+            udq_generated::with_robot(&setup.robot, Run(setup, name, law, csv))
+                .map_err(|e| e.to_string())?
+        }
+    }
+}
+
+/// The smallest singular value of a 6 x n column-major Jacobian (0 for n < 6), for the
+/// logs (the controller itself never needs it above epsilon): from the eigenvalues of
+/// `J J^T`, not from nalgebra's SVD, which loses accuracy near small singular values
+/// (dimforge/nalgebra#1172).
+pub fn sigma_min_of(jac: &[f64]) -> f64 {
+    let n = jac.len() / 6;
+    if n < 6 {
+        return 0.0;
+    }
+    let j = nalgebra::DMatrix::from_column_slice(6, n, jac);
+    (&j * j.transpose())
+        .symmetric_eigenvalues()
+        .min()
+        .max(0.0)
+        .sqrt()
+}
+
+/// Simulates one controller on the setup with the given kinematics / dynamics.
+pub fn run_with<K: Kinodynamics>(
+    setup: &Setup,
+    name: &str,
+    law: TaskLaw,
+    kd: K,
+    csv: Option<&std::path::Path>,
+) -> Result<RunLog, String> {
+    use std::io::Write;
+    let started = Instant::now();
+    let cfg = &setup.config;
+    let n = setup.model.dof();
+    let r = cfg.redundancy;
+    let redundancy = Redundancy {
+        epsilon: r.epsilon,
+        lambda_max: r.lambda_max,
+        null_kp: r.null_kp,
+        null_kd: r.null_kd,
+        rest: setup.q_start_on_path.clone(),
+        limit_kp: r.limit_kp,
+        limit_margin: r.limit_margin,
+    };
+    let mut ctrl = ResolvedAcceleration::new(kd, law, redundancy).map_err(|e| e.to_string())?;
+    if cfg.hold_compensation {
+        ctrl.set_lookahead(0.5 / cfg.control_rate)
+            .map_err(|e| e.to_string())?;
+    }
+    ctrl.set_gravity_compensated(cfg.plant.gravity_compensation);
+    let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
+    let dt = 1.0 / cfg.control_rate;
+    let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
+    let total = setup.run_time;
+    let ticks = (total * cfg.control_rate).round() as usize + 1;
+    // before the first tick takes effect the robot holds itself against gravity; the
+    // torques in flight are a ring of `delay_ticks` buffers
+    let mut hold = vec![0.0; n];
+    if !cfg.plant.gravity_compensation {
+        ctrl.kinodynamics()
+            .gravity(&setup.q_start, &mut hold)
+            .map_err(|e| e.to_string())?;
+    }
+    let mut queue: VecDeque<Vec<f64>> = (0..cfg.plant.delay_ticks).map(|_| hold.clone()).collect();
+    let mut tick = ctrl.new_tick();
+    let mut applied = hold.clone();
+    let stride = ticks.div_ceil(KEPT_ROWS);
+    let mut rows = Vec::with_capacity(ticks.div_ceil(stride));
+    let mut stats = RunStats::new(cfg.transient, n);
+    let joint_names: Vec<String> = setup.model.joints.iter().map(|j| j.name.clone()).collect();
+    let mut csv = match csv {
+        Some(p) => {
+            let f = std::fs::File::create(p)
+                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+            let mut w = std::io::BufWriter::new(f);
+            w.write_all(csv_header(&joint_names).as_bytes())
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+            Some((w, p))
+        }
+        None => None,
+    };
+    // the URDF position limits the plant must not pass silently (continuous joints have none)
+    let limits: Vec<(f64, f64)> = setup
+        .model
+        .joints
+        .iter()
+        .map(|j| j.limits.position_bounds(j.kind))
+        .collect();
+    let (mut limit_violations, mut first_limit_violation) = (0usize, None);
+    for k in 0..ticks {
+        let t = k as f64 * dt;
+        let (qm, qdm) = plant.measure();
+        let des = setup.trajectory.sample(t);
+        let t0 = Instant::now();
+        ctrl.tick(&qm, &qdm, &des, &mut tick)
+            .map_err(|e| format!("{name}: controller failed at tick {k} (t = {t:.3} s): {e}"))?;
+        let tick_ns = t0.elapsed().as_nanos() as u64;
+        let sigma_min = if tick.sigma_min_exact {
+            tick.sigma_min
+        } else {
+            sigma_min_of(ctrl.jacobian())
+        };
+        let truth = ctrl
+            .task_state(&plant.q, &plant.qd)
+            .map_err(|e| format!("{name}: tick {k}: {e}"))?;
+        let r = row(
+            t,
+            &des,
+            &truth.pose,
+            &truth.twist,
+            &tick.tau,
+            tick.clipped,
+            sigma_min,
+            tick_ns,
+            pose_norm_err(&tick.state.pose),
+        );
+        stats.push(&r);
+        if let Some((w, p)) = &mut csv {
+            write_csv_line(w, &r).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        if k % stride == 0 {
+            rows.push(r);
+        }
+        match queue.pop_front() {
+            Some(mut oldest) => {
+                applied.copy_from_slice(&oldest);
+                oldest.copy_from_slice(&tick.tau);
+                queue.push_back(oldest);
+            }
+            None => applied.copy_from_slice(&tick.tau),
+        }
+        plant
+            .step(&applied, dt, substeps, k, t)
+            .map_err(|e| format!("{name}: {e}"))?;
+        if let Some(i) = (0..n).find(|&i| plant.q[i] < limits[i].0 || plant.q[i] > limits[i].1) {
+            limit_violations += 1;
+            if first_limit_violation.is_none() {
+                let joint = setup.model.joints[i].name.clone();
+                first_limit_violation = Some((t + dt, joint, plant.q[i]));
+            }
+        }
+    }
+    if let Some((mut w, p)) = csv {
+        w.flush().map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(RunLog {
+        name: name.to_string(),
+        law,
+        rows,
+        stride,
+        stats,
+        limit_violations,
+        first_limit_violation,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The process's peak resident memory (MB), where the system reports it (Linux).
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// `| |x x*| - 1 |` of a dual quaternion `x = r + eps d`: `x x* = r.r + eps 2 r.d`
+/// ([`DualQuat::norm_squared`](udq_runtime::algebra::DualQuat::norm_squared)), so the
+/// larger of `|r.r - 1|` and `|2 r.d|`.
+pub fn pose_norm_err(x: &UnitDualQuat<f64>) -> f64 {
+    let nn = x.as_dual_quat().norm_squared();
+    (nn.re - 1.0).abs().max(nn.du.abs())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn row(
+    t: f64,
+    des: &Desired,
+    x_c: &UnitDualQuat<f64>,
+    w_c: &Twist<f64>,
+    tau: &[f64],
+    clipped: usize,
+    sigma_min: f64,
+    tick_ns: u64,
+    pose_norm_err: f64,
+) -> Row {
+    let (e_pos, e_orient) = tracking_errors(&des.pose, x_c);
+    let (p_d, p_c) = (des.pose.translation(), x_c.translation());
+    let (pd_d, _) = spatial_to_conventional(p_d, &des.twist, &Twist::zero());
+    let (pd_c, _) = spatial_to_conventional(p_c, w_c, &Twist::zero());
+    let qe = quaternion_error(des.pose.rotation(), x_c.rotation());
+    // rotation vector of q_d q_c*: angle e_orient about the unit vector part
+    let s = qe.norm();
+    let rv = if s > 0.0 {
+        qe.scale(e_orient / s)
+    } else {
+        qe.scale(2.0)
+    };
+    Row {
+        t,
+        p_d: p_d.to_array(),
+        p_c: p_c.to_array(),
+        quat_d: des.pose.rotation().to_array(),
+        quat_c: x_c.rotation().to_array(),
+        pos_err: (p_d - p_c).to_array(),
+        orient_err: rv.to_array(),
+        lin_vel_err: (pd_d - pd_c).to_array(),
+        ang_vel_err: (des.twist.re - w_c.re).to_array(),
+        e_pos,
+        e_orient,
+        tau: tau.to_vec(),
+        clipped,
+        sigma_min,
+        tick_ns,
+        pose_norm_err,
+    }
+}
