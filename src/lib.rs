@@ -4,6 +4,7 @@
 //! `udq` command line and the glue above the runtime: reading and writing reference case
 //! files, and (re-exported) the runtime itself.
 
+pub mod bound_sweep;
 pub mod calibrate;
 pub mod cases;
 pub mod crosscheck;

@@ -38,6 +38,9 @@ enum Command {
     /// Each law over a grid of Kp at a fixed damping ratio: the orientation / position
     /// trade-off curves (table, JSON, sweep.svg).
     Sweep(SweepArgs),
+    /// The turn made short of torque (effort limits scaled, faster turns), each law
+    /// clipped and torque-bounded (table, JSON, bound_sweep.svg).
+    BoundSweep(BoundSweepArgs),
     /// Fit the plant's free parameters to one hardware log (the coupled run) and predict
     /// the others' Table-1 rows with it (needs --logs).
     Calibrate(CalibrateArgs),
@@ -201,6 +204,69 @@ fn run_sweep(a: &SweepArgs) -> Result<(), String> {
     Ok(())
 }
 
+#[derive(Args)]
+struct BoundSweepArgs {
+    #[command(flatten)]
+    track: TrackArgs,
+    /// Effort limit scales (comma separated).
+    #[arg(long, value_delimiter = ',', default_values_t = udq::bound_sweep::EFFORT_SCALES)]
+    scales: Vec<f64>,
+    /// Motion times of the turn (s, comma separated).
+    #[arg(long, value_delimiter = ',', default_values_t = udq::bound_sweep::DURATIONS)]
+    durations: Vec<f64>,
+}
+
+fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
+    let t = &a.track;
+    let cfg = experiment_config(t)?;
+    let (_, model) = udq::generated_robot(&t.robot)?;
+    eprintln!(
+        "udq bound-sweep: {} effort scales x {} motion times x 2 laws x 2 bound modes ...",
+        a.scales.len(),
+        a.durations.len()
+    );
+    let started = std::time::Instant::now();
+    let points = udq::bound_sweep::bound_sweep(
+        &t.robot,
+        &cfg,
+        &model,
+        &a.scales,
+        &a.durations,
+        dyn_path(t.dynamics),
+    )?;
+    print!("{}", udq::bound_sweep::table(&points));
+    let out = t
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(format!("bound-sweep-{}", t.robot)));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let json =
+        serde_json::to_string_pretty(&udq::bound_sweep::to_json(&points, &a.scales, &a.durations))
+            .map_err(|e| format!("bound_sweep.json: {e}"))?
+            + "\n";
+    let file = out.join("bound_sweep.json");
+    std::fs::write(&file, &json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+    if let Some(j) = &t.json {
+        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
+    }
+    if t.no_plots {
+        println!("wrote bound_sweep.json to {}", out.display());
+    } else {
+        udq::plots::bound_sweep_figure(&out.join("bound_sweep.svg"), &points, &a.durations)
+            .map_err(|e| format!("figure: {e}"))?;
+        println!(
+            "wrote bound_sweep.json and bound_sweep.svg to {}",
+            out.display()
+        );
+    }
+    eprintln!(
+        "  {} runs in {:.1} s",
+        points.len(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 fn run_tune(a: &TuneArgs) -> Result<(), String> {
     let t = &a.track;
     let setup = experiment_setup(t)?;
@@ -281,7 +347,8 @@ struct TrackArgs {
     #[arg(long, value_name = "SECONDS")]
     run_time: Option<f64>,
     /// Run only these columns (keys as in table.json, comma separated: coupled,
-    /// decoupled_same, decoupled_opt, decoupled_matched, coupled_tuned, decoupled_tuned).
+    /// decoupled_same, decoupled_opt, decoupled_matched, coupled_bounded,
+    /// decoupled_bounded, coupled_tuned, decoupled_tuned).
     #[arg(long, value_delimiter = ',')]
     columns: Option<Vec<String>>,
     /// Start this far (m, "dx,dy,dz" in the base frame) off the trajectory.
@@ -321,6 +388,18 @@ struct TrackArgs {
     /// writes it) that replaces the experiment's plant.
     #[arg(long, value_name = "FILE")]
     plant: Option<PathBuf>,
+    /// Scale the URDF effort limits (controller and plant) by this ([control]
+    /// effort_scale).
+    #[arg(long, value_name = "S")]
+    effort_scale: Option<f64>,
+    /// clip: the paper's columns only; bounded: also Coupled_bounded and Decoup_bounded,
+    /// the torque-bounded law ([control] torque_bound).
+    #[arg(long, value_name = "clip|bounded", value_parser = parse_bound)]
+    torque_bound: Option<udq::experiment::BoundMode>,
+}
+
+fn parse_bound(s: &str) -> Result<udq::experiment::BoundMode, String> {
+    udq::experiment::BoundMode::parse(s)
 }
 
 impl TrackArgs {
@@ -362,6 +441,12 @@ fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig,
     }
     if let Some(r) = a.run_time {
         cfg.trajectory.run_time = Some(r);
+    }
+    if let Some(e) = a.effort_scale {
+        cfg.control.effort_scale = e;
+    }
+    if let Some(b) = a.torque_bound {
+        cfg.control.torque_bound = b;
     }
     if a.start_on_path {
         cfg.trajectory.start_offset = None;
@@ -945,6 +1030,7 @@ fn main() -> ExitCode {
         Some(Command::Track(a)) => run_track(a),
         Some(Command::Tune(a)) => run_tune(a),
         Some(Command::Sweep(a)) => run_sweep(a),
+        Some(Command::BoundSweep(a)) => run_bound_sweep(a),
         Some(Command::Calibrate(a)) => run_calibrate(a),
         Some(Command::PaperTable(a)) => match &a.logs {
             Some(dir) => experiment_config(a)

@@ -603,3 +603,95 @@ pub fn sweep_figure(
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// `bound_sweep.svg`: per motion time, RMSE orientation (degrees) against the effort
+/// scale, both on log axes, one line per law and bound mode (clipped thin and pale,
+/// bounded wide); a run that went unstable has no point.
+pub fn bound_sweep_figure(
+    file: &Path,
+    points: &[crate::bound_sweep::BoundPoint],
+    durations: &[f64],
+) -> Result<(), String> {
+    use crate::bound_sweep::BoundLaw;
+    use crate::experiment::BoundMode;
+    let root = SVGBackend::new(file, (1100, 820)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let cols = 2;
+    let rows = durations.len().div_ceil(cols).max(1);
+    let areas = root.split_evenly((rows, cols));
+    let ys = points
+        .iter()
+        .filter(|p| p.stable())
+        .filter_map(|p| p.result.as_ref().ok())
+        .map(|s| s.rmse_orient_rad.to_degrees())
+        .filter(|y| y.is_finite() && *y > 0.0);
+    let (y0, y1) = ys.fold((f64::INFINITY, 0.0f64), |(a, b), y| (a.min(y), b.max(y)));
+    let (y0, y1) = if y0.is_finite() && y1 > y0 {
+        (0.8 * y0, 3.0 * y1)
+    } else {
+        (0.01, 10.0)
+    };
+    let xs = points.iter().map(|p| p.effort_scale);
+    let (x0, x1) = xs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let (x0, x1) = if x0.is_finite() && x1 > x0 {
+        (0.9 * x0, 1.1 * x1)
+    } else {
+        (0.1, 1.1)
+    };
+    for (area, &d) in areas.iter().zip(durations) {
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!("turn over {d} s: RMSE orientation vs effort limit scale"),
+                ("sans-serif", 15),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("effort limit scale")
+            .y_desc("RMSE orientation (deg)")
+            .x_label_formatter(&|v| tidy(*v))
+            .y_label_formatter(&|v| tidy(*v))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let mut i = 0;
+        for law in BoundLaw::ALL {
+            for bound in [BoundMode::Clip, BoundMode::Bounded] {
+                let c = COLORS[i % COLORS.len()];
+                i += 1;
+                let mut pts: Vec<(f64, f64)> = points
+                    .iter()
+                    .filter(|p| p.duration == d && p.law == law && p.bound == bound)
+                    .filter(|p| p.stable())
+                    .filter_map(|p| {
+                        let s = p.result.as_ref().ok()?;
+                        Some((p.effort_scale, s.rmse_orient_rad.to_degrees()))
+                    })
+                    .filter(|(_, y)| y.is_finite() && *y > 0.0)
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let style = if bound == BoundMode::Bounded {
+                    c.stroke_width(3)
+                } else {
+                    c.mix(0.6).stroke_width(1)
+                };
+                chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), style))
+                    .map_err(|e| e.to_string())?
+                    .label(format!("{} {}", law.key(), bound.name()))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                    });
+                chart
+                    .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, c.filled())))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

@@ -1,7 +1,9 @@
 //! `udq track`: the runs of the paper's Table 1 and the columns it did not have, the
 //! table, CSV logs, figures and JSON; and the tuning cache that feeds the tuned columns.
 
-use crate::experiment::{self, ExperimentConfig, Gains, Path as DynPath, RunLog, Setup, Summary};
+use crate::experiment::{
+    self, BoundMode, ExperimentConfig, Gains, Path as DynPath, RunLog, Setup, Summary,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -76,6 +78,8 @@ pub struct Column {
     pub key: &'static str,
     pub title: &'static str,
     pub law: TaskLaw,
+    /// Clipped (the paper's columns) or torque-bounded.
+    pub bound: BoundMode,
 }
 
 /// The columns: the paper's three (Coupled, Decoup_same with the coupled gains, Decoup_opt
@@ -90,6 +94,7 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
             key: "coupled",
             title: "Coupled",
             law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
+            bound: BoundMode::Clip,
         },
         Column {
             key: "decoupled_same",
@@ -98,6 +103,7 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
                 kp: same.kp,
                 kv: same.kv,
             },
+            bound: BoundMode::Clip,
         },
         Column {
             key: "decoupled_opt",
@@ -106,6 +112,7 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
                 kp: opt.kp,
                 kv: opt.kv,
             },
+            bound: BoundMode::Clip,
         },
         Column {
             key: "decoupled_matched",
@@ -116,8 +123,26 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
                 kp_orient: 2.0 * c.kp,
                 kv_orient: c.kv,
             },
+            bound: BoundMode::Clip,
         },
     ];
+    if cfg.control.torque_bound == BoundMode::Bounded {
+        cols.push(Column {
+            key: "coupled_bounded",
+            title: "Coupled_bounded",
+            law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
+            bound: BoundMode::Bounded,
+        });
+        cols.push(Column {
+            key: "decoupled_bounded",
+            title: "Decoup_bounded",
+            law: TaskLaw::Decoupled {
+                kp: same.kp,
+                kv: same.kv,
+            },
+            bound: BoundMode::Bounded,
+        });
+    }
     if let Some(t) = tuned {
         cols.push(Column {
             key: "coupled_tuned",
@@ -126,6 +151,7 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
                 kp: t.coupled.kp,
                 kv: t.coupled.kv,
             },
+            bound: BoundMode::Clip,
         });
         cols.push(Column {
             key: "decoupled_tuned",
@@ -134,6 +160,7 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
                 kp: t.decoupled.kp,
                 kv: t.decoupled.kv,
             },
+            bound: BoundMode::Clip,
         });
     }
     cols
@@ -175,6 +202,7 @@ pub fn column_json(
     let mut m = serde_json::Map::new();
     let (kp, kv) = c.law.gains();
     m.insert("law".into(), c.law.name().into());
+    m.insert("torque_bound".into(), c.bound.name().into());
     m.insert("kp".into(), kp.into());
     m.insert("kv".into(), kv.into());
     let (kp_o, kv_o) = c.law.orientation_gains();
@@ -235,7 +263,7 @@ pub fn run_columns(
         });
         let r = experiment::parallel_map(cols, experiment::cores(), &done, |c| {
             let csv = csv_dir.map(|d| d.join(format!("{}.csv", c.key)));
-            experiment::run_to(setup, c.key, c.law, path, csv.as_deref())
+            experiment::run_bounded_to(setup, c.key, c.law, c.bound, path, csv.as_deref())
         });
         stop.store(true, SeqCst);
         r
@@ -257,13 +285,13 @@ pub fn run_columns(
 /// beside the simulation's.
 pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogStats>]) -> String {
     let mut s = String::new();
-    let head: Vec<String> = cols.iter().map(|c| format!("{:>15}", c.title)).collect();
+    let head: Vec<String> = cols.iter().map(|c| format!("{:>16}", c.title)).collect();
     s.push_str(&format!("{:<24}{}\n", "", head.join("")));
     let gains: Vec<String> = cols
         .iter()
         .map(|c| {
             let (kp, kv) = c.law.gains();
-            format!("{:>15}", format!("{kp}/{kv}"))
+            format!("{:>16}", format!("{kp}/{kv}"))
         })
         .collect();
     s.push_str(&format!("{:<24}{}\n", "Kp/Kv", gains.join("")));
@@ -275,7 +303,7 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
             .iter()
             .map(|c| {
                 let (kp, kv) = c.law.orientation_gains();
-                format!("{:>15}", format!("{kp}/{kv}"))
+                format!("{:>16}", format!("{kp}/{kv}"))
             })
             .collect();
         s.push_str(&format!("{:<24}{}\n", "Kp/Kv orient", orient.join("")));
@@ -288,7 +316,7 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
         }
     };
     let line = |name: &str, f: &dyn Fn(&Summary) -> String| {
-        let v: Vec<String> = sums.iter().map(|x| format!("{:>15}", f(x))).collect();
+        let v: Vec<String> = sums.iter().map(|x| format!("{:>16}", f(x))).collect();
         format!("{name:<24}{}\n", v.join(""))
     };
     s.push_str(&line("RMSE orient (rad)", &|x| g(x.rmse_orient_rad, 4)));
@@ -306,8 +334,8 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
         for (name, pick, digits) in rows {
             let v: Vec<String> = (0..cols.len())
                 .map(|i| match hw.get(i).copied().flatten() {
-                    Some(x) => format!("{:>15}", g(pick(&x), digits)),
-                    None => format!("{:>15}", "-"),
+                    Some(x) => format!("{:>16}", g(pick(&x), digits)),
+                    None => format!("{:>16}", "-"),
                 })
                 .collect();
             s.push_str(&format!("{name:<24}{}\n", v.join("")));
@@ -320,6 +348,15 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
     }));
     s.push_str(&line("ticks clipped", &|x| {
         format!("{:.1}%", 100.0 * x.clipped_fraction)
+    }));
+    if cols.iter().any(|c| c.bound == BoundMode::Bounded) {
+        s.push_str(&line("ticks at a bound", &|x| {
+            format!("{:.1}%", 100.0 * x.ticks_at_bound)
+        }));
+        s.push_str(&line("min scale s*", &|x| format!("{:.3}", x.min_scale)));
+    }
+    s.push_str(&line("max |tau| / limit", &|x| {
+        format!("{:.3}", x.max_torque_ratio)
     }));
     s.push_str(&line(
         "ticks past a limit",

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The torque-bounded law (issue 20): on random Baxter and Panda states with random task
 //! commands, many of them infeasible, its solution satisfies every bound, is optimal
 //! (checked against Clarabel, a general interior-point solver used only here, and by
@@ -175,6 +176,46 @@ impl Problem {
     }
 }
 
+impl Problem {
+    /// [`Keep::Nearest`] by Clarabel: `min |qdd - qdd*(a)|^2 / 2` over `(qdd, s)`,
+    /// `J qdd - s a = -J_dot qd`, the torque bounds, `0 <= s <= 1`: `(s, value)`.
+    fn reference_nearest(&self, a: &DVector<f64>) -> Option<(f64, f64)> {
+        let n = self.n;
+        let target = self.unbounded(a);
+        let mut rows: Vec<Vec<f64>> = vec![];
+        let mut b = vec![];
+        for k in 0..6 {
+            let mut r: Vec<f64> = (0..n).map(|i| self.j[(k, i)]).collect();
+            r.push(-a[k]);
+            rows.push(r);
+            b.push(-self.jdqd[k]);
+        }
+        let (g, gb) = self.torque_rows();
+        for (mut r, v) in g.into_iter().zip(gb) {
+            r.push(0.0);
+            rows.push(r);
+            b.push(v);
+        }
+        let mut up = vec![0.0; n + 1];
+        up[n] = 1.0;
+        rows.push(up.clone());
+        b.push(1.0);
+        up[n] = -1.0;
+        rows.push(up);
+        b.push(0.0);
+        let mut p = vec![vec![0.0; n + 1]; n + 1];
+        for (i, row) in p.iter_mut().enumerate().take(n) {
+            row[i] = 1.0;
+        }
+        let p = CscMatrix::from(p.iter().map(|r| r.iter()));
+        let mut c: Vec<f64> = target.iter().map(|v| -v).collect();
+        c.push(0.0);
+        let x = solve(&p, &c, &rows, &b, 6)?;
+        let qdd = DVector::from_column_slice(&x[..n]);
+        Some((x[n], 0.5 * (qdd - target).norm_squared()))
+    }
+}
+
 /// `min x'Px/2 + c'x` s.t. the first `eq` rows as equalities, the rest `<=`.
 fn solve(
     p: &CscMatrix<f64>,
@@ -207,7 +248,7 @@ struct Outcome {
 }
 
 /// The checks of one robot over `cases` random states and commands.
-fn check_robot(robot: &str, seed: u64, cases: usize) -> Outcome {
+fn check_robot(robot: &str, seed: u64, cases: usize, keep: Keep) -> Outcome {
     let mut rng = common::Rng::new(seed);
     let model = common::model(robot);
     let mut out = Outcome {
@@ -219,7 +260,8 @@ fn check_robot(robot: &str, seed: u64, cases: usize) -> Outcome {
     for case in 0..cases {
         let scale = rng.uniform(0.05, 1.0);
         let gc = case % 2 == 0;
-        let mut b = controller(robot, TorqueBound::BOUNDED, scale, gc);
+        let bound = TorqueBound::Bounded { keep, limits: None };
+        let mut b = controller(robot, bound, scale, gc);
         let mut u = controller(robot, TorqueBound::Clip, scale, gc);
         let (q, qd, _) = rng.state(&model);
         let qd: Vec<f64> = qd.iter().map(|v| v * 0.5).collect();
@@ -279,6 +321,27 @@ fn check_robot(robot: &str, seed: u64, cases: usize) -> Outcome {
             continue;
         }
         out.bounded += 1;
+        if keep == Keep::Nearest {
+            let target = pr.unbounded(&a);
+            let ours = 0.5 * (&qdd - &target).norm_squared();
+            let r = pr.reference_nearest(&a);
+            if let Some((s_ref, d_ref)) = r {
+                out.compared_scale += 1;
+                out.compared_distance += 1;
+                assert!(
+                    (ours - d_ref).abs() <= 1e-8 * d_ref.max(1.0),
+                    "{robot} case {case}: objective {ours} vs Clarabel {d_ref}"
+                );
+                assert!(
+                    (s_ref - tb.bound.scale).abs() <= 1e-6,
+                    "{robot} case {case}: s {} vs Clarabel {s_ref}",
+                    tb.bound.scale
+                );
+            }
+            let u1 = pr.unbounded(&a) - pr.unbounded(&(&a * 0.0));
+            kkt(&pr, &qdd, &target, Some((&u1, tb.bound.scale)), robot, case);
+            continue;
+        }
         if let Some(s_ref) = pr.reference_scale(&a) {
             out.compared_scale += 1;
             assert!(
@@ -296,51 +359,81 @@ fn check_robot(robot: &str, seed: u64, cases: usize) -> Outcome {
                 "{robot} case {case}: level-2 objective {ours} vs Clarabel {d_ref}"
             );
         }
-        kkt(&pr, &qdd, &target, robot, case);
+        kkt(&pr, &qdd, &target, None, robot, case);
     }
     out
 }
 
-/// KKT of level 2 at our solution: with `Z` a basis of null(J) (nalgebra's SVD, not the
-/// controller's QR), `Z^T (qdd - target) + sum_r lambda_r Z^T g_r = 0` over the active
-/// torque rows `g_r`, `lambda >= 0`.
-fn kkt(pr: &Problem, qdd: &DVector<f64>, target: &DVector<f64>, robot: &str, case: usize) {
+/// KKT at our solution of `min |qdd - target|^2 / 2` over `qdd = base + B x`, with `B`
+/// the null space of `J` (eigenvectors of `J^T J`, not the controller's QR) and, for
+/// [`Keep::Nearest`] (`scaled = Some((u1, s))`), the column `u1 = J^+ a` in front (the
+/// scale `s` free in `[0, 1]`): `B^T (qdd - target) + sum_r lambda_r B^T g_r = 0` over
+/// the active rows `g_r` (torque rows, and `s <= 1` or `s >= 0`), `lambda >= 0`.
+fn kkt(
+    pr: &Problem,
+    qdd: &DVector<f64>,
+    target: &DVector<f64>,
+    scaled: Option<(&DVector<f64>, f64)>,
+    robot: &str,
+    case: usize,
+) {
     let n = pr.n;
-    if n <= 6 {
+    let mut basis: Vec<DVector<f64>> = vec![];
+    if let Some((u1, _)) = scaled {
+        basis.push(u1.clone());
+    }
+    // an orthonormal basis of null(J): the eigenvectors of J^T J of eigenvalue ~0
+    let jtj = pr.j.transpose() * &pr.j;
+    let eig = jtj.clone().symmetric_eigen();
+    for k in 0..n {
+        if eig.eigenvalues[k] <= 1e-10 * jtj.trace() {
+            basis.push(eig.eigenvectors.column(k).into_owned());
+        }
+    }
+    if basis.is_empty() {
         return;
     }
-    let svd = pr.j.transpose().svd(true, false);
-    let u = svd.u.unwrap(); // n x 6: range(J^T)
-    let proj = DMatrix::identity(n, n) - &u * u.transpose();
-    // null-space gradient and active rows' null-space normals
-    let grad = &proj * (qdd - target);
+    let b = DMatrix::from_columns(&basis);
+    let dim = b.ncols();
+    let grad = b.transpose() * (qdd - target);
     let tau = &pr.m * qdd + &pr.h;
-    let mut cols = vec![];
+    let mut cols: Vec<DVector<f64>> = vec![];
     for i in 0..n {
         let e = pr.effort[i];
         let row = pr.m.row(i).transpose();
         if e - tau[i] <= 1e-8 * e.max(1.0) {
-            cols.push(&proj * &row);
+            cols.push(b.transpose() * &row);
         } else if tau[i] + e <= 1e-8 * e.max(1.0) {
-            cols.push(-(&proj * &row));
+            cols.push(-(b.transpose() * &row));
         }
     }
-    if cols.len() > n - 6 {
-        return; // a vertex of the null space: the only feasible point (Clarabel checks it)
+    if let Some((_, s)) = scaled {
+        let mut e0 = DVector::zeros(dim);
+        if s >= 1.0 - 1e-12 {
+            e0[0] = 1.0;
+            cols.push(e0);
+        } else if s <= 1e-12 {
+            e0[0] = -1.0;
+            cols.push(e0);
+        }
     }
+    if cols.len() > dim {
+        return; // a vertex: the only feasible point of its neighbourhood (Clarabel checks it)
+    }
+    let scale = (grad.norm() + target.norm()).max(1.0);
     if cols.is_empty() {
         assert!(
-            grad.norm() <= 1e-8 * target.norm().max(1.0),
+            grad.norm() <= 1e-8 * scale,
             "{robot} case {case}: stationary"
         );
         return;
     }
     let g = DMatrix::from_columns(&cols);
-    // least-squares multipliers of grad + G lambda = 0
+    // least-squares multipliers of grad + G lambda = 0 (unique: at most dim rows)
     let lam = g.clone().svd(true, true).solve(&(-&grad), 1e-12).unwrap();
     let res = &grad + &g * &lam;
     assert!(
-        res.norm() <= 1e-7 * (grad.norm() + target.norm()).max(1.0),
+        res.norm() <= 1e-7 * scale,
         "{robot} case {case}: KKT stationarity residual {}",
         res.norm()
     );
@@ -354,10 +447,15 @@ fn kkt(pr: &Problem, qdd: &DVector<f64>, target: &DVector<f64>, robot: &str, cas
 
 #[test]
 fn bounded_law_is_feasible_and_optimal_on_baxter_and_panda() {
-    for (robot, seed) in [("baxter_right", 20), ("panda", 21)] {
-        let o = check_robot(robot, seed, 300);
+    for (robot, seed, keep) in [
+        ("baxter_right", 20, Keep::Nearest),
+        ("panda", 21, Keep::Nearest),
+        ("baxter_right", 22, Keep::Direction),
+        ("panda", 23, Keep::Direction),
+    ] {
+        let o = check_robot(robot, seed, 300, keep);
         eprintln!(
-            "{robot}: {} cases, {} at a bound, {} s* and {} level-2 values compared",
+            "{robot} {keep:?}: {} cases, {} at a bound, {} scales and {} objectives compared",
             o.cases, o.bounded, o.compared_scale, o.compared_distance
         );
         assert!(
@@ -383,11 +481,18 @@ fn bounded_law_is_feasible_and_optimal_on_baxter_and_panda() {
 
 #[test]
 fn warm_and_cold_starts_agree_along_a_motion() {
+    for keep in [Keep::Nearest, Keep::Direction] {
+        warm_and_cold(keep);
+    }
+}
+
+fn warm_and_cold(keep: Keep) {
     let robot = "baxter_right";
     let model = common::model(robot);
     let mut rng = common::Rng::new(5);
-    let mut warm = controller(robot, TorqueBound::BOUNDED, 0.3, true);
-    let mut cold = controller(robot, TorqueBound::BOUNDED, 0.3, true);
+    let bound = TorqueBound::Bounded { keep, limits: None };
+    let mut warm = controller(robot, bound, 0.3, true);
+    let mut cold = controller(robot, bound, 0.3, true);
     cold.bounded_solver().unwrap().warm_start = false;
     let (q0, _, _) = rng.state(&model);
     let des = command(&mut rng, &mut warm, &q0);
@@ -558,7 +663,7 @@ fn limit_bounds_enter_the_tick() {
     let mut c = controller(
         robot,
         TorqueBound::Bounded {
-            keep: Keep::Direction,
+            keep: Keep::Nearest,
             limits: Some(lb),
         },
         1.0,
@@ -591,4 +696,56 @@ fn limit_bounds_enter_the_tick() {
         }
     }
     assert!(active >= 20);
+}
+
+/// The bounded tick on every manifest robot, generated and generic: the same torques,
+/// within the bounds.
+#[test]
+fn bounded_tick_on_every_manifest_robot_and_both_paths() {
+    let mut rng = common::Rng::new(17);
+    for (name, model) in common::manifest_models() {
+        let n = model.dof();
+        let make = |kd: Box<dyn Kinodynamics + Send>| {
+            let mut c = ResolvedAcceleration::new(
+                kd,
+                TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
+                Redundancy::new(vec![0.0; n]),
+            )
+            .unwrap();
+            let e: Vec<f64> = c.effort_limits().iter().map(|e| 0.2 * e).collect();
+            c.set_effort_limits(&e).unwrap();
+            c.set_gravity_compensated(true);
+            c.set_torque_bound(TorqueBound::BOUNDED).unwrap();
+            c
+        };
+        let mut gen = make(udq::generated::robot(&name).unwrap());
+        let mut gnc = make(Box::new(GenericChain::new(model.clone())));
+        let (mut tg, mut tc) = (gen.new_tick(), gnc.new_tick());
+        let mut bounded = 0;
+        for _ in 0..40 {
+            let (q, qd, _) = rng.state(&model);
+            let qt: Vec<f64> = q.iter().map(|v| v + rng.uniform(-0.3, 0.3)).collect();
+            let a: [f64; 6] = core::array::from_fn(|_| rng.uniform(-30.0, 30.0));
+            let des = Desired {
+                pose: gen.fk(&qt).unwrap(),
+                twist: Twist::zero(),
+                accel: Twist::from_array(a),
+            };
+            gen.tick(&q, &qd, &des, &mut tg).unwrap();
+            gnc.tick(&q, &qd, &des, &mut tc).unwrap();
+            bounded += usize::from(tg.bound.at_bound());
+            assert_eq!(tg.bound.at_bound(), tc.bound.at_bound(), "{name}");
+            let scale = tg.tau.iter().fold(1.0f64, |m, t| m.max(t.abs()));
+            assert!(
+                common::max_abs_diff(&tg.tau, &tc.tau) <= 1e-8 * scale,
+                "{name}: generated {:?} vs generic {:?}",
+                tg.tau,
+                tc.tau
+            );
+            for (t, e) in tg.tau.iter().zip(gen.effort_limits()) {
+                assert!(t.abs() <= *e, "{name}");
+            }
+        }
+        assert!(bounded >= 10, "{name}: {bounded} bounded ticks");
+    }
 }

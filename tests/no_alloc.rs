@@ -5,7 +5,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use udq::experiment;
-use udq::runtime::control::{Redundancy, ResolvedAcceleration, TaskLaw};
+use udq::runtime::control::{
+    Keep, LimitBounds, Redundancy, ResolvedAcceleration, TaskLaw, TorqueBound,
+};
 use udq::runtime::{FunctionId, GenericChain, Kinodynamics, FUNCTIONS};
 
 struct Counting;
@@ -51,9 +53,26 @@ fn setup() -> experiment::Setup {
 }
 
 fn ticks_allocate<K: Kinodynamics>(kd: K, law: TaskLaw, s: &experiment::Setup) -> u64 {
+    ticks_allocate_bounded(kd, law, TorqueBound::Clip, s).0
+}
+
+/// Allocations over the ticks, and how many ticks a bound shaped.
+fn ticks_allocate_bounded<K: Kinodynamics>(
+    kd: K,
+    law: TaskLaw,
+    bound: TorqueBound,
+    s: &experiment::Setup,
+) -> (u64, usize) {
     let mut ctrl =
         ResolvedAcceleration::new(kd, law, Redundancy::new(s.q_start_on_path.clone())).unwrap();
     ctrl.set_lookahead(0.0025).unwrap();
+    if bound != TorqueBound::Clip {
+        // limits low enough that the bounded law acts in most ticks
+        let e: Vec<f64> = ctrl.effort_limits().iter().map(|e| 0.02 * e).collect();
+        ctrl.set_effort_limits(&e).unwrap();
+        ctrl.set_gravity_compensated(true);
+    }
+    ctrl.set_torque_bound(bound).unwrap();
     let mut tick = ctrl.new_tick();
     // states and desired samples made beforehand: only the ticks are counted
     let states: Vec<(Vec<f64>, Vec<f64>, _)> = (0..1000)
@@ -72,11 +91,39 @@ fn ticks_allocate<K: Kinodynamics>(kd: K, law: TaskLaw, s: &experiment::Setup) -
         .collect();
     ctrl.tick(&states[0].0, &states[0].1, &states[0].2, &mut tick)
         .unwrap();
-    allocations(|| {
+    let mut at_bound = 0;
+    let n = allocations(|| {
         for (q, qd, d) in &states {
             ctrl.tick(q, qd, d, &mut tick).unwrap();
+            at_bound += usize::from(tick.bound.at_bound());
         }
-    })
+    });
+    (n, at_bound)
+}
+
+#[test]
+fn a_thousand_bounded_ticks_on_both_paths_allocate_nothing() {
+    let s = setup();
+    for keep in [Keep::Nearest, Keep::Direction, Keep::Feedforward] {
+        let limits = Some(LimitBounds {
+            period: 0.005,
+            max_deceleration: 20.0,
+        });
+        let bound = TorqueBound::Bounded { keep, limits };
+        let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
+        let generic = ticks_allocate_bounded(GenericChain::new(s.model.clone()), law, bound, &s);
+        let generated = ticks_allocate_bounded(
+            udq::generated::robot("baxter_right").unwrap(),
+            law,
+            bound,
+            &s,
+        );
+        assert_eq!((generic.0, generated.0), (0, 0), "{keep:?}");
+        assert!(
+            generic.1 > 500 && generated.1 > 500,
+            "{keep:?}: {generic:?} {generated:?}"
+        );
+    }
 }
 
 #[test]

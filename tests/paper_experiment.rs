@@ -159,8 +159,17 @@ fn an_experiment_names_its_robot_and_no_robot_is_special_in_code() {
         "{e}"
     );
     // the experiment and table code name no robot: the paper's setup is data
-    for f in ["src/experiment.rs", "src/track.rs", "src/tune.rs"] {
-        let text = std::fs::read_to_string(common::repo().join(f)).unwrap();
+    let mut files: Vec<std::path::PathBuf> = ["src/track.rs", "src/tune.rs", "src/bound_sweep.rs"]
+        .iter()
+        .map(|f| common::repo().join(f))
+        .collect();
+    for e in std::fs::read_dir(common::repo().join("src/experiment")).unwrap() {
+        files.push(e.unwrap().path());
+    }
+    assert!(files.len() >= 6, "the experiment module's files: {files:?}");
+    for path in &files {
+        let f = path.display();
+        let text = std::fs::read_to_string(path).unwrap();
         for info in udq::generated::ROBOTS {
             assert!(
                 !text.contains(&format!("\"{}\"", info.name)),

@@ -75,6 +75,112 @@ impl Default for RedundancyConfig {
     }
 }
 
+/// How a run keeps its torques within the effort limits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BoundMode {
+    /// The unbounded command, clipped per joint (the paper's way).
+    #[default]
+    Clip,
+    /// The torque-bounded law (`udq_runtime::control::bounded`).
+    Bounded,
+}
+
+impl BoundMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundMode::Clip => "clip",
+            BoundMode::Bounded => "bounded",
+        }
+    }
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "clip" => Ok(BoundMode::Clip),
+            "bounded" => Ok(BoundMode::Bounded),
+            _ => Err(format!("torque bound '{s}': expected clip or bounded")),
+        }
+    }
+}
+
+/// What the bounded law keeps of an infeasible command (`Keep` of the runtime).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KeepMode {
+    /// The task acceleration's direction, scaled by the largest feasible factor.
+    Direction,
+    /// The direction, scaled, with the nearest joint accelerations to the unbounded
+    /// law's (the default).
+    #[default]
+    Nearest,
+    /// The feed-forward part in full, the feedback scaled.
+    Feedforward,
+}
+
+/// `[control]`: the torque bound and the effort limits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlConfig {
+    /// `"clip"` (default) or `"bounded"`. The paper's columns always clip (so that Table 1
+    /// is the authors' law); `"bounded"` adds the columns `Coupled_bounded` and
+    /// `Decoup_bounded` (the coupled and `decoupled_same` gains, bounded) to `udq track`.
+    pub torque_bound: BoundMode,
+    /// What the bounded law keeps when the command is infeasible.
+    pub keep: KeepMode,
+    /// The URDF effort limits scaled by this for the controller (and the torques the
+    /// plant accepts), default 1.
+    pub effort_scale: f64,
+    /// Joint position and velocity limits as acceleration bounds in the bounded law
+    /// (`LimitBounds`, viability form, the control period as its horizon), default off.
+    pub limit_bounds: bool,
+    /// The deceleration (rad/s^2) the viability bound counts on, default 20.
+    pub max_deceleration: f64,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        Self {
+            torque_bound: BoundMode::Clip,
+            keep: KeepMode::Nearest,
+            effort_scale: 1.0,
+            limit_bounds: false,
+            max_deceleration: 20.0,
+        }
+    }
+}
+
+impl ControlConfig {
+    /// The runtime's setting for a run in `mode` at `control_rate` (Hz).
+    pub fn torque_bound(&self, mode: BoundMode, control_rate: f64) -> TorqueBound {
+        match mode {
+            BoundMode::Clip => TorqueBound::Clip,
+            BoundMode::Bounded => TorqueBound::Bounded {
+                keep: match self.keep {
+                    KeepMode::Direction => Keep::Direction,
+                    KeepMode::Nearest => Keep::Nearest,
+                    KeepMode::Feedforward => Keep::Feedforward,
+                },
+                limits: self.limit_bounds.then(|| LimitBounds {
+                    period: 1.0 / control_rate,
+                    max_deceleration: self.max_deceleration,
+                }),
+            },
+        }
+    }
+
+    /// A positive, finite effort scale and deceleration.
+    pub fn check(&self) -> Result<(), String> {
+        for (what, v) in [
+            ("effort_scale", self.effort_scale),
+            ("max_deceleration", self.max_deceleration),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("[control] {what} = {v} must be positive"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Everything an experiment run depends on; loadable from TOML (`--config`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -99,6 +205,8 @@ pub struct ExperimentConfig {
     /// Evaluate the torque at the state predicted half a control period ahead
     /// (sample-and-hold compensation), default true.
     pub hold_compensation: bool,
+    /// How torques are kept within the effort limits, and the limits themselves.
+    pub control: ControlConfig,
     /// Hardware logs of the experiment, by column key (`coupled`, `decoupled_same`, ...):
     /// file names in the folder `udq track --logs DIR` names.
     pub logs: std::collections::BTreeMap<String, String>,
@@ -118,6 +226,7 @@ impl Default for ExperimentConfig {
             plant: PlantConfig::default(),
             redundancy: RedundancyConfig::default(),
             hold_compensation: true,
+            control: ControlConfig::default(),
             logs: Default::default(),
         }
     }

@@ -10,7 +10,7 @@ pub fn csv_header(joint_names: &[String]) -> String {
     for j in joint_names {
         s.push_str(&format!(",tau_{j}"));
     }
-    s.push_str(",clipped,sigma_min,tick_ns,pose_norm_err\n");
+    s.push_str(",clipped,sigma_min,tick_ns,pose_norm_err,at_bound,scale,torque_ratio\n");
     s
 }
 
@@ -34,7 +34,13 @@ pub fn write_csv_line(w: &mut impl std::io::Write, r: &Row) -> std::io::Result<(
     }
     writeln!(
         w,
-        ",{},{:e},{},{:e}",
-        r.clipped, r.sigma_min, r.tick_ns, r.pose_norm_err
+        ",{},{:e},{},{:e},{},{:e},{:e}",
+        r.clipped,
+        r.sigma_min,
+        r.tick_ns,
+        r.pose_norm_err,
+        u8::from(r.at_bound),
+        r.scale,
+        r.torque_ratio
     )
 }

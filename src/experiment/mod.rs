@@ -23,6 +23,7 @@ use udq_runtime::control::{
     quaternion_error, solve_ik, tracking_errors, Desired, Redundancy, ResolvedAcceleration,
     ScrewTrajectory, TaskLaw,
 };
+use udq_runtime::control::{Keep, LimitBounds, TorqueBound};
 use udq_runtime::kinematics::spatial_to_conventional;
 use udq_runtime::sim::{Plant, PlantConfig, Rng};
 use udq_runtime::{ChainModel, GenericChain, JointKind, Kinodynamics};

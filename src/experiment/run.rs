@@ -62,26 +62,47 @@ pub fn run_to(
     path: Path,
     csv: Option<&std::path::Path>,
 ) -> Result<RunLog, String> {
+    run_bounded_to(setup, name, law, BoundMode::Clip, path, csv)
+}
+
+/// [`run_to`] with the torques kept within the effort limits by `bound` (the
+/// configuration's `[control]` settings say how).
+pub fn run_bounded_to(
+    setup: &Setup,
+    name: &str,
+    law: TaskLaw,
+    bound: BoundMode,
+    path: Path,
+    csv: Option<&std::path::Path>,
+) -> Result<RunLog, String> {
+    let spec = RunSpec {
+        name,
+        law,
+        bound,
+        csv,
+    };
     match path {
-        Path::Generic => run_with(
-            setup,
-            name,
-            law,
-            GenericChain::new(setup.model.clone()),
-            csv,
-        ),
+        Path::Generic => run_with(setup, spec, GenericChain::new(setup.model.clone())),
         Path::Generated => {
-            struct Run<'a>(&'a Setup, &'a str, TaskLaw, Option<&'a std::path::Path>);
+            struct Run<'a>(&'a Setup, RunSpec<'a>);
             impl udq_generated::RobotFn for Run<'_> {
                 type Output = Result<RunLog, String>;
                 fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output {
-                    run_with(self.0, self.1, self.2, robot, self.3)
+                    run_with(self.0, self.1, robot)
                 }
             }
-            udq_generated::with_robot(&setup.robot, Run(setup, name, law, csv))
-                .map_err(|e| e.to_string())?
+            udq_generated::with_robot(&setup.robot, Run(setup, spec)).map_err(|e| e.to_string())?
         }
     }
+}
+
+/// One run's controller and where its log goes.
+#[derive(Clone, Copy, Debug)]
+pub struct RunSpec<'a> {
+    pub name: &'a str,
+    pub law: TaskLaw,
+    pub bound: BoundMode,
+    pub csv: Option<&'a std::path::Path>,
 }
 
 /// The smallest singular value of a 6 x n column-major Jacobian (0 for n < 6), for the
@@ -104,12 +125,16 @@ pub fn sigma_min_of(jac: &[f64]) -> f64 {
 /// Simulates one controller on the setup with the given kinematics / dynamics.
 pub fn run_with<K: Kinodynamics>(
     setup: &Setup,
-    name: &str,
-    law: TaskLaw,
+    spec: RunSpec<'_>,
     kd: K,
-    csv: Option<&std::path::Path>,
 ) -> Result<RunLog, String> {
     use std::io::Write;
+    let RunSpec {
+        name,
+        law,
+        bound,
+        csv,
+    } = spec;
     let started = Instant::now();
     let cfg = &setup.config;
     let n = setup.model.dof();
@@ -129,6 +154,14 @@ pub fn run_with<K: Kinodynamics>(
             .map_err(|e| e.to_string())?;
     }
     ctrl.set_gravity_compensated(cfg.plant.gravity_compensation);
+    let effort: Vec<f64> = ctrl
+        .effort_limits()
+        .iter()
+        .map(|e| e * cfg.control.effort_scale)
+        .collect();
+    ctrl.set_effort_limits(&effort).map_err(|e| e.to_string())?;
+    ctrl.set_torque_bound(cfg.control.torque_bound(bound, cfg.control_rate))
+        .map_err(|e| e.to_string())?;
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
     let dt = 1.0 / cfg.control_rate;
     let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
@@ -190,7 +223,7 @@ pub fn run_with<K: Kinodynamics>(
             &truth.pose,
             &truth.twist,
             &tick.tau,
-            tick.clipped,
+            TickBound::of(&tick, &effort),
             sigma_min,
             tick_ns,
             pose_norm_err(&tick.state.pose),
@@ -201,6 +234,11 @@ pub fn run_with<K: Kinodynamics>(
         }
         if k % stride == 0 {
             rows.push(r);
+        }
+        // the actuators deliver at most their (scaled) limits: a no-op for both bound
+        // modes, whose torques are within them
+        for (t, e) in tick.tau.iter_mut().zip(&effort) {
+            *t = t.clamp(-e, *e);
         }
         match queue.pop_front() {
             Some(mut oldest) => {
@@ -252,6 +290,33 @@ pub fn pose_norm_err(x: &UnitDualQuat<f64>) -> f64 {
     (nn.re - 1.0).abs().max(nn.du.abs())
 }
 
+/// What the torque bound did in one tick, for its row.
+#[derive(Clone, Copy, Debug)]
+struct TickBound {
+    clipped: usize,
+    at_bound: bool,
+    scale: f64,
+    torque_ratio: f64,
+}
+
+impl TickBound {
+    fn of(tick: &udq_runtime::control::Tick, effort: &[f64]) -> Self {
+        let torque_ratio = tick
+            .tau
+            .iter()
+            .zip(effort)
+            .filter(|(_, e)| e.is_finite())
+            .map(|(t, e)| t.abs() / e)
+            .fold(0.0, f64::max);
+        Self {
+            clipped: tick.clipped,
+            at_bound: tick.clipped > 0 || tick.bound.at_bound(),
+            scale: tick.bound.scale,
+            torque_ratio,
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn row(
     t: f64,
@@ -259,7 +324,7 @@ fn row(
     x_c: &UnitDualQuat<f64>,
     w_c: &Twist<f64>,
     tau: &[f64],
-    clipped: usize,
+    bound: TickBound,
     sigma_min: f64,
     tick_ns: u64,
     pose_norm_err: f64,
@@ -289,7 +354,10 @@ fn row(
         e_pos,
         e_orient,
         tau: tau.to_vec(),
-        clipped,
+        clipped: bound.clipped,
+        at_bound: bound.at_bound,
+        scale: bound.scale,
+        torque_ratio: bound.torque_ratio,
         sigma_min,
         tick_ns,
         pose_norm_err,

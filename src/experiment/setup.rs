@@ -179,6 +179,7 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
             ));
         }
     }
+    config.control.check()?;
     let t = &config.trajectory;
     let defaults = if t.line_point.is_some()
         && t.line_direction.is_some()

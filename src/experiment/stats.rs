@@ -21,7 +21,14 @@ pub struct Row {
     pub e_pos: f64,
     pub e_orient: f64,
     pub tau: Vec<f64>,
+    /// Joints clipped this tick.
     pub clipped: usize,
+    /// A bound shaped the torques: a joint clipped, or a bound active in the bounded law.
+    pub at_bound: bool,
+    /// The bounded law's `s*`, the share of the command realised (1 when clipping).
+    pub scale: f64,
+    /// `max_i |tau_i| / limit_i` of the torques sent.
+    pub torque_ratio: f64,
     pub sigma_min: f64,
     pub tick_ns: u64,
     /// `| |x x*| - 1 |` of the pose the controller computed this tick: the larger of
@@ -71,6 +78,14 @@ pub struct Summary {
     pub tick_us_max: f64,
     /// Fraction of ticks in which at least one torque was clipped.
     pub clipped_fraction: f64,
+    /// Fraction of ticks with a bound active or a joint clipped.
+    pub ticks_at_bound: f64,
+    /// The largest `|tau_i| / limit_i` commanded over the run.
+    pub max_torque_ratio: f64,
+    /// The smallest and the mean share `s*` of the command the bounded law realised (1
+    /// when clipping).
+    pub min_scale: f64,
+    pub mean_scale: f64,
     /// Ticks after which a joint stood beyond its URDF position limit, and the time (s)
     /// of the first (`None` when there was none).
     pub limit_violation_ticks: usize,
@@ -181,6 +196,10 @@ pub struct RunStats {
     ticks: TickHistogram,
     rows: usize,
     clipped_rows: usize,
+    bound_rows: usize,
+    max_torque_ratio: f64,
+    min_scale: f64,
+    scale_sum: f64,
     max_pose_norm_err: f64,
 }
 
@@ -198,6 +217,10 @@ impl RunStats {
             ticks: TickHistogram::default(),
             rows: 0,
             clipped_rows: 0,
+            bound_rows: 0,
+            max_torque_ratio: 0.0,
+            min_scale: 1.0,
+            scale_sum: 0.0,
             max_pose_norm_err: 0.0,
         }
     }
@@ -217,6 +240,10 @@ impl RunStats {
         self.tau_count += r.tau.len();
         self.ticks.push(r.tick_ns);
         self.clipped_rows += usize::from(r.clipped > 0);
+        self.bound_rows += usize::from(r.at_bound);
+        self.max_torque_ratio = self.max_torque_ratio.max(r.torque_ratio);
+        self.min_scale = self.min_scale.min(r.scale);
+        self.scale_sum += r.scale;
         self.max_pose_norm_err = self.max_pose_norm_err.max(r.pose_norm_err);
     }
 
@@ -242,6 +269,14 @@ impl RunStats {
             tick_us_p99: self.ticks.quantile_us(0.99),
             tick_us_max: self.ticks.quantile_us(1.0),
             clipped_fraction: self.clipped_rows as f64 / self.rows.max(1) as f64,
+            ticks_at_bound: self.bound_rows as f64 / self.rows.max(1) as f64,
+            max_torque_ratio: self.max_torque_ratio,
+            min_scale: self.min_scale,
+            mean_scale: if self.rows == 0 {
+                1.0
+            } else {
+                self.scale_sum / self.rows as f64
+            },
             limit_violation_ticks: limit_violations,
             first_limit_violation_s,
             max_pose_norm_err: self.max_pose_norm_err,

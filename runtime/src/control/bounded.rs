@@ -12,23 +12,33 @@
 //! qdd(s, y) = qdd*(a_keep) + s J# a_scaled + Z y,      J qdd(s, y) = J qdd*(a_keep + s a_scaled)
 //! ```
 //!
-//! and the law solves, in priority order,
+//! and the law picks one of them by its [`Keep`] rule:
 //!
-//! 1. `s* = max s` over `0 <= s <= 1`, `tau_min <= M qdd(s, y) + h <= tau_max` (and the
-//!    joint-limit acceleration bounds, [`LimitBounds`], when set): the largest share of
-//!    the command that the torques can realise, its direction kept;
-//! 2. `y* = argmin |y|^2 = |qdd - qdd*(a_keep + s* a_scaled)|^2` at `s = s*`: of those,
-//!    the joint accelerations nearest the unbounded law's, i.e. the null-space objective
-//!    kept as well as the bounds allow.
+//! - [`Keep::Nearest`] (the default): the point of that set within the bounds nearest
+//!   the unbounded law's joint accelerations, `min |qdd(s, y) - qdd*(a)|^2 =
+//!   |J# a_scaled|^2 (1 - s)^2 + |y|^2` (the two parts are orthogonal: `J# a_scaled` lies
+//!   in the row space of `J`, `Z y` in its null space), subject to
+//!   `tau_min <= M qdd(s, y) + h <= tau_max`, `0 <= s <= 1` (and the joint-limit
+//!   acceleration bounds, [`LimitBounds`], when set): one strictly convex problem, whose
+//!   solution moves continuously with the state;
+//! - [`Keep::Direction`] and [`Keep::Feedforward`], in priority order:
+//!   1. `s* = max s` subject to the same bounds: the largest share of the command the
+//!      torques can realise;
+//!   2. `y* = argmin |y|^2 = |qdd - qdd*(a_keep + s* a_scaled)|^2` at `s = s*`: of
+//!      those, the joint accelerations nearest the unbounded law's.
+//!
+//! In every rule the realised task acceleration is `a_keep + s a_scaled` (to the
+//! damping of `J#`): its direction is kept.
 //!
 //! When the unbounded torques are within the bounds, `s* = 1`, `y* = 0`: the law *is* the
-//! unbounded law (its torques are returned unchanged, not recomputed). Otherwise both
-//! levels are small dense problems in `(s, y)`, 1 + m <= 7 unknowns and at most `4 n + 2`
-//! inequalities, solved by a primal active-set method (level 1 a linear programme,
-//! level 2 a least-distance problem) warm-started from the previous tick's active set.
+//! unbounded law (its torques are returned unchanged, not recomputed). Otherwise each
+//! problem is small and dense, in `(s, y)`: 1 + m <= 7 unknowns and at most `4 n + 2`
+//! inequalities, solved by a primal active-set method (a least-distance problem for
+//! [`Keep::Nearest`] and level 2, a linear programme for level 1) warm-started from the
+//! previous tick's active set.
 //!
 //! **Infeasible.** When not even `s = 0` (the kept part alone) can be realised within the
-//! bounds (with [`Keep::Feedforward`], the law then retries with [`Keep::Direction`];
+//! bounds (with [`Keep::Feedforward`], the law then retries with [`Keep::Nearest`];
 //! with that, only when the torques cannot even hold the arm's current motion, e.g.
 //! limits below the gravity torque), the tick falls back to the joint accelerations that
 //! violate the bounds least (the smallest largest violation, a phase-1 linear programme)
@@ -55,12 +65,24 @@ pub const FEASIBILITY_TOL: f64 = 1e-9;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Keep {
     /// The direction of the task acceleration `a`: the tick realises `s a` with the
-    /// largest feasible `s` (saturation in the null space's choice).
-    #[default]
+    /// largest feasible `s` (saturation in the null space's choice), then the null-space
+    /// motion nearest the unbounded law's. On the paper's turn short of torque this
+    /// largest `s` is bought with violent null-space motion (the optimum is a vertex
+    /// that jumps between ticks) and the runs go unstable (`udq bound-sweep`,
+    /// docs/controllers.md): kept for comparison, not the default.
     Direction,
+    /// The direction of `a`, scaled, and the null-space motion, chosen together: of the
+    /// joint accelerations `qdd(s, y)` within the bounds, the nearest to the unbounded
+    /// law's, `min |qdd - qdd*(a)|^2 = wgt^2 (1 - s)^2 + |y|^2` (`wgt = |J# a|`; the two
+    /// parts are orthogonal), one strictly convex problem: the solution moves
+    /// continuously with the state, where the largest `s` of [`Keep::Direction`] is a
+    /// vertex that can jump from tick to tick. The default: measured the best of the
+    /// three on the paper's turn short of torque.
+    #[default]
+    Nearest,
     /// The feed-forward part (`a` at zero gains: the desired motion's acceleration and
     /// the velocity product terms) in full, the feedback part scaled. When the
-    /// feed-forward part alone is infeasible, as [`Keep::Direction`].
+    /// feed-forward part alone is infeasible, as [`Keep::Nearest`].
     Feedforward,
 }
 
@@ -68,6 +90,7 @@ impl Keep {
     pub fn name(self) -> &'static str {
         match self {
             Keep::Direction => "direction",
+            Keep::Nearest => "nearest",
             Keep::Feedforward => "feedforward",
         }
     }
@@ -161,9 +184,9 @@ pub enum TorqueBound {
 }
 
 impl TorqueBound {
-    /// The bounded law, keeping the direction, without joint-limit bounds.
+    /// The bounded law ([`Keep::Nearest`]), without joint-limit bounds.
     pub const BOUNDED: TorqueBound = TorqueBound::Bounded {
-        keep: Keep::Direction,
+        keep: Keep::Nearest,
         limits: None,
     };
     pub fn name(&self) -> &'static str {
@@ -198,7 +221,7 @@ pub struct BoundState {
     pub active: u32,
     /// Active-set iterations (0 when the unbounded command was within the bounds).
     pub iterations: u32,
-    /// What was kept ([`Keep::Direction`] also when [`Keep::Feedforward`] was asked for
+    /// What was kept ([`Keep::Nearest`] also when [`Keep::Feedforward`] was asked for
     /// and its feed-forward part alone was infeasible).
     pub keep: Keep,
     /// No joint accelerations satisfy the bounds: the least-violating ones, clipped.
@@ -213,7 +236,7 @@ impl Default for BoundState {
             scale: 1.0,
             active: 0,
             iterations: 0,
-            keep: Keep::Direction,
+            keep: Keep::Nearest,
             infeasible: false,
             fallback: false,
         }
@@ -522,6 +545,7 @@ pub struct BoundedSolver {
     level1: Polytope,
     level2: Polytope,
     phase1: Polytope,
+    nearest: Polytope,
     /// The previous tick's level-1 working set (warm start), when it had one.
     warm: Option<Work>,
     /// Turns the warm start off (the tests compare warm and cold solutions).
@@ -550,6 +574,7 @@ impl BoundedSolver {
             level1: Polytope::EMPTY,
             level2: Polytope::EMPTY,
             phase1: Polytope::EMPTY,
+            nearest: Polytope::EMPTY,
             warm: None,
             warm_start: true,
         }
@@ -630,6 +655,7 @@ impl BoundedSolver {
         h: &[f64],
         effort: &[f64],
         with_acc: bool,
+        nearest: bool,
         qdd: &mut [f64],
         tau: &mut [f64],
     ) -> Solution {
@@ -693,12 +719,33 @@ impl BoundedSolver {
         let mut w = Work::EMPTY;
         let mut infeasible = false;
         let mut result: Result<(), Fail> = Ok(());
+        // Keep::Nearest works in x' = (wgt (s - 1), y), wgt = |u1|: |x'|^2 = |qdd - qdd*|^2
+        let wgt = {
+            let mut s2 = 0.0;
+            for v in &self.u1[..n] {
+                s2 += v * v;
+            }
+            s2.sqrt().max(1e-12)
+        };
+        if nearest {
+            let l1 = &self.level1;
+            let p = &mut self.nearest;
+            p.rows = 0;
+            p.d = d;
+            for r in 0..rows {
+                let mut a = l1.a[r];
+                a[0] /= wgt;
+                p.push(&a[..d], l1.b[r] - l1.a[r][0]);
+            }
+            p.normalise();
+        }
+        let work = if nearest { &self.nearest } else { &self.level1 };
         // a warm start: the previous tick's active rows, where their face point is feasible
         let mut warm_ok = false;
         if let (true, Some(prev)) = (self.warm_start, self.warm) {
             if prev.idx[..prev.k].iter().all(|&r| r < rows) {
-                if let Ok(xw) = self.level1.face_point(&prev) {
-                    if self.level1.violation(&xw) <= 1e-12 {
+                if let Ok(xw) = work.face_point(&prev) {
+                    if work.violation(&xw) <= 1e-12 {
                         x = xw;
                         w = prev;
                         warm_ok = true;
@@ -738,35 +785,50 @@ impl BoundedSolver {
                     }
                 }
             }
-        }
-        if result.is_ok() && !infeasible {
-            let mut c = [0.0; NV];
-            c[0] = 1.0;
-            result = self
-                .level1
-                .active_set(Some(&c), &mut x, &mut w, &mut iterations);
-            if result.is_ok() {
-                self.level1.polish(&mut x, &w, false);
+            if nearest {
+                x[0] = wgt * (x[0] - 1.0);
             }
         }
-        if result.is_ok() && !infeasible && md > 0 {
-            // level 2: s fixed at s*, the least |y| (rows without s, re-normalised)
-            let s = x[0];
-            let l1 = &self.level1;
-            let p2 = &mut self.level2;
-            p2.rows = 0;
-            p2.d = md;
-            for r in 0..rows - 2 {
-                p2.push(&l1.a[r][1..d], l1.b[r] - l1.a[r][0] * s);
+        if nearest {
+            if result.is_ok() && !infeasible {
+                result = self
+                    .nearest
+                    .active_set(None, &mut x, &mut w, &mut iterations);
+                if result.is_ok() {
+                    self.nearest.polish(&mut x, &w, true);
+                }
             }
-            p2.normalise();
-            let mut y = [0.0; NV];
-            y[..md].copy_from_slice(&x[1..d]);
-            let mut w2 = Work::EMPTY;
-            result = p2.active_set(None, &mut y, &mut w2, &mut iterations);
-            if result.is_ok() {
-                p2.polish(&mut y, &w2, true);
-                x[1..d].copy_from_slice(&y[..md]);
+            x[0] = x[0] / wgt + 1.0;
+        } else {
+            if result.is_ok() && !infeasible {
+                let mut c = [0.0; NV];
+                c[0] = 1.0;
+                result = self
+                    .level1
+                    .active_set(Some(&c), &mut x, &mut w, &mut iterations);
+                if result.is_ok() {
+                    self.level1.polish(&mut x, &w, false);
+                }
+            }
+            if result.is_ok() && !infeasible && md > 0 {
+                // level 2: s fixed at s*, the least |y| (rows without s, re-normalised)
+                let s = x[0];
+                let l1 = &self.level1;
+                let p2 = &mut self.level2;
+                p2.rows = 0;
+                p2.d = md;
+                for r in 0..rows - 2 {
+                    p2.push(&l1.a[r][1..d], l1.b[r] - l1.a[r][0] * s);
+                }
+                p2.normalise();
+                let mut y = [0.0; NV];
+                y[..md].copy_from_slice(&x[1..d]);
+                let mut w2 = Work::EMPTY;
+                result = p2.active_set(None, &mut y, &mut w2, &mut iterations);
+                if result.is_ok() {
+                    p2.polish(&mut y, &w2, true);
+                    x[1..d].copy_from_slice(&y[..md]);
+                }
             }
         }
         let fallback = result.is_err();
@@ -812,7 +874,7 @@ impl BoundedSolver {
                 scale: s,
                 active,
                 iterations,
-                keep: Keep::Direction,
+                keep: Keep::Nearest,
                 infeasible,
                 fallback,
             },

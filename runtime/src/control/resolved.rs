@@ -582,7 +582,7 @@ fn bounded_tick<K: Kinodynamics>(
         // a_scaled and u1 = J# a_scaled (a copy of the solver, so that its warm start
         // stays the tick's); u0 = qdd* - u1
         let scaled = match keep {
-            Keep::Direction => inp.accel,
+            Keep::Direction | Keep::Nearest => inp.accel,
             Keep::Feedforward => inp.accel - inp.law.feedforward(inp.state, inp.des),
         };
         let mut d2 = dls.clone();
@@ -595,13 +595,14 @@ fn bounded_tick<K: Kinodynamics>(
             &h[..n],
             inp.effort,
             inp.with_acc,
+            keep == Keep::Nearest,
             &mut out.qdd,
             &mut out.tau,
         );
         let mut state = sol.state;
         state.keep = keep;
         if state.infeasible && keep == Keep::Feedforward {
-            keep = Keep::Direction;
+            keep = Keep::Nearest;
             continue;
         }
         return Ok(state);

@@ -1,0 +1,200 @@
+//! `udq bound-sweep`: the paper's turn made short of torque, by weaker joints (the URDF
+//! effort limits scaled) and by a faster turn, run with each law clipped and
+//! torque-bounded. Which of the two keeps the arm on its path when it cannot follow the
+//! command, and where bounding does not help.
+
+use crate::experiment::{self, BoundMode, ExperimentConfig, Path as DynPath, Setup, Summary};
+use udq_runtime::control::TaskLaw;
+
+/// The effort scales and motion times of the study (issue 20).
+pub const EFFORT_SCALES: [f64; 4] = [1.0, 0.6, 0.4, 0.25];
+pub const DURATIONS: [f64; 4] = [20.0, 8.0, 4.0, 2.0];
+
+/// Hold after the turn (s), so that settling counts too.
+pub const HOLD: f64 = 2.0;
+
+/// One law of the study.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundLaw {
+    Coupled,
+    Decoupled,
+}
+
+impl BoundLaw {
+    pub const ALL: [BoundLaw; 2] = [BoundLaw::Coupled, BoundLaw::Decoupled];
+    pub fn key(self) -> &'static str {
+        match self {
+            BoundLaw::Coupled => "coupled",
+            BoundLaw::Decoupled => "decoupled",
+        }
+    }
+    /// The paper's gains of the law (the coupled law's and `decoupled_same`).
+    pub fn law(self, cfg: &ExperimentConfig) -> TaskLaw {
+        match self {
+            BoundLaw::Coupled => TaskLaw::Coupled {
+                kp: cfg.coupled.kp,
+                kv: cfg.coupled.kv,
+            },
+            BoundLaw::Decoupled => TaskLaw::Decoupled {
+                kp: cfg.decoupled_same.kp,
+                kv: cfg.decoupled_same.kv,
+            },
+        }
+    }
+}
+
+/// One run of the study: the condition, the controller, the statistics (or why it failed).
+#[derive(Clone, Debug)]
+pub struct BoundPoint {
+    pub effort_scale: f64,
+    pub duration: f64,
+    pub law: BoundLaw,
+    pub bound: BoundMode,
+    pub result: Result<Summary, String>,
+}
+
+impl BoundPoint {
+    /// The run finished and stayed near the path (max errors below 0.5 rad and 0.25 m,
+    /// the bound `udq sweep` and `udq tune` use).
+    pub fn stable(&self) -> bool {
+        self.result.as_ref().is_ok_and(|s| {
+            s.rmse_orient_rad.is_finite() && s.max_orient_rad < 0.5 && s.max_pos_m < 0.25
+        })
+    }
+}
+
+/// The experiment of one condition: the base experiment (for the paper's, the robot
+/// starts 0.2 m off the path, as in the authors' runs: the recovery is where the torques
+/// saturate), the turn over `duration` then [`HOLD`], statistics over the whole run (a
+/// 2 s turn would lie inside the paper's 2 s transient), the effort limits scaled.
+pub fn condition(base: &ExperimentConfig, effort_scale: f64, duration: f64) -> ExperimentConfig {
+    let mut c = base.clone();
+    c.trajectory.duration = Some(duration);
+    c.trajectory.hold = Some(HOLD);
+    c.trajectory.run_time = None;
+    c.transient = 0.0;
+    c.control.effort_scale = effort_scale;
+    c
+}
+
+/// Every condition, law and bound mode (in parallel, one thread per core).
+pub fn bound_sweep(
+    robot: &str,
+    base: &ExperimentConfig,
+    model: &udq_runtime::ChainModel,
+    scales: &[f64],
+    durations: &[f64],
+    path: DynPath,
+) -> Result<Vec<BoundPoint>, String> {
+    let mut setups: Vec<(f64, f64, Setup)> = vec![];
+    for &d in durations {
+        for &e in scales {
+            let s = experiment::setup(robot, model.clone(), condition(base, e, d))?;
+            setups.push((e, d, s));
+        }
+    }
+    let jobs: Vec<(usize, BoundLaw, BoundMode)> = (0..setups.len())
+        .flat_map(|i| {
+            BoundLaw::ALL.into_iter().flat_map(move |l| {
+                [BoundMode::Clip, BoundMode::Bounded]
+                    .into_iter()
+                    .map(move |b| (i, l, b))
+            })
+        })
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(i, l, b)| {
+        let s = &setups[i].2;
+        experiment::run_bounded_to(s, l.key(), l.law(&s.config), b, path, None)
+            .map(|log| experiment::summarize(&log, 0.0))
+    });
+    Ok(jobs
+        .into_iter()
+        .zip(results)
+        .map(|((i, law, bound), r)| BoundPoint {
+            effort_scale: setups[i].0,
+            duration: setups[i].1,
+            law,
+            bound,
+            result: r.unwrap_or_else(|| Err("the simulation thread panicked".into())),
+        })
+        .collect())
+}
+
+/// The study as a table: a row per condition and run, the errors, the share of ticks at
+/// a bound, the largest `|tau| / limit`, the smallest scale and stability.
+pub fn table(points: &[BoundPoint]) -> String {
+    let mut s = format!(
+        "{:>6}{:>7}  {:<10}{:<8}{:>13}{:>12}{:>12}{:>11}{:>10}{:>10}{:>10}  {}\n",
+        "T (s)",
+        "effort",
+        "law",
+        "bound",
+        "RMSE or (rad)",
+        "max or",
+        "RMSE pos (m)",
+        "max pos",
+        "at bound",
+        "max|t|/l",
+        "min s*",
+        "stable"
+    );
+    for p in points {
+        let head = format!(
+            "{:>6}{:>7}  {:<10}{:<8}",
+            p.duration,
+            p.effort_scale,
+            p.law.key(),
+            p.bound.name()
+        );
+        match &p.result {
+            Ok(x) => s.push_str(&format!(
+                "{head}{:>13.5}{:>12.5}{:>12.5}{:>11.5}{:>9.1}%{:>10.3}{:>10.3}  {}\n",
+                x.rmse_orient_rad,
+                x.max_orient_rad,
+                x.rmse_pos_m,
+                x.max_pos_m,
+                100.0 * x.ticks_at_bound,
+                x.max_torque_ratio,
+                x.min_scale,
+                if p.stable() { "yes" } else { "no" }
+            )),
+            Err(e) => s.push_str(&format!("{head}  failed: {e}\n")),
+        }
+    }
+    s
+}
+
+/// The study as JSON: the grid, and a list of runs with their statistics (`Summary`'s
+/// keys, with `ticks_at_bound` and `max_torque_ratio`), `stable`, or `error`.
+pub fn to_json(points: &[BoundPoint], scales: &[f64], durations: &[f64]) -> serde_json::Value {
+    let runs: Vec<serde_json::Value> = points
+        .iter()
+        .map(|p| {
+            let mut o = serde_json::Map::new();
+            o.insert("duration_s".into(), p.duration.into());
+            o.insert("effort_scale".into(), p.effort_scale.into());
+            o.insert("law".into(), p.law.key().into());
+            o.insert("torque_bound".into(), p.bound.name().into());
+            o.insert("stable".into(), p.stable().into());
+            match &p.result {
+                Ok(x) => {
+                    if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(x) {
+                        o.extend(stats);
+                    }
+                }
+                Err(e) => {
+                    o.insert("error".into(), e.clone().into());
+                }
+            }
+            serde_json::Value::Object(o)
+        })
+        .collect();
+    serde_json::json!({
+        "effort_scales": scales,
+        "durations_s": durations,
+        "hold_s": HOLD,
+        "statistics_over": "the whole run, from the experiment's start pose",
+        "runs": runs,
+    })
+}
