@@ -10,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use udq::cases::CaseInput;
-use udq::runtime::control::{Desired, Redundancy, ResolvedAcceleration, TaskLaw};
+use udq::runtime::control::{Desired, Redundancy, ResolvedAcceleration, TaskLaw, TorqueBound};
 use udq::runtime::sim::{random_configuration, Rng};
 use udq::runtime::{EvalError, FunctionId, GenericChain, Kinodynamics, UnitDualQuat, FUNCTIONS};
 
@@ -167,6 +167,39 @@ fn bench_ticks<K: Kinodynamics + Clone>(
                 })
             },
         );
+    }
+    // the torque-bounded coupled tick: `coupled_bounded` with the effort limits scaled so
+    // that a bound is active in (nearly) every state, `coupled_bounded_idle` with
+    // limits so high that none is (the same states and settings as `coupled`)
+    for (id, scale) in [("coupled_bounded", 0.05), ("coupled_bounded_idle", 1e3)] {
+        let mut ctrl = controller(kd.clone(), LAWS[0], setup);
+        let e: Vec<f64> = ctrl.effort_limits().iter().map(|e| e * scale).collect();
+        ctrl.set_effort_limits(&e).expect("limits");
+        ctrl.set_gravity_compensated(scale < 1.0);
+        ctrl.set_torque_bound(TorqueBound::BOUNDED).expect("bound");
+        let mut tick = ctrl.new_tick();
+        let (mut active, mut iterations, mut infeasible) = (0, 0, 0);
+        for (q, qd, d) in &states {
+            ctrl.tick(q, qd, d, &mut tick).unwrap();
+            active += usize::from(tick.bound.at_bound());
+            iterations += tick.bound.iterations as usize;
+            infeasible += usize::from(tick.bound.infeasible);
+        }
+        eprintln!(
+            "control_tick/{robot}/{pname}/{id}: a bound is active in {active} of {} states \
+             ({:.1} active-set iterations per tick, {infeasible} infeasible)",
+            states.len(),
+            iterations as f64 / states.len() as f64
+        );
+        let mut k = 0;
+        c.bench_function(&format!("control_tick/{robot}/{pname}/{id}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % states.len();
+                let (q, qd, d) = &states[k];
+                ctrl.tick(black_box(q), qd, d, &mut tick).unwrap();
+                black_box(&tick);
+            })
+        });
     }
     // the replayed form: record each state's kinematics and the tick's RNEA result
     let mut kin = Vec::new();

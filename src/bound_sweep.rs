@@ -3,7 +3,9 @@
 //! torque-bounded. Which of the two keeps the arm on its path when it cannot follow the
 //! command, and where bounding does not help.
 
-use crate::experiment::{self, BoundMode, ExperimentConfig, Path as DynPath, Setup, Summary};
+use crate::experiment::{
+    self, BoundMode, ExperimentConfig, KeepMode, Path as DynPath, Setup, Summary,
+};
 use udq_runtime::control::TaskLaw;
 
 /// The effort scales and motion times of the study (issue 20).
@@ -50,10 +52,29 @@ pub struct BoundPoint {
     pub duration: f64,
     pub law: BoundLaw,
     pub bound: BoundMode,
+    /// The bounded law's rule (`None` when clipping).
+    pub keep: Option<KeepMode>,
     pub result: Result<Summary, String>,
 }
 
+/// A rule's name in tables and legends.
+pub fn keep_name(k: KeepMode) -> &'static str {
+    match k {
+        KeepMode::Nearest => "nearest",
+        KeepMode::Direction => "direction",
+        KeepMode::Feedforward => "feedforward",
+    }
+}
+
 impl BoundPoint {
+    /// `clip`, or `bounded` with its rule (`bounded/nearest`, ...).
+    pub fn mode(&self) -> String {
+        match self.keep {
+            None => "clip".into(),
+            Some(k) => format!("bounded/{}", keep_name(k)),
+        }
+    }
+
     /// The run finished and stayed near the path (max errors below 0.5 rad and 0.25 m,
     /// the bound `udq sweep` and `udq tune` use).
     pub fn stable(&self) -> bool {
@@ -77,13 +98,15 @@ pub fn condition(base: &ExperimentConfig, effort_scale: f64, duration: f64) -> E
     c
 }
 
-/// Every condition, law and bound mode (in parallel, one thread per core).
+/// Every condition, law and bound mode (clipped, and bounded by each rule of `keeps`),
+/// in parallel, one thread per core.
 pub fn bound_sweep(
     robot: &str,
     base: &ExperimentConfig,
     model: &udq_runtime::ChainModel,
     scales: &[f64],
     durations: &[f64],
+    keeps: &[KeepMode],
     path: DynPath,
 ) -> Result<Vec<BoundPoint>, String> {
     let mut setups: Vec<(f64, f64, Setup)> = vec![];
@@ -93,29 +116,43 @@ pub fn bound_sweep(
             setups.push((e, d, s));
         }
     }
-    let jobs: Vec<(usize, BoundLaw, BoundMode)> = (0..setups.len())
+    let modes: Vec<Option<KeepMode>> = std::iter::once(None)
+        .chain(keeps.iter().copied().map(Some))
+        .collect();
+    let jobs: Vec<(usize, BoundLaw, Option<KeepMode>)> = (0..setups.len())
         .flat_map(|i| {
-            BoundLaw::ALL.into_iter().flat_map(move |l| {
-                [BoundMode::Clip, BoundMode::Bounded]
-                    .into_iter()
-                    .map(move |b| (i, l, b))
-            })
+            let modes = &modes;
+            BoundLaw::ALL
+                .into_iter()
+                .flat_map(move |l| modes.iter().map(move |&k| (i, l, k)))
         })
         .collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(i, l, b)| {
-        let s = &setups[i].2;
-        experiment::run_bounded_to(s, l.key(), l.law(&s.config), b, path, None)
+    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(i, l, k)| {
+        let mut s = setups[i].2.clone();
+        let bound = match k {
+            None => BoundMode::Clip,
+            Some(k) => {
+                s.config.control.keep = k;
+                BoundMode::Bounded
+            }
+        };
+        experiment::run_bounded_to(&s, l.key(), l.law(&s.config), bound, path, None)
             .map(|log| experiment::summarize(&log, 0.0))
     });
     Ok(jobs
         .into_iter()
         .zip(results)
-        .map(|((i, law, bound), r)| BoundPoint {
+        .map(|((i, law, keep), r)| BoundPoint {
             effort_scale: setups[i].0,
             duration: setups[i].1,
             law,
-            bound,
+            bound: if keep.is_some() {
+                BoundMode::Bounded
+            } else {
+                BoundMode::Clip
+            },
+            keep,
             result: r.unwrap_or_else(|| Err("the simulation thread panicked".into())),
         })
         .collect())
@@ -125,7 +162,7 @@ pub fn bound_sweep(
 /// a bound, the largest `|tau| / limit`, the smallest scale and stability.
 pub fn table(points: &[BoundPoint]) -> String {
     let mut s = format!(
-        "{:>6}{:>7}  {:<10}{:<8}{:>13}{:>12}{:>12}{:>11}{:>10}{:>10}{:>10}  {}\n",
+        "{:>6}{:>7}  {:<10}{:<20}{:>13}{:>12}{:>13}{:>11}{:>10}{:>10}{:>10}  {}\n",
         "T (s)",
         "effort",
         "law",
@@ -141,15 +178,15 @@ pub fn table(points: &[BoundPoint]) -> String {
     );
     for p in points {
         let head = format!(
-            "{:>6}{:>7}  {:<10}{:<8}",
+            "{:>6}{:>7}  {:<10}{:<20}",
             p.duration,
             p.effort_scale,
             p.law.key(),
-            p.bound.name()
+            p.mode()
         );
         match &p.result {
             Ok(x) => s.push_str(&format!(
-                "{head}{:>13.5}{:>12.5}{:>12.5}{:>11.5}{:>9.1}%{:>10.3}{:>10.3}  {}\n",
+                "{head}{:>13.5}{:>12.5}{:>13.5}{:>11.5}{:>9.1}%{:>10.3}{:>10.3}  {}\n",
                 x.rmse_orient_rad,
                 x.max_orient_rad,
                 x.rmse_pos_m,
@@ -176,6 +213,9 @@ pub fn to_json(points: &[BoundPoint], scales: &[f64], durations: &[f64]) -> serd
             o.insert("effort_scale".into(), p.effort_scale.into());
             o.insert("law".into(), p.law.key().into());
             o.insert("torque_bound".into(), p.bound.name().into());
+            if let Some(k) = p.keep {
+                o.insert("keep".into(), keep_name(k).into());
+            }
             o.insert("stable".into(), p.stable().into());
             match &p.result {
                 Ok(x) => {

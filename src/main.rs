@@ -214,6 +214,22 @@ struct BoundSweepArgs {
     /// Motion times of the turn (s, comma separated).
     #[arg(long, value_delimiter = ',', default_values_t = udq::bound_sweep::DURATIONS)]
     durations: Vec<f64>,
+    /// The bounded law's rules to run beside clipping (comma separated: nearest,
+    /// direction, feedforward).
+    #[arg(long, value_delimiter = ',', default_value = "nearest", value_parser = parse_keep)]
+    keep: Vec<udq::experiment::KeepMode>,
+}
+
+fn parse_keep(s: &str) -> Result<udq::experiment::KeepMode, String> {
+    use udq::experiment::KeepMode;
+    match s {
+        "nearest" => Ok(KeepMode::Nearest),
+        "direction" => Ok(KeepMode::Direction),
+        "feedforward" => Ok(KeepMode::Feedforward),
+        _ => Err(format!(
+            "rule '{s}': expected nearest, direction or feedforward"
+        )),
+    }
 }
 
 fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
@@ -221,9 +237,10 @@ fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
     let cfg = experiment_config(t)?;
     let (_, model) = udq::generated_robot(&t.robot)?;
     eprintln!(
-        "udq bound-sweep: {} effort scales x {} motion times x 2 laws x 2 bound modes ...",
+        "udq bound-sweep: {} effort scales x {} motion times x 2 laws x {} bound modes ...",
         a.scales.len(),
-        a.durations.len()
+        a.durations.len(),
+        1 + a.keep.len()
     );
     let started = std::time::Instant::now();
     let points = udq::bound_sweep::bound_sweep(
@@ -232,6 +249,7 @@ fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
         &model,
         &a.scales,
         &a.durations,
+        &a.keep,
         dyn_path(t.dynamics),
     )?;
     print!("{}", udq::bound_sweep::table(&points));

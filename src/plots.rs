@@ -658,13 +658,22 @@ pub fn bound_sweep_figure(
             .draw()
             .map_err(|e| e.to_string())?;
         let mut i = 0;
+        let mut modes: Vec<String> = points.iter().map(|p| p.mode()).collect();
+        modes.dedup();
+        modes.sort();
+        modes.dedup();
         for law in BoundLaw::ALL {
-            for bound in [BoundMode::Clip, BoundMode::Bounded] {
+            for mode in &modes {
                 let c = COLORS[i % COLORS.len()];
                 i += 1;
+                let bound = if mode == "clip" {
+                    BoundMode::Clip
+                } else {
+                    BoundMode::Bounded
+                };
                 let mut pts: Vec<(f64, f64)> = points
                     .iter()
-                    .filter(|p| p.duration == d && p.law == law && p.bound == bound)
+                    .filter(|p| p.duration == d && p.law == law && &p.mode() == mode)
                     .filter(|p| p.stable())
                     .filter_map(|p| {
                         let s = p.result.as_ref().ok()?;
@@ -681,7 +690,7 @@ pub fn bound_sweep_figure(
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), style))
                     .map_err(|e| e.to_string())?
-                    .label(format!("{} {}", law.key(), bound.name()))
+                    .label(format!("{} {mode}", law.key()))
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
                     });

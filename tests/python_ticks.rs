@@ -7,13 +7,17 @@ mod common;
 
 use serde_json::{json, Value};
 use udq::runtime::algebra::Vec3;
-use udq::runtime::control::{Redundancy, ResolvedAcceleration, ScrewTrajectory, TaskLaw};
+use udq::runtime::control::{
+    Redundancy, ResolvedAcceleration, ScrewTrajectory, TaskLaw, TorqueBound,
+};
 use udq::runtime::{GenericChain, Kinodynamics};
 
 const FILE: &str = "python/tests/data/controller_ticks.json";
 
-fn laws() -> Vec<(&'static str, TaskLaw, Value)> {
-    vec![
+/// The laws of the fixture: name, law, the Python settings, and for the torque-bounded
+/// one the effort scale that makes its bounds act.
+fn laws() -> Vec<(&'static str, TaskLaw, Value, Option<f64>)> {
+    let plain = [
         (
             "coupled",
             TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
@@ -34,7 +38,15 @@ fn laws() -> Vec<(&'static str, TaskLaw, Value)> {
             },
             json!({"law": "decoupled", "kp": 270.0, "kv": 7.5, "kp_orient": 540.0, "kv_orient": 7.5}),
         ),
-    ]
+    ];
+    let mut v: Vec<_> = plain.into_iter().map(|(n, l, s)| (n, l, s, None)).collect();
+    v.push((
+        "coupled_bounded",
+        TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
+        json!({"law": "coupled", "kp": 190.0, "kv": 6.0, "torque_bound": "bounded", "effort_scale": 0.1}),
+        Some(0.1),
+    ));
+    v
 }
 
 fn arm(path: &str) -> Box<dyn Kinodynamics + Send> {
@@ -91,12 +103,17 @@ fn compute() -> Value {
         .collect();
     let mut cases = Vec::new();
     for path in ["generated", "generic"] {
-        for (name, law, settings) in laws() {
+        for (name, law, settings, bounded) in laws() {
             for gravity_compensated in [false, true] {
                 let kd = arm(path);
                 let rest = midpoints(&*kd);
                 let mut c = ResolvedAcceleration::new(kd, law, Redundancy::new(rest)).unwrap();
                 c.set_gravity_compensated(gravity_compensated);
+                if let Some(scale) = bounded {
+                    let e: Vec<f64> = c.effort_limits().iter().map(|e| e * scale).collect();
+                    c.set_effort_limits(&e).unwrap();
+                    c.set_torque_bound(TorqueBound::BOUNDED).unwrap();
+                }
                 let mut out = c.new_tick();
                 for (t, q, qd) in &states {
                     c.tick(q, qd, &traj.sample(*t), &mut out).unwrap();
@@ -105,6 +122,7 @@ fn compute() -> Value {
                         "gravity_compensated": gravity_compensated,
                         "t": t, "q": q, "qd": qd,
                         "tau": out.tau, "tau_unclipped": out.tau_unclipped, "qdd": out.qdd,
+                        "at_bound": out.bound.at_bound() || out.clipped > 0,
                     }));
                 }
             }

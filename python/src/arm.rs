@@ -29,8 +29,7 @@ trait Held: Send {
         &self,
         law: TaskLaw,
         redundancy: Redundancy,
-        gravity_compensated: bool,
-        lookahead: f64,
+        settings: control::Settings,
     ) -> Result<Box<dyn Ctl>, ControlError>;
 }
 
@@ -53,10 +52,9 @@ impl<K: Kinodynamics + Clone + Send + 'static> Held for Typed<K> {
         &self,
         law: TaskLaw,
         redundancy: Redundancy,
-        gravity_compensated: bool,
-        lookahead: f64,
+        settings: control::Settings,
     ) -> Result<Box<dyn Ctl>, ControlError> {
-        control::make(&self.0, law, redundancy, gravity_compensated, lookahead)
+        control::make(&self.0, law, redundancy, settings)
     }
 }
 
@@ -229,8 +227,10 @@ impl Arm {
     /// (eq 35) or `"decoupled"` (eq 39; `kp_orient` / `kv_orient` give its orientation
     /// its own gains), torque law eq 2, redundancy settings from a dict (the rest
     /// posture defaults to the middle of the joint ranges, 0 for continuous joints),
-    /// the torque evaluated `lookahead` seconds ahead (sample-and-hold compensation).
-    #[pyo3(signature = (law, kp, kv, kp_orient=None, kv_orient=None, redundancy=None, gravity_compensated=false, lookahead=0.0))]
+    /// the torque evaluated `lookahead` seconds ahead (sample-and-hold compensation), the
+    /// torques clipped or bounded (`torque_bound`, `keep`, `limit_bounds`) within the
+    /// effort limits scaled by `effort_scale`.
+    #[pyo3(signature = (law, kp, kv, kp_orient=None, kv_orient=None, redundancy=None, gravity_compensated=false, lookahead=0.0, torque_bound="clip", keep="nearest", effort_scale=1.0, limit_bounds=None))]
     #[allow(clippy::too_many_arguments)]
     fn controller(
         &self,
@@ -243,7 +243,17 @@ impl Arm {
         redundancy: Option<&Bound<'_, PyDict>>,
         gravity_compensated: bool,
         lookahead: f64,
+        torque_bound: &str,
+        keep: &str,
+        effort_scale: f64,
+        limit_bounds: Option<(f64, f64)>,
     ) -> PyResult<Controller> {
+        let settings = control::Settings {
+            gravity_compensated,
+            lookahead,
+            bound: control::torque_bound(torque_bound, keep, limit_bounds)?,
+            effort_scale,
+        };
         let law = control::task_law(law, kp, kv, kp_orient, kv_orient)?;
         let rest = self
             .limits
@@ -257,7 +267,7 @@ impl Arm {
         let redundancy = control::redundancy(redundancy, rest)?;
         let ctl = self
             .lock()
-            .controller(law, redundancy, gravity_compensated, lookahead)
+            .controller(law, redundancy, settings)
             .map_err(|e| control_error(py, &e))?;
         Ok(Controller::new(ctl))
     }

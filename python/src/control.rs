@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
 use udq_runtime::control::{
-    tracking_errors, ControlError, Desired, Redundancy, ResolvedAcceleration, ScrewTrajectory,
-    TaskLaw, Tick,
+    tracking_errors, ControlError, Desired, Keep, LimitBounds, Redundancy, ResolvedAcceleration,
+    ScrewTrajectory, TaskLaw, Tick, TorqueBound,
 };
 use udq_runtime::{DualQuat, Kinodynamics, Twist, UnitDualQuat, Vec3};
 
@@ -41,18 +41,65 @@ impl<K: Kinodynamics + Send> Ctl for ResolvedAcceleration<K> {
     }
 }
 
+/// A controller's settings beside its law and redundancy.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    pub gravity_compensated: bool,
+    pub lookahead: f64,
+    pub bound: TorqueBound,
+    /// The URDF effort limits scaled by this.
+    pub effort_scale: f64,
+}
+
 /// Makes a controller on a copy of `kd`.
 pub fn make<K: Kinodynamics + Clone + Send + 'static>(
     kd: &K,
     law: TaskLaw,
     redundancy: Redundancy,
-    gravity_compensated: bool,
-    lookahead: f64,
+    settings: Settings,
 ) -> Result<Box<dyn Ctl>, ControlError> {
     let mut c = ResolvedAcceleration::new(kd.clone(), law, redundancy)?;
-    c.set_gravity_compensated(gravity_compensated);
-    c.set_lookahead(lookahead)?;
+    c.set_gravity_compensated(settings.gravity_compensated);
+    c.set_lookahead(settings.lookahead)?;
+    let s = settings.effort_scale;
+    if !(s.is_finite() && s > 0.0) {
+        return Err(ControlError::Invalid(format!(
+            "effort_scale = {s} must be positive"
+        )));
+    }
+    let e: Vec<f64> = c.effort_limits().iter().map(|e| e * s).collect();
+    c.set_effort_limits(&e)?;
+    c.set_torque_bound(settings.bound)?;
     Ok(Box::new(c))
+}
+
+/// The torque bound named `mode` (`"clip"` or `"bounded"`), with the bounded law's rule
+/// `keep` and its optional joint-limit bounds `(period, max_deceleration)`.
+pub fn torque_bound(mode: &str, keep: &str, limits: Option<(f64, f64)>) -> PyResult<TorqueBound> {
+    let keep = match keep {
+        "nearest" => Keep::Nearest,
+        "direction" => Keep::Direction,
+        "feedforward" => Keep::Feedforward,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "keep must be \"nearest\", \"direction\" or \"feedforward\", got {other:?}"
+            )))
+        }
+    };
+    let limits = limits.map(|(period, max_deceleration)| LimitBounds {
+        period,
+        max_deceleration,
+    });
+    match (mode, limits) {
+        ("clip", None) => Ok(TorqueBound::Clip),
+        ("clip", Some(_)) => Err(PyValueError::new_err(
+            "limit_bounds act in the bounded law: pass torque_bound=\"bounded\"",
+        )),
+        ("bounded", limits) => Ok(TorqueBound::Bounded { keep, limits }),
+        (other, _) => Err(PyValueError::new_err(format!(
+            "torque_bound must be \"clip\" or \"bounded\", got {other:?}"
+        ))),
+    }
 }
 
 /// A [`ControlError`] as the exception a Python user would catch.
@@ -218,6 +265,15 @@ impl Controller {
         d.set_item("twist", array(py, &out.state.twist.to_array()))?;
         d.set_item("sigma_min", out.sigma_min)?;
         d.set_item("damping", out.damping)?;
+        let b = PyDict::new(py);
+        b.set_item("scale", out.bound.scale)?;
+        b.set_item("active", out.bound.active)?;
+        b.set_item("iterations", out.bound.iterations)?;
+        b.set_item("keep", out.bound.keep.name())?;
+        b.set_item("infeasible", out.bound.infeasible)?;
+        b.set_item("fallback", out.bound.fallback)?;
+        b.set_item("at_bound", out.bound.at_bound() || out.clipped > 0)?;
+        d.set_item("bound", b)?;
         let (position, orientation) = tracking_errors(&des.pose, &out.state.pose);
         d.set_item("position_error", position)?;
         d.set_item("orientation_error", orientation)?;

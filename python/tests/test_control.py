@@ -35,7 +35,41 @@ def test_ticks_equal_the_rust_controller():
             want = np.array(case[name])
             err = np.abs(out[name] - want).max()
             assert err <= 1e-12 * max(1.0, np.abs(want).max()), (k, name, err)
-    assert len(controllers) == 12
+        assert out["bound"]["at_bound"] == case["at_bound"], k
+    assert len(controllers) == 16
+    # the bounded cases do act: their torques differ from the clipped ones
+    bounded = [c for c in TICKS["cases"] if c["settings"].get("torque_bound") == "bounded"]
+    assert sum(c["at_bound"] for c in bounded) >= len(bounded) // 2
+
+
+def test_bounded_law_from_python():
+    arm = udq.Robot("baxter_right")
+    case = TICKS["cases"][0]
+    des = trajectory().sample(case["t"])
+    clip = udq.ResolvedAcceleration(arm, effort_scale=0.1)
+    bounded = udq.ResolvedAcceleration(arm, torque_bound="bounded", effort_scale=0.1)
+    a = clip.tick(case["q"], case["qd"], des, full=True)
+    b = bounded.tick(case["q"], case["qd"], des, full=True)
+    effort = 0.1 * arm.limits["effort"]
+    assert np.all(np.abs(b["tau"]) <= effort)
+    assert a["clipped"] > 0 and b["clipped"] == 0
+    assert 0.0 <= b["bound"]["scale"] < 1.0 and b["bound"]["keep"] == "nearest"
+    # tau = M qdd + h: RNEA at the bounded law's joint accelerations
+    np.testing.assert_allclose(b["tau"], arm.rnea(case["q"], case["qd"], b["qdd"]), atol=1e-9)
+    # the realised task acceleration J qdd + J_dot qd is the command scaled: the direction kept
+    realised = arm.jacobian(case["q"]) @ b["qdd"] + arm.jdot_qd(case["q"], case["qd"])
+    np.testing.assert_allclose(realised, b["bound"]["scale"] * b["accel"], atol=1e-9 * np.abs(b["accel"]).max())
+    # settings round-trip and errors
+    assert bounded.settings["torque_bound"] == "bounded"
+    assert pickle.loads(pickle.dumps(bounded)).settings == bounded.settings
+    with pytest.raises(ValueError, match="torque_bound must be"):
+        udq.ResolvedAcceleration(arm, torque_bound="soft")
+    with pytest.raises(ValueError, match="keep must be"):
+        udq.ResolvedAcceleration(arm, torque_bound="bounded", keep="most")
+    with pytest.raises(ValueError, match="effort_scale = 0 must be positive"):
+        udq.ResolvedAcceleration(arm, effort_scale=0)
+    with pytest.raises(ValueError, match="limit_bounds act in the bounded law"):
+        udq.ResolvedAcceleration(arm, limit_bounds=(0.005, 20.0))
 
 
 def test_tick_report_is_consistent():

@@ -79,6 +79,18 @@ class ResolvedAcceleration:
         Sample-and-hold compensation (s): the torque, held until the next tick, is
         evaluated at the state predicted this far ahead (``udq track`` uses half the
         control period); 0 evaluates it at the measured state.
+    torque_bound : "clip" or "bounded"
+        How the torques stay within the effort limits: the unbounded command clipped per
+        joint (the paper's way), or the torque-bounded law (docs/controllers.md), whose
+        torques are within the limits by construction and whose task acceleration keeps
+        the commanded direction.
+    keep : "nearest", "direction" or "feedforward"
+        The bounded law's rule when the command is infeasible (default ``"nearest"``).
+    effort_scale : float
+        The URDF effort limits scaled by this (default 1).
+    limit_bounds : (period, max_deceleration), optional
+        Joint position and velocity limits as acceleration bounds of the bounded law
+        for the next control period (s), counting on this deceleration (rad/s^2).
     """
 
     __slots__ = ("_arm", "_args", "_ctl")
@@ -94,6 +106,10 @@ class ResolvedAcceleration:
         redundancy=None,
         gravity_compensated=False,
         lookahead=0.0,
+        torque_bound="clip",
+        keep="nearest",
+        effort_scale=1.0,
+        limit_bounds=None,
     ):
         if redundancy is not None:
             redundancy = dict(redundancy)
@@ -108,6 +124,10 @@ class ResolvedAcceleration:
             redundancy,
             bool(gravity_compensated),
             float(lookahead),
+            str(torque_bound),
+            str(keep),
+            float(effort_scale),
+            None if limit_bounds is None else tuple(float(x) for x in limit_bounds),
         )
         self._arm = arm
         # the extension's controller takes the settings in this order
@@ -122,11 +142,13 @@ class ResolvedAcceleration:
         """One control tick at the measured ``q``, ``qd`` (n each) towards ``desired`` (a
         ``Desired``, or any ``(pose, twist, accel)``).
 
-        Returns the joint torques (n,), clipped to the effort limits; with ``full=True`` a
+        Returns the joint torques (n,), within the effort limits; with ``full=True`` a
         dict: ``tau``, ``tau_unclipped``, ``clipped`` (joints clipped), ``qdd`` (commanded
         joint accelerations), ``accel`` (commanded task acceleration), ``pose`` and
         ``twist`` (the measured task state), ``position_error`` (m) and
-        ``orientation_error`` (rad, Table 1's quantities), ``sigma_min`` and ``damping``.
+        ``orientation_error`` (rad, Table 1's quantities), ``sigma_min``, ``damping`` and
+        ``bound`` (``scale``: the share of the command realised, ``active`` bounds,
+        ``iterations``, ``keep``, ``infeasible``, ``fallback``, ``at_bound``).
         """
         pose, twist, accel = desired
         return self._ctl.tick(
@@ -139,7 +161,8 @@ class ResolvedAcceleration:
 
 #: ResolvedAcceleration's settings, in the order of its parameters
 _SETTINGS = ("arm", "law", "kp", "kv", "kp_orient", "kv_orient", "redundancy",
-             "gravity_compensated", "lookahead")
+             "gravity_compensated", "lookahead", "torque_bound", "keep", "effort_scale",
+             "limit_bounds")
 
 
 def _vector(x):

@@ -278,7 +278,9 @@ impl Work {
         Ok(())
     }
     fn remove(&mut self, j: usize) {
-        self.idx.copy_within(j + 1..self.k, j);
+        for i in j..self.k - 1 {
+            self.idx[i] = self.idx[i + 1];
+        }
         self.k -= 1;
     }
 }
@@ -308,10 +310,11 @@ impl Polytope {
         d: 0,
     };
 
-    fn push(&mut self, a: &[f64], b: f64) {
+    /// Appends the row `a . x <= b` (`a` zero beyond the polytope's unknowns).
+    #[inline(always)]
+    fn push(&mut self, a: [f64; NV], b: f64) {
         let r = self.rows;
-        self.a[r] = [0.0; NV];
-        self.a[r][..a.len()].copy_from_slice(a);
+        self.a[r] = a;
         self.b[r] = b;
         self.rows += 1;
     }
@@ -322,10 +325,11 @@ impl Polytope {
         for r in 0..self.rows {
             let n = dot(&self.a[r], &self.a[r], self.d).sqrt();
             if n > 1e-300 {
+                let inv = 1.0 / n;
                 for v in &mut self.a[r][..self.d] {
-                    *v /= n;
+                    *v *= inv;
                 }
-                self.b[r] /= n;
+                self.b[r] *= inv;
             }
         }
     }
@@ -590,62 +594,17 @@ impl BoundedSolver {
     /// null space of `J` to rounding, whatever its rank).
     pub(crate) fn null_space(&mut self, jac: &[f64]) {
         let n = self.n;
-        if n <= 6 {
-            self.mdim = 0;
-            return;
+        self.mdim = n.saturating_sub(6);
+        // a constant joint count lets every loop unroll
+        match n {
+            7 => null_basis::<7>(jac, &mut self.z),
+            8 => null_basis::<8>(jac, &mut self.z),
+            9 => null_basis::<9>(jac, &mut self.z),
+            10 => null_basis::<10>(jac, &mut self.z),
+            11 => null_basis::<11>(jac, &mut self.z),
+            12 => null_basis::<12>(jac, &mut self.z),
+            _ => {}
         }
-        let mdim = n - 6;
-        // J^T as columns of length n: c[k][i] = J[k][i]
-        let mut c = [[0.0; MAX_BOUNDED_JOINTS]; 6];
-        for i in 0..n {
-            for k in 0..6 {
-                c[k][i] = jac[6 * i + k];
-            }
-        }
-        let mut vs = [[0.0; MAX_BOUNDED_JOINTS]; 6];
-        let mut beta = [0.0; 6];
-        for k in 0..6 {
-            let mut norm2 = 0.0;
-            for i in k..n {
-                norm2 += c[k][i] * c[k][i];
-            }
-            let norm = norm2.sqrt();
-            let mut v = [0.0; MAX_BOUNDED_JOINTS];
-            v[k..n].copy_from_slice(&c[k][k..n]);
-            let alpha = if c[k][k] >= 0.0 { -norm } else { norm };
-            v[k] -= alpha;
-            let vn2: f64 = v[k..n].iter().map(|x| x * x).sum();
-            if vn2 > 0.0 {
-                beta[k] = 2.0 / vn2;
-                for col in c.iter_mut().skip(k) {
-                    let mut s = 0.0;
-                    for i in k..n {
-                        s += v[i] * col[i];
-                    }
-                    s *= beta[k];
-                    for i in k..n {
-                        col[i] -= s * v[i];
-                    }
-                }
-            }
-            vs[k] = v;
-        }
-        for j in 0..mdim {
-            let mut e = [0.0; MAX_BOUNDED_JOINTS];
-            e[6 + j] = 1.0;
-            for k in (0..6).rev() {
-                let mut s = 0.0;
-                for i in k..n {
-                    s += vs[k][i] * e[i];
-                }
-                s *= beta[k];
-                for i in k..n {
-                    e[i] -= s * vs[k][i];
-                }
-            }
-            self.z[j] = e;
-        }
-        self.mdim = mdim;
     }
 
     /// Builds both levels from `u0`, `u1`, `m`, `acc` (set by the caller), `h` and the
@@ -690,9 +649,9 @@ impl BoundedSolver {
                 a[1 + k] = self.mz[k][i];
             }
             let e = effort[i];
-            p.push(&a[..d], e - self.t0[i]);
+            p.push(a, e - self.t0[i]);
             let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
-            p.push(&neg[..d], e + self.t0[i]);
+            p.push(neg, e + self.t0[i]);
         }
         if with_acc {
             for i in 0..n {
@@ -701,17 +660,16 @@ impl BoundedSolver {
                     a[1 + k] = self.z[k][i];
                 }
                 let (lo, hi) = self.acc[i];
-                p.push(&a[..d], hi - self.u0[i]);
+                p.push(a, hi - self.u0[i]);
                 let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
-                p.push(&neg[..d], self.u0[i] - lo);
+                p.push(neg, self.u0[i] - lo);
             }
         }
         let mut e0 = [0.0; NV];
         e0[0] = 1.0;
-        p.push(&e0[..d], 1.0);
+        p.push(e0, 1.0);
         e0[0] = -1.0;
-        p.push(&e0[..d], 0.0);
-        p.normalise();
+        p.push(e0, 0.0);
         let rows = p.rows;
 
         let mut iterations = 0;
@@ -735,11 +693,18 @@ impl BoundedSolver {
             for r in 0..rows {
                 let mut a = l1.a[r];
                 a[0] /= wgt;
-                p.push(&a[..d], l1.b[r] - l1.a[r][0]);
+                p.push(a, l1.b[r] - l1.a[r][0]);
             }
             p.normalise();
+        } else {
+            self.level1.normalise();
         }
         let work = if nearest { &self.nearest } else { &self.level1 };
+        // where s = 0, y = 0 lies in the working coordinates
+        let mut origin = [0.0; NV];
+        if nearest {
+            origin[0] = -wgt;
+        }
         // a warm start: the previous tick's active rows, where their face point is feasible
         let mut warm_ok = false;
         if let (true, Some(prev)) = (self.warm_start, self.warm) {
@@ -754,24 +719,25 @@ impl BoundedSolver {
             }
         }
         if !warm_ok {
-            // a feasible start: (0, 0) when it is, else phase 1 (least largest violation)
-            let v0 = self.level1.violation(&[0.0; NV]);
+            // a feasible start: s = 0, y = 0 when it is, else phase 1 (the least largest
+            // violation, from there)
+            x = origin;
+            let v0 = work.violation(&origin);
             if v0 > 0.0 {
                 let ph = &mut self.phase1;
                 ph.rows = 0;
                 ph.d = d + 1;
-                let l1 = &self.level1;
                 for r in 0..rows - 2 {
-                    let mut row = l1.a[r];
+                    let mut row = work.a[r];
                     row[d] = -1.0;
-                    ph.push(&row[..d + 1], l1.b[r]);
+                    ph.push(row, work.b[r]);
                 }
-                ph.push(&l1.a[rows - 2][..d], 1.0);
-                ph.push(&l1.a[rows - 1][..d], 0.0);
+                ph.push(work.a[rows - 2], work.b[rows - 2]);
+                ph.push(work.a[rows - 1], work.b[rows - 1]);
                 let mut tneg = [0.0; NV];
                 tneg[d] = -1.0;
-                ph.push(&tneg[..d + 1], 0.0);
-                let mut xp = [0.0; NV];
+                ph.push(tneg, 0.0);
+                let mut xp = origin;
                 xp[d] = v0;
                 let mut wp = Work::EMPTY;
                 let mut c = [0.0; NV];
@@ -780,13 +746,10 @@ impl BoundedSolver {
                 if result.is_ok() {
                     xp[d] = 0.0;
                     x = xp;
-                    if self.level1.violation(&x) > FEASIBILITY_TOL {
+                    if work.violation(&x) > FEASIBILITY_TOL {
                         infeasible = true;
                     }
                 }
-            }
-            if nearest {
-                x[0] = wgt * (x[0] - 1.0);
             }
         }
         if nearest {
@@ -818,7 +781,9 @@ impl BoundedSolver {
                 p2.rows = 0;
                 p2.d = md;
                 for r in 0..rows - 2 {
-                    p2.push(&l1.a[r][1..d], l1.b[r] - l1.a[r][0] * s);
+                    let mut row = [0.0; NV];
+                    row[..NV - 1].copy_from_slice(&l1.a[r][1..]);
+                    p2.push(row, l1.b[r] - l1.a[r][0] * s);
                 }
                 p2.normalise();
                 let mut y = [0.0; NV];
@@ -878,6 +843,226 @@ impl BoundedSolver {
                 infeasible,
                 fallback,
             },
+        }
+    }
+}
+
+/// An orthonormal basis of the null space of the 6 x N Jacobian into `z[j][..N]`, from
+/// the projector `P = 1 - J^T (J J^T)^-1 J = 1 - W^T W`, `W = L^-1 J`, `J J^T = L L^T`:
+/// `P` is symmetric and idempotent of rank `N - 6`, so `z = P e_k / sqrt(P_kk)` is a unit
+/// vector of its range, and `P - z z^T` again a projector, of rank one less (pivoted
+/// Cholesky of `P`, the largest diagonal first; only `P`'s diagonal and the columns
+/// taken are formed). Independent dot products only: the
+/// processor overlaps them, where a Householder QR is one long chain. Where `J J^T` is
+/// too ill-conditioned for that (a Cholesky pivot below `1e-6` of its trace), the
+/// Householder QR of `J^T` ([`householder_null`]).
+#[inline(always)]
+fn null_basis<const N: usize>(jac: &[f64], z: &mut [[f64; MAX_BOUNDED_JOINTS]; 6]) {
+    let cols = &jac[..6 * N];
+    let mut g = [[0.0; 6]; 6];
+    for i in 0..N {
+        let c = &cols[6 * i..6 * i + 6];
+        for r in 0..6 {
+            for t in 0..=r {
+                g[r][t] += c[r] * c[t];
+            }
+        }
+    }
+    let trace: f64 = (0..6).map(|r| g[r][r]).sum();
+    // L L^T = G, with the reciprocals of the diagonal
+    let mut l = [[0.0; 6]; 6];
+    let mut inv = [0.0; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let mut s = g[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                if s.is_nan() || s <= 1e-6 * trace {
+                    householder_null::<N>(jac, z);
+                    return;
+                }
+                l[i][i] = s.sqrt();
+                inv[i] = 1.0 / l[i][i];
+            } else {
+                l[i][j] = s * inv[j];
+            }
+        }
+    }
+    // W = L^-1 J, column by column (independent)
+    let mut w = [[0.0; 6]; N];
+    for (i, wi) in w.iter_mut().enumerate() {
+        for r in 0..6 {
+            let mut s = cols[6 * i + r];
+            for k in 0..r {
+                s -= l[r][k] * wi[k];
+            }
+            wi[r] = s * inv[r];
+        }
+    }
+    // the diagonal of P = 1 - W^T W, and of P deflated by the columns taken so far
+    let mut diag = [0.0; N];
+    for i in 0..N {
+        let mut s = 0.0;
+        for r in 0..6 {
+            s += w[i][r] * w[i][r];
+        }
+        diag[i] = 1.0 - s;
+    }
+    let mut taken = [[0.0; N]; 6];
+    for j in 0..N - 6 {
+        let rank = (N - 6 - j) as f64;
+        let mut k = 0;
+        for i in 1..N {
+            if diag[i] > diag[k] {
+                k = i;
+            }
+        }
+        let d = diag[k];
+        if d.is_nan() || d <= 0.5 * rank / N as f64 {
+            // the diagonal of a rank-r projector sums to r: its largest is >= r / N
+            householder_null::<N>(jac, z);
+            return;
+        }
+        // column k of the deflated projector: e_k - W^T w_k - sum_i z_i z_i[k]
+        let mut v = [0.0; N];
+        for i in 0..N {
+            let mut s = 0.0;
+            for r in 0..6 {
+                s += w[i][r] * w[k][r];
+            }
+            v[i] = if i == k { 1.0 - s } else { -s };
+        }
+        for t in taken.iter().take(j) {
+            let tk = t[k];
+            for i in 0..N {
+                v[i] -= t[i] * tk;
+            }
+        }
+        let sd = 1.0 / d.sqrt();
+        for i in 0..N {
+            v[i] *= sd;
+            diag[i] -= v[i] * v[i];
+        }
+        taken[j] = v;
+        z[j][..N].copy_from_slice(&v);
+    }
+}
+
+/// The last `N - 6` columns of `Q` in `J^T = Q R` (Householder), into `z[j][..N]`. Every
+/// loop runs over all `N` rows (the reflector `v_k` is zero above row `k`), so that each
+/// is fixed-length and vectorises.
+#[inline(always)]
+fn householder_null<const N: usize>(jac: &[f64], z: &mut [[f64; MAX_BOUNDED_JOINTS]; 6]) {
+    // J^T as columns of length N: c[k][i] = J[k][i]
+    let mut c = [[0.0; N]; 6];
+    for i in 0..N {
+        for k in 0..6 {
+            c[k][i] = jac[6 * i + k];
+        }
+    }
+    let mut vs = [[0.0; N]; 6];
+    let mut beta = [0.0; 6];
+    for k in 0..6 {
+        let mut v = [0.0; N];
+        for i in 0..N {
+            v[i] = if i >= k { c[k][i] } else { 0.0 };
+        }
+        let mut norm2 = 0.0;
+        for x in &v {
+            norm2 += x * x;
+        }
+        let norm = norm2.sqrt();
+        let alpha = if c[k][k] >= 0.0 { -norm } else { norm };
+        v[k] -= alpha;
+        let mut vn2 = 0.0;
+        for x in &v {
+            vn2 += x * x;
+        }
+        if vn2 > 0.0 {
+            beta[k] = 2.0 / vn2;
+            for col in c.iter_mut().skip(k + 1) {
+                let mut s = 0.0;
+                for i in 0..N {
+                    s += v[i] * col[i];
+                }
+                s *= beta[k];
+                for i in 0..N {
+                    col[i] -= s * v[i];
+                }
+            }
+        }
+        vs[k] = v;
+    }
+    for (j, zj) in z.iter_mut().enumerate().take(N - 6) {
+        let mut e = [0.0; N];
+        e[6 + j] = 1.0;
+        for k in (0..6).rev() {
+            let mut s = 0.0;
+            for i in 0..N {
+                s += vs[k][i] * e[i];
+            }
+            s *= beta[k];
+            for i in 0..N {
+                e[i] -= s * vs[k][i];
+            }
+        }
+        zj[..N].copy_from_slice(&e);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded 6 x n Jacobian with singular values spread down to `smallest`.
+    fn jacobian(n: usize, seed: u64, smallest: f64) -> Vec<f64> {
+        let mut x = seed;
+        let mut r = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut j: Vec<f64> = (0..6 * n).map(|_| r()).collect();
+        // shrink row 5 towards a combination of the others
+        for i in 0..n {
+            j[6 * i + 5] = smallest * j[6 * i + 5] + j[6 * i] + 0.5 * j[6 * i + 1];
+        }
+        j
+    }
+
+    fn check(z: &[[f64; MAX_BOUNDED_JOINTS]; 6], jac: &[f64], n: usize, tol: f64) {
+        for a in 0..n - 6 {
+            for b in 0..n - 6 {
+                let d: f64 = (0..n).map(|i| z[a][i] * z[b][i]).sum();
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!((d - want).abs() < tol, "n {n}: z{a}.z{b} = {d}");
+            }
+            for k in 0..6 {
+                let v: f64 = (0..n).map(|i| jac[6 * i + k] * z[a][i]).sum();
+                assert!(v.abs() < tol, "n {n}: (J z{a})[{k}] = {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn null_space_bases_are_orthonormal_and_in_the_null_space() {
+        for n in 7..=12 {
+            for (seed, smallest) in [(1, 1.0), (2, 1e-3), (3, 1e-7), (4, 0.0)] {
+                let jac = jacobian(n, seed * 31 + n as u64, smallest);
+                let mut s = BoundedSolver::new(n);
+                s.null_space(&jac);
+                check(&s.z, &jac, n, 1e-9);
+                let mut z = [[0.0; MAX_BOUNDED_JOINTS]; 6];
+                match n {
+                    7 => householder_null::<7>(&jac, &mut z),
+                    12 => householder_null::<12>(&jac, &mut z),
+                    _ => continue,
+                }
+                check(&z, &jac, n, 1e-12);
+            }
         }
     }
 }
