@@ -408,7 +408,7 @@ struct TrackArgs {
     plant: Option<PathBuf>,
     /// Scale the URDF effort limits (controller and plant) by this ([control]
     /// effort_scale).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     effort_scale: Option<f64>,
     /// clip: the paper's columns only; bounded: also Coupled_bounded and Decoup_bounded,
     /// the torque-bounded law ([control] torque_bound).

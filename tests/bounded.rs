@@ -554,11 +554,12 @@ fn feedforward_rule_keeps_the_feedforward_part() {
 }
 
 #[test]
-fn limits_that_cannot_hold_gravity_fall_back_clipped_and_flagged() {
+fn limits_that_cannot_hold_gravity_fall_back_to_clipping_flagged() {
     let robot = "baxter_right";
     let model = common::model(robot);
     let mut rng = common::Rng::new(3);
     let mut c = controller(robot, TorqueBound::BOUNDED, 0.01, false);
+    let mut clip = controller(robot, TorqueBound::Clip, 0.01, false);
     for _ in 0..20 {
         let (q, qd, _) = rng.state(&model);
         let des = command(&mut rng, &mut c, &q);
@@ -568,6 +569,10 @@ fn limits_that_cannot_hold_gravity_fall_back_clipped_and_flagged() {
             t.bound.infeasible,
             "0.01 x the effort limits cannot hold Baxter's arm"
         );
+        // the documented fallback: what clipping commands
+        let mut tc = clip.new_tick();
+        clip.tick(&q, &qd, &des, &mut tc).unwrap();
+        assert_eq!(t.tau, tc.tau);
         for (tau, e) in t.tau.iter().zip(c.effort_limits()) {
             assert!(tau.is_finite() && tau.abs() <= *e);
         }

@@ -46,8 +46,11 @@ def test_bounded_law_from_python():
     arm = udq.Robot("baxter_right")
     case = TICKS["cases"][0]
     des = trajectory().sample(case["t"])
-    clip = udq.ResolvedAcceleration(arm, effort_scale=0.1)
-    bounded = udq.ResolvedAcceleration(arm, torque_bound="bounded", effort_scale=0.1)
+    # the plant compensates gravity: 0.1 x the limits can hold the arm, not follow the command
+    clip = udq.ResolvedAcceleration(arm, effort_scale=0.1, gravity_compensated=True)
+    bounded = udq.ResolvedAcceleration(
+        arm, torque_bound="bounded", effort_scale=0.1, gravity_compensated=True
+    )
     a = clip.tick(case["q"], case["qd"], des, full=True)
     b = bounded.tick(case["q"], case["qd"], des, full=True)
     effort = 0.1 * arm.limits["effort"]
@@ -55,13 +58,18 @@ def test_bounded_law_from_python():
     assert a["clipped"] > 0 and b["clipped"] == 0
     assert 0.0 <= b["bound"]["scale"] < 1.0 and b["bound"]["keep"] == "nearest"
     # tau = M qdd + h: RNEA at the bounded law's joint accelerations
-    np.testing.assert_allclose(b["tau"], arm.rnea(case["q"], case["qd"], b["qdd"]), atol=1e-9)
+    g = arm.gravity(case["q"])
+    np.testing.assert_allclose(b["tau"], arm.rnea(case["q"], case["qd"], b["qdd"]) - g, atol=1e-9)
     # the realised task acceleration J qdd + J_dot qd is the command scaled: the direction kept
     realised = arm.jacobian(case["q"]) @ b["qdd"] + arm.jdot_qd(case["q"], case["qd"])
     np.testing.assert_allclose(realised, b["bound"]["scale"] * b["accel"], atol=1e-9 * np.abs(b["accel"]).max())
     # settings round-trip and errors
     assert bounded.settings["torque_bound"] == "bounded"
-    assert pickle.loads(pickle.dumps(bounded)).settings == bounded.settings
+    again = pickle.loads(pickle.dumps(bounded))
+    assert {k: v for k, v in again.settings.items() if k != "arm"} == {
+        k: v for k, v in bounded.settings.items() if k != "arm"
+    }
+    np.testing.assert_array_equal(again.tick(case["q"], case["qd"], des), b["tau"])
     with pytest.raises(ValueError, match="torque_bound must be"):
         udq.ResolvedAcceleration(arm, torque_bound="soft")
     with pytest.raises(ValueError, match="keep must be"):

@@ -437,6 +437,10 @@ class ResolvedAcceleration:
         redundancy: Union[dict[str, Any], None] = None,
         gravity_compensated: bool = False,
         lookahead: float = 0.0,
+        torque_bound: str = "clip",
+        keep: str = "nearest",
+        effort_scale: float = 1.0,
+        limit_bounds: Union[Tuple[float, float], None] = None,
     ) -> None: ...
     @property
     def settings(self) -> dict[str, Any]: ...

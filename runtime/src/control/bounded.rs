@@ -38,11 +38,11 @@
 //! previous tick's active set.
 //!
 //! **Infeasible.** When not even `s = 0` (the kept part alone) can be realised within the
-//! bounds (with [`Keep::Feedforward`], the law then retries with [`Keep::Nearest`];
-//! with that, only when the torques cannot even hold the arm's current motion, e.g.
-//! limits below the gravity torque), the tick falls back to the joint accelerations that
-//! violate the bounds least (the smallest largest violation, a phase-1 linear programme)
-//! and clips their torques; [`BoundState::infeasible`] says so. The same clipped fallback
+//! bounds (a phase-1 linear programme, the smallest largest violation, finds none; with
+//! [`Keep::Feedforward`] the law then retries with [`Keep::Nearest`], with which this
+//! happens only when the torques cannot even hold the arm's current motion, e.g. limits
+//! below the gravity torque), the tick falls back to the unbounded command clipped, as
+//! [`TorqueBound::Clip`] would; [`BoundState::infeasible`] says so. The same fallback
 //! covers a solver failure (an iteration limit or a degenerate working set,
 //! [`BoundState::fallback`]); neither panics or returns NaN.
 
@@ -224,7 +224,7 @@ pub struct BoundState {
     /// What was kept ([`Keep::Nearest`] also when [`Keep::Feedforward`] was asked for
     /// and its feed-forward part alone was infeasible).
     pub keep: Keep,
-    /// No joint accelerations satisfy the bounds: the least-violating ones, clipped.
+    /// No joint accelerations satisfy the bounds: the unbounded command, clipped.
     pub infeasible: bool,
     /// The solver gave up (iteration limit, degenerate working set): clipped.
     pub fallback: bool,
@@ -453,6 +453,7 @@ impl Polytope {
 
     /// The primal active-set method from a feasible `x` with working set `w` (rows active
     /// at `x`): `objective = Some(c)` maximises `c . x`; `None` minimises `|x|^2 / 2`.
+    /// Returns whether `x` or the working set changed.
     /// Bland's rule on both sides (the lowest index enters and leaves among ties).
     fn active_set(
         &self,
@@ -460,8 +461,9 @@ impl Polytope {
         x: &mut [f64; NV],
         w: &mut Work,
         iterations: &mut u32,
-    ) -> Result<(), Fail> {
+    ) -> Result<bool, Fail> {
         let d = self.d;
+        let mut moved = false;
         loop {
             if *iterations >= MAX_ACTIVE_SET_ITERATIONS {
                 return Err(Fail::IterationLimit);
@@ -507,8 +509,10 @@ impl Polytope {
                 for k in 0..d {
                     x[k] += alpha * p[k];
                 }
+                moved |= alpha > 0.0;
                 if let Some(r) = block {
                     w.push(r)?;
+                    moved = true;
                 }
                 continue;
             }
@@ -521,8 +525,11 @@ impl Polytope {
                 }
             }
             match leave {
-                None => return Ok(()),
-                Some(j) => w.remove(j),
+                None => return Ok(moved),
+                Some(j) => {
+                    w.remove(j);
+                    moved = true;
+                }
             }
         }
     }
@@ -607,11 +614,12 @@ impl BoundedSolver {
         }
     }
 
-    /// Builds both levels from `u0`, `u1`, `m`, `acc` (set by the caller), `h` and the
-    /// effort limits, and solves them; writes `qdd` and `tau`.
+    /// Builds the problem from `u0`, `u1`, `m`, `acc` (set by the caller), the unbounded
+    /// torques `tau_star = M (u0 + u1) + h` and the effort limits, and solves it; writes
+    /// `qdd` and `tau`.
     pub(crate) fn solve(
         &mut self,
-        h: &[f64],
+        tau_star: &[f64],
         effort: &[f64],
         with_acc: bool,
         nearest: bool,
@@ -623,12 +631,12 @@ impl BoundedSolver {
         let d = 1 + md;
         for i in 0..n {
             let row = &self.m[i * n..(i + 1) * n];
-            let (mut a, mut b) = (h[i], 0.0);
+            let mut b = 0.0;
             for j in 0..n {
-                a += row[j] * self.u0[j];
                 b += row[j] * self.u1[j];
             }
-            self.t0[i] = a;
+            // M u0 + h = M (qdd* - u1) + (tau* - M qdd*) = tau* - M u1
+            self.t0[i] = tau_star[i] - b;
             self.t1[i] = b;
             for k in 0..md {
                 let mut s = 0.0;
@@ -638,10 +646,31 @@ impl BoundedSolver {
                 self.mz[k][i] = s;
             }
         }
-        // level 1 in x = (s, y)
-        let p = &mut self.level1;
+        // Keep::Nearest works in x' = (wgt (s - 1), y), wgt = |u1|: |x'|^2 = |qdd - qdd*|^2;
+        // a row a0 s + a_y y <= b is there (a0 / wgt) x'_0 + a_y y <= b - a0
+        let wgt = {
+            let mut s2 = 0.0;
+            for v in &self.u1[..n] {
+                s2 += v * v;
+            }
+            s2.sqrt().max(1e-12)
+        };
+        let p = if nearest {
+            &mut self.nearest
+        } else {
+            &mut self.level1
+        };
         p.rows = 0;
         p.d = d;
+        let mut push = |mut a: [f64; NV], b: f64| {
+            if nearest {
+                let a0 = a[0];
+                a[0] = a0 / wgt;
+                p.push(a, b - a0);
+            } else {
+                p.push(a, b);
+            }
+        };
         let mut a = [0.0; NV];
         for i in 0..n {
             a[0] = self.t1[i];
@@ -649,9 +678,8 @@ impl BoundedSolver {
                 a[1 + k] = self.mz[k][i];
             }
             let e = effort[i];
-            p.push(a, e - self.t0[i]);
-            let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
-            p.push(neg, e + self.t0[i]);
+            push(a, e - self.t0[i]);
+            push(core::array::from_fn(|k| -a[k]), e + self.t0[i]);
         }
         if with_acc {
             for i in 0..n {
@@ -660,45 +688,23 @@ impl BoundedSolver {
                     a[1 + k] = self.z[k][i];
                 }
                 let (lo, hi) = self.acc[i];
-                p.push(a, hi - self.u0[i]);
-                let neg: [f64; NV] = core::array::from_fn(|k| -a[k]);
-                p.push(neg, self.u0[i] - lo);
+                push(a, hi - self.u0[i]);
+                push(core::array::from_fn(|k| -a[k]), self.u0[i] - lo);
             }
         }
         let mut e0 = [0.0; NV];
         e0[0] = 1.0;
-        p.push(e0, 1.0);
+        push(e0, 1.0);
         e0[0] = -1.0;
-        p.push(e0, 0.0);
+        push(e0, 0.0);
+        p.normalise();
         let rows = p.rows;
 
         let mut iterations = 0;
         let mut x = [0.0; NV];
         let mut w = Work::EMPTY;
         let mut infeasible = false;
-        let mut result: Result<(), Fail> = Ok(());
-        // Keep::Nearest works in x' = (wgt (s - 1), y), wgt = |u1|: |x'|^2 = |qdd - qdd*|^2
-        let wgt = {
-            let mut s2 = 0.0;
-            for v in &self.u1[..n] {
-                s2 += v * v;
-            }
-            s2.sqrt().max(1e-12)
-        };
-        if nearest {
-            let l1 = &self.level1;
-            let p = &mut self.nearest;
-            p.rows = 0;
-            p.d = d;
-            for r in 0..rows {
-                let mut a = l1.a[r];
-                a[0] /= wgt;
-                p.push(a, l1.b[r] - l1.a[r][0]);
-            }
-            p.normalise();
-        } else {
-            self.level1.normalise();
-        }
+        let mut result: Result<bool, Fail> = Ok(false);
         let work = if nearest { &self.nearest } else { &self.level1 };
         // where s = 0, y = 0 lies in the working coordinates
         let mut origin = [0.0; NV];
@@ -757,7 +763,8 @@ impl BoundedSolver {
                 result = self
                     .nearest
                     .active_set(None, &mut x, &mut w, &mut iterations);
-                if result.is_ok() {
+                // a warm start that was already optimal is exact as it stands
+                if result == Ok(true) {
                     self.nearest.polish(&mut x, &w, true);
                 }
             }
@@ -769,7 +776,7 @@ impl BoundedSolver {
                 result = self
                     .level1
                     .active_set(Some(&c), &mut x, &mut w, &mut iterations);
-                if result.is_ok() {
+                if result == Ok(true) {
                     self.level1.polish(&mut x, &w, false);
                 }
             }
@@ -790,7 +797,7 @@ impl BoundedSolver {
                 y[..md].copy_from_slice(&x[1..d]);
                 let mut w2 = Work::EMPTY;
                 result = p2.active_set(None, &mut y, &mut w2, &mut iterations);
-                if result.is_ok() {
+                if result == Ok(true) {
                     p2.polish(&mut y, &w2, true);
                     x[1..d].copy_from_slice(&y[..md]);
                 }
@@ -802,8 +809,8 @@ impl BoundedSolver {
         } else {
             None
         };
-        if fallback {
-            // the unbounded command, clipped
+        if fallback || infeasible {
+            // the unbounded command, clipped (what TorqueBound::Clip does)
             x = [0.0; NV];
             x[0] = 1.0;
         }

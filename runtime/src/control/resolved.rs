@@ -551,7 +551,7 @@ struct BoundedInputs<'a> {
 }
 
 /// The bounded law once the unbounded command is known to leave the bounds: `out.qdd`
-/// holds `qdd*` and `out.tau` / `out.tau_unclipped` its torques at the dynamics state.
+/// holds `qdd*` and `out.tau_unclipped` its torques `tau*` at the dynamics state.
 /// Writes the bounded `qdd` and `tau` (`M qdd + h` at the same state,
 /// `h = tau* - M qdd*`).
 fn bounded_tick<K: Kinodynamics>(
@@ -563,18 +563,9 @@ fn bounded_tick<K: Kinodynamics>(
 ) -> Result<BoundState, ControlError> {
     let n = out.qdd.len();
     kd.mass_matrix(&out.dynamics_q, &mut solver.m[..n * n])?;
-    // h = tau* - M qdd*, kept in tau (overwritten by the solution)
-    for i in 0..n {
-        let row = &solver.m[i * n..(i + 1) * n];
-        let mut s = 0.0;
-        for j in 0..n {
-            s += row[j] * out.qdd[j];
-        }
-        out.tau[i] = out.tau_unclipped[i] - s;
-    }
     solver.null_space(inp.jac);
-    let mut h = [0.0; super::bounded::MAX_BOUNDED_JOINTS];
-    h[..n].copy_from_slice(&out.tau);
+    let mut tau_star = [0.0; super::bounded::MAX_BOUNDED_JOINTS];
+    tau_star[..n].copy_from_slice(&out.tau_unclipped);
     let qdd_star: [f64; super::bounded::MAX_BOUNDED_JOINTS] =
         core::array::from_fn(|i| if i < n { out.qdd[i] } else { 0.0 });
     let mut keep = inp.keep;
@@ -592,7 +583,7 @@ fn bounded_tick<K: Kinodynamics>(
             solver.u0[i] = qdd_star[i] - solver.u1[i];
         }
         let sol = solver.solve(
-            &h[..n],
+            &tau_star[..n],
             inp.effort,
             inp.with_acc,
             keep == Keep::Nearest,
@@ -604,6 +595,11 @@ fn bounded_tick<K: Kinodynamics>(
         if state.infeasible && keep == Keep::Feedforward {
             keep = Keep::Nearest;
             continue;
+        }
+        if state.infeasible || state.fallback {
+            // exactly what clipping commands (the tick clips tau)
+            out.qdd.copy_from_slice(&qdd_star[..n]);
+            out.tau.copy_from_slice(&out.tau_unclipped);
         }
         return Ok(state);
     }
