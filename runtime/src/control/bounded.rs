@@ -46,6 +46,7 @@
 //! covers a solver failure (an iteration limit or a degenerate working set,
 //! [`BoundState::fallback`]); neither panics or returns NaN.
 
+use super::dls::GramFactor;
 use super::ControlError;
 
 /// The largest arm the bounded law takes (its buffers are fixed arrays).
@@ -294,12 +295,19 @@ struct Polytope {
     d: usize,
 }
 
+/// `a . b` over the first `d` entries. Every row and vector is zero beyond its
+/// polytope's unknowns, so the sum runs over all `NV` entries: one fixed-length,
+/// vectorised loop.
+#[inline(always)]
 fn dot(a: &[f64; NV], b: &[f64; NV], d: usize) -> f64 {
-    let mut s = 0.0;
-    for k in 0..d {
-        s += a[k] * b[k];
+    debug_assert!(
+        a[d.min(NV)..].iter().all(|v| *v == 0.0) || b[d.min(NV)..].iter().all(|v| *v == 0.0)
+    );
+    let mut s = [0.0; NV];
+    for k in 0..NV {
+        s[k] = a[k] * b[k];
     }
-    s
+    (s[0] + s[4]) + (s[1] + s[5]) + ((s[2] + s[6]) + (s[3] + s[7]))
 }
 
 impl Polytope {
@@ -321,6 +329,7 @@ impl Polytope {
 
     /// Rows scaled to unit norm (a row of no norm is a constant: it stays, with its `b`,
     /// and can never be made active).
+    #[inline(always)]
     fn normalise(&mut self) {
         for r in 0..self.rows {
             let n = dot(&self.a[r], &self.a[r], self.d).sqrt();
@@ -335,6 +344,7 @@ impl Polytope {
     }
 
     /// The largest violation `max_r (a_r . x - b_r)` (0 when feasible).
+    #[inline(always)]
     fn violation(&self, x: &[f64; NV]) -> f64 {
         let mut v: f64 = 0.0;
         for r in 0..self.rows {
@@ -344,6 +354,7 @@ impl Polytope {
     }
 
     /// The Cholesky factor of the working rows' Gram matrix `A_W A_W^T`.
+    #[inline(always)]
     fn gram_factor(&self, w: &Work) -> Result<[[f64; NV]; NV], Fail> {
         let mut l = [[0.0; NV]; NV];
         for i in 0..w.k {
@@ -366,6 +377,7 @@ impl Polytope {
     }
 
     /// `(A_W A_W^T)^-1 r` from the factor.
+    #[inline(always)]
     fn gram_solve(l: &[[f64; NV]; NV], k: usize, mut r: [f64; NV]) -> [f64; NV] {
         for i in 0..k {
             let mut s = r[i];
@@ -385,6 +397,7 @@ impl Polytope {
     }
 
     /// `A_W^T mu`.
+    #[inline(always)]
     fn rows_times(&self, w: &Work, mu: &[f64; NV]) -> [f64; NV] {
         let mut x = [0.0; NV];
         for i in 0..w.k {
@@ -397,6 +410,7 @@ impl Polytope {
 
     /// `g` projected on the null space of the working rows, and the multipliers
     /// `lambda = (A_W A_W^T)^-1 A_W g`, so that `p = g - A_W^T lambda`.
+    #[inline(always)]
     fn project(&self, w: &Work, g: &[f64; NV]) -> Result<([f64; NV], [f64; NV]), Fail> {
         let l = self.gram_factor(w)?;
         let mut r = [0.0; NV];
@@ -414,6 +428,7 @@ impl Polytope {
 
     /// The point of the working rows' face nearest the origin, `A_W^T (A_W A_W^T)^-1 b_W`
     /// (the vertex when they are `d`): where a warm start begins.
+    #[inline(always)]
     fn face_point(&self, w: &Work) -> Result<[f64; NV], Fail> {
         let l = self.gram_factor(w)?;
         let mut r = [0.0; NV];
@@ -599,17 +614,17 @@ impl BoundedSolver {
     /// The null-space basis of the 6 x n column-major Jacobian: the last `n - 6` columns
     /// of `Q` in the Householder QR factorisation `J^T = Q R` (orthonormal, and in the
     /// null space of `J` to rounding, whatever its rank).
-    pub(crate) fn null_space(&mut self, jac: &[f64]) {
+    pub(crate) fn null_space(&mut self, jac: &[f64], factor: Option<&GramFactor>) {
         let n = self.n;
         self.mdim = n.saturating_sub(6);
         // a constant joint count lets every loop unroll
         match n {
-            7 => null_basis::<7>(jac, &mut self.z),
-            8 => null_basis::<8>(jac, &mut self.z),
-            9 => null_basis::<9>(jac, &mut self.z),
-            10 => null_basis::<10>(jac, &mut self.z),
-            11 => null_basis::<11>(jac, &mut self.z),
-            12 => null_basis::<12>(jac, &mut self.z),
+            7 => null_basis::<7>(jac, factor, &mut self.z),
+            8 => null_basis::<8>(jac, factor, &mut self.z),
+            9 => null_basis::<9>(jac, factor, &mut self.z),
+            10 => null_basis::<10>(jac, factor, &mut self.z),
+            11 => null_basis::<11>(jac, factor, &mut self.z),
+            12 => null_basis::<12>(jac, factor, &mut self.z),
             _ => {}
         }
     }
@@ -860,52 +875,87 @@ impl BoundedSolver {
 /// vector of its range, and `P - z z^T` again a projector, of rank one less (pivoted
 /// Cholesky of `P`, the largest diagonal first; only `P`'s diagonal and the columns
 /// taken are formed). Independent dot products only: the
-/// processor overlaps them, where a Householder QR is one long chain. Where `J J^T` is
-/// too ill-conditioned for that (a Cholesky pivot below `1e-6` of its trace), the
-/// Householder QR of `J^T` ([`householder_null`]).
+/// processor overlaps them, where a Householder QR is one long chain. With `factor`, the
+/// damped solve's own `L D L^T` factor of `J J^T`, `W = D^-1/2 L^-1 J` and no
+/// factorisation here. Where `J J^T` is too ill-conditioned for that (a pivot below
+/// `1e-6` of the pivots' or the diagonal's sum), the Householder QR of `J^T`
+/// ([`householder_null`]).
 #[inline(always)]
-fn null_basis<const N: usize>(jac: &[f64], z: &mut [[f64; MAX_BOUNDED_JOINTS]; 6]) {
+fn null_basis<const N: usize>(
+    jac: &[f64],
+    factor: Option<&GramFactor>,
+    z: &mut [[f64; MAX_BOUNDED_JOINTS]; 6],
+) {
     let cols = &jac[..6 * N];
-    let mut g = [[0.0; 6]; 6];
-    for i in 0..N {
-        let c = &cols[6 * i..6 * i + 6];
-        for r in 0..6 {
-            for t in 0..=r {
-                g[r][t] += c[r] * c[t];
-            }
-        }
-    }
-    let trace: f64 = (0..6).map(|r| g[r][r]).sum();
-    // L L^T = G, with the reciprocals of the diagonal
-    let mut l = [[0.0; 6]; 6];
-    let mut inv = [0.0; 6];
-    for i in 0..6 {
-        for j in 0..=i {
-            let mut s = g[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
-            if i == j {
-                if s.is_nan() || s <= 1e-6 * trace {
-                    householder_null::<N>(jac, z);
-                    return;
-                }
-                l[i][i] = s.sqrt();
-                inv[i] = 1.0 / l[i][i];
-            } else {
-                l[i][j] = s * inv[j];
-            }
-        }
-    }
-    // W = L^-1 J, column by column (independent)
     let mut w = [[0.0; 6]; N];
-    for (i, wi) in w.iter_mut().enumerate() {
-        for r in 0..6 {
-            let mut s = cols[6 * i + r];
-            for k in 0..r {
-                s -= l[r][k] * wi[k];
+    match factor {
+        Some(f) => {
+            // J J^T = L D L^T (the damped solve's own factor): W = D^-1/2 L^-1 J
+            let sum_d: f64 = f.inv_d.iter().map(|v| 1.0 / v).sum();
+            if f.inv_d
+                .iter()
+                .any(|v| !(v.is_finite() && 1.0 / v > 1e-6 * sum_d))
+            {
+                householder_null::<N>(jac, z);
+                return;
             }
-            wi[r] = s * inv[r];
+            let sq: [f64; 6] = core::array::from_fn(|r| f.inv_d[r].sqrt());
+            for (i, wi) in w.iter_mut().enumerate() {
+                let mut t = [0.0; 6];
+                for r in 0..6 {
+                    let mut s = cols[6 * i + r];
+                    for k in 0..r {
+                        s -= f.l[r][k] * t[k];
+                    }
+                    t[r] = s;
+                }
+                for r in 0..6 {
+                    wi[r] = t[r] * sq[r];
+                }
+            }
+        }
+        None => {
+            let mut g = [[0.0; 6]; 6];
+            for i in 0..N {
+                let c = &cols[6 * i..6 * i + 6];
+                for r in 0..6 {
+                    for t in 0..=r {
+                        g[r][t] += c[r] * c[t];
+                    }
+                }
+            }
+            let trace: f64 = (0..6).map(|r| g[r][r]).sum();
+            // L L^T = G, with the reciprocals of the diagonal
+            let mut l = [[0.0; 6]; 6];
+            let mut inv = [0.0; 6];
+            for i in 0..6 {
+                for j in 0..=i {
+                    let mut s = g[i][j];
+                    for k in 0..j {
+                        s -= l[i][k] * l[j][k];
+                    }
+                    if i == j {
+                        if s.is_nan() || s <= 1e-6 * trace {
+                            householder_null::<N>(jac, z);
+                            return;
+                        }
+                        l[i][i] = s.sqrt();
+                        inv[i] = 1.0 / l[i][i];
+                    } else {
+                        l[i][j] = s * inv[j];
+                    }
+                }
+            }
+            // W = L^-1 J, column by column (independent)
+            for (i, wi) in w.iter_mut().enumerate() {
+                for r in 0..6 {
+                    let mut s = cols[6 * i + r];
+                    for k in 0..r {
+                        s -= l[r][k] * wi[k];
+                    }
+                    wi[r] = s * inv[r];
+                }
+            }
         }
     }
     // the diagonal of P = 1 - W^T W, and of P deflated by the columns taken so far
@@ -1060,8 +1110,16 @@ mod tests {
             for (seed, smallest) in [(1, 1.0), (2, 1e-3), (3, 1e-7), (4, 0.0)] {
                 let jac = jacobian(n, seed * 31 + n as u64, smallest);
                 let mut s = BoundedSolver::new(n);
-                s.null_space(&jac);
+                s.null_space(&jac, None);
                 check(&s.z, &jac, n, 1e-9);
+                // from the damped solve's own factor
+                let mut dls = super::super::dls::DampedLeastSquares::new(0.04, 0.04);
+                dls.set_keep_factor(true);
+                let mut out = vec![0.0; n];
+                if dls.solve(&jac, &[1.0; 6], None, &mut out).is_ok() {
+                    s.null_space(&jac, dls.gram_factor());
+                    check(&s.z, &jac, n, 1e-9);
+                }
                 let mut z = [[0.0; MAX_BOUNDED_JOINTS]; 6];
                 match n {
                     7 => householder_null::<7>(&jac, &mut z),

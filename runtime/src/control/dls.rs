@@ -201,6 +201,30 @@ pub struct DampedLeastSquares {
     lambda_max: f64,
     /// The previous call's approximate eigenvector of the smallest eigenvalue.
     warm: [f64; 6],
+    /// Keep the last call's undamped factor of `J J^T` (n >= 6) for
+    /// [`Self::gram_factor`].
+    keep_factor: bool,
+    factor: Option<GramFactor>,
+}
+
+/// The undamped `L D L^T` factor of `J J^T` (`L` unit lower triangular: its strict lower
+/// triangle; the reciprocals of `D`), as the last solve made it.
+#[derive(Clone, Copy, Debug)]
+pub struct GramFactor {
+    pub l: [[f64; 6]; 6],
+    pub inv_d: [f64; 6],
+}
+
+impl GramFactor {
+    /// Solves `L D L^T x = b` in place.
+    #[inline(always)]
+    pub fn solve(&self, b: &mut [f64; 6]) {
+        Cholesky::<6> {
+            l: self.l,
+            inv_d: self.inv_d,
+        }
+        .solve(b)
+    }
 }
 
 /// `A = J J^T` (`M = 6`, n >= 6) or `J^T J` (`M = n < 6`), both halves filled, and its
@@ -266,7 +290,24 @@ impl DampedLeastSquares {
             epsilon,
             lambda_max,
             warm,
+            keep_factor: false,
+            factor: None,
         }
+    }
+
+    /// Whether each solve (of a Jacobian with at least 6 columns) keeps its undamped
+    /// factor of `J J^T` for [`Self::gram_factor`] (off by default: a copy per solve).
+    pub fn set_keep_factor(&mut self, on: bool) {
+        self.keep_factor = on;
+        if !on {
+            self.factor = None;
+        }
+    }
+
+    /// The last solve's undamped factor of `J J^T`, when [`Self::set_keep_factor`] asked
+    /// for it, `n >= 6`, and `J J^T` had one.
+    pub fn gram_factor(&self) -> Option<&GramFactor> {
+        self.factor.as_ref()
     }
 
     pub fn epsilon(&self) -> f64 {
@@ -427,6 +468,12 @@ impl DampedLeastSquares {
         }
         let mut c = Cholesky::<M>::EMPTY;
         let factored = c.factor(&a, 0.0);
+        if M == 6 && self.keep_factor {
+            self.factor = factored.then_some(GramFactor {
+                l: c.l,
+                inv_d: c.inv_d,
+            });
+        }
         let lb = if factored {
             1.0 / c.trace_of_inverse()
         } else {

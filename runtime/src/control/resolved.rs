@@ -240,9 +240,12 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     /// [`super::bounded::MAX_BOUNDED_JOINTS`] joints).
     pub fn set_torque_bound(&mut self, bound: TorqueBound) -> Result<(), ControlError> {
         bound.check(self.dof())?;
-        if matches!(bound, TorqueBound::Bounded { .. }) && self.bounded.is_none() {
+        let bounded = matches!(bound, TorqueBound::Bounded { .. });
+        if bounded && self.bounded.is_none() {
             self.bounded = Some(Box::new(BoundedSolver::new(self.dof())));
         }
+        // the bounded law reuses the damped solve's factor of J J^T
+        self.dls.set_keep_factor(bounded);
         self.torque_bound = bound;
         Ok(())
     }
@@ -319,6 +322,8 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     pub fn set_redundancy(&mut self, redundancy: Redundancy) -> Result<(), ControlError> {
         redundancy.check(self.dof())?;
         self.dls = DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max);
+        self.dls
+            .set_keep_factor(matches!(self.torque_bound, TorqueBound::Bounded { .. }));
         self.redundancy = redundancy;
         Ok(())
     }
@@ -491,6 +496,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                         with_acc: limits.is_some(),
                         effort: &self.effort,
                         jac: &self.jac,
+                        damping: info.damping,
                     },
                     out,
                 )?;
@@ -548,6 +554,8 @@ struct BoundedInputs<'a> {
     with_acc: bool,
     effort: &'a [f64],
     jac: &'a [f64],
+    /// The damping the tick's solve applied.
+    damping: f64,
 }
 
 /// The bounded law once the unbounded command is known to leave the bounds: `out.qdd`
@@ -563,7 +571,7 @@ fn bounded_tick<K: Kinodynamics>(
 ) -> Result<BoundState, ControlError> {
     let n = out.qdd.len();
     kd.mass_matrix(&out.dynamics_q, &mut solver.m[..n * n])?;
-    solver.null_space(inp.jac);
+    solver.null_space(inp.jac, dls.gram_factor());
     let mut tau_star = [0.0; super::bounded::MAX_BOUNDED_JOINTS];
     tau_star[..n].copy_from_slice(&out.tau_unclipped);
     let qdd_star: [f64; super::bounded::MAX_BOUNDED_JOINTS] =
@@ -576,9 +584,25 @@ fn bounded_tick<K: Kinodynamics>(
             Keep::Direction | Keep::Nearest => inp.accel,
             Keep::Feedforward => inp.accel - inp.law.feedforward(inp.state, inp.des),
         };
-        let mut d2 = dls.clone();
-        d2.solve(inp.jac, &scaled.to_array(), None, &mut solver.u1[..n])
-            .map_err(|e| ControlError::Invalid(e.to_string()))?;
+        match (dls.gram_factor(), inp.damping == 0.0) {
+            // undamped: J# = J^T (J J^T)^-1 on the tick's own factor
+            (Some(f), true) => {
+                let mut r = scaled.to_array();
+                f.solve(&mut r);
+                for (u, col) in solver.u1[..n].iter_mut().zip(inp.jac.as_chunks::<6>().0) {
+                    let mut s = 0.0;
+                    for k in 0..6 {
+                        s = fma(col[k], r[k], s);
+                    }
+                    *u = s;
+                }
+            }
+            _ => {
+                let mut d2 = dls.clone();
+                d2.solve(inp.jac, &scaled.to_array(), None, &mut solver.u1[..n])
+                    .map_err(|e| ControlError::Invalid(e.to_string()))?;
+            }
+        }
         for i in 0..n {
             solver.u0[i] = qdd_star[i] - solver.u1[i];
         }
