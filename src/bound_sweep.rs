@@ -217,16 +217,7 @@ pub fn to_json(points: &[BoundPoint], scales: &[f64], durations: &[f64]) -> serd
                 o.insert("keep".into(), keep_name(k).into());
             }
             o.insert("stable".into(), p.stable().into());
-            match &p.result {
-                Ok(x) => {
-                    if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(x) {
-                        o.extend(stats);
-                    }
-                }
-                Err(e) => {
-                    o.insert("error".into(), e.clone().into());
-                }
-            }
+            experiment::insert_result(&mut o, &p.result);
             serde_json::Value::Object(o)
         })
         .collect();

@@ -155,16 +155,7 @@ pub fn to_json(curves: &[(SweepLaw, Vec<SweepPoint>)], zeta: f64) -> serde_json:
                 o.insert("kp".into(), p.kp.into());
                 o.insert("kv".into(), p.kv.into());
                 o.insert("stable".into(), p.stable().into());
-                match &p.result {
-                    Ok(x) => {
-                        if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(x) {
-                            o.extend(stats);
-                        }
-                    }
-                    Err(e) => {
-                        o.insert("error".into(), e.clone().into());
-                    }
-                }
+                experiment::insert_result(&mut o, &p.result);
                 serde_json::Value::Object(o)
             })
             .collect();

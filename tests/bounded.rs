@@ -121,9 +121,9 @@ impl Problem {
         (g, b)
     }
 
-    /// Level 1 by Clarabel: `max s` over `(qdd, s)`, `J qdd - s a = -J_dot qd`, the torque
-    /// bounds, `0 <= s <= 1`.
-    fn reference_scale(&self, a: &DVector<f64>) -> Option<f64> {
+    /// The constraints over `(qdd, s)`: the 6 equalities `J qdd - s a = -J_dot qd` first,
+    /// then the torque rows and `0 <= s <= 1`.
+    fn scaled_rows(&self, a: &DVector<f64>) -> (Vec<Vec<f64>>, Vec<f64>) {
         let n = self.n;
         let mut rows: Vec<Vec<f64>> = vec![];
         let mut b = vec![];
@@ -134,8 +134,7 @@ impl Problem {
             b.push(-self.jdqd[k]);
         }
         let (g, gb) = self.torque_rows();
-        for (r, v) in g.into_iter().zip(gb) {
-            let mut r = r;
+        for (mut r, v) in g.into_iter().zip(gb) {
             r.push(0.0);
             rows.push(r);
             b.push(v);
@@ -147,6 +146,14 @@ impl Problem {
         up[n] = -1.0;
         rows.push(up);
         b.push(0.0);
+        (rows, b)
+    }
+
+    /// Level 1 by Clarabel: `max s` over `(qdd, s)`, `J qdd - s a = -J_dot qd`, the torque
+    /// bounds, `0 <= s <= 1`.
+    fn reference_scale(&self, a: &DVector<f64>) -> Option<f64> {
+        let n = self.n;
+        let (rows, b) = self.scaled_rows(a);
         let p = CscMatrix::zeros((n + 1, n + 1));
         let mut c = vec![0.0; n + 1];
         c[n] = -1.0;
@@ -182,27 +189,7 @@ impl Problem {
     fn reference_nearest(&self, a: &DVector<f64>) -> Option<(f64, f64)> {
         let n = self.n;
         let target = self.unbounded(a);
-        let mut rows: Vec<Vec<f64>> = vec![];
-        let mut b = vec![];
-        for k in 0..6 {
-            let mut r: Vec<f64> = (0..n).map(|i| self.j[(k, i)]).collect();
-            r.push(-a[k]);
-            rows.push(r);
-            b.push(-self.jdqd[k]);
-        }
-        let (g, gb) = self.torque_rows();
-        for (mut r, v) in g.into_iter().zip(gb) {
-            r.push(0.0);
-            rows.push(r);
-            b.push(v);
-        }
-        let mut up = vec![0.0; n + 1];
-        up[n] = 1.0;
-        rows.push(up.clone());
-        b.push(1.0);
-        up[n] = -1.0;
-        rows.push(up);
-        b.push(0.0);
+        let (rows, b) = self.scaled_rows(a);
         let mut p = vec![vec![0.0; n + 1]; n + 1];
         for (i, row) in p.iter_mut().enumerate().take(n) {
             row[i] = 1.0;

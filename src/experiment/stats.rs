@@ -315,3 +315,20 @@ impl RunLog {
 pub fn summarize(log: &RunLog, transient: f64) -> Summary {
     log.summary_of(&log.stats_for(transient))
 }
+
+/// A run's statistics (`Summary`'s keys) or its error (`error`) into a JSON object.
+pub fn insert_result(
+    o: &mut serde_json::Map<String, serde_json::Value>,
+    r: &Result<Summary, String>,
+) {
+    match r {
+        Ok(x) => {
+            if let Ok(serde_json::Value::Object(stats)) = serde_json::to_value(x) {
+                o.extend(stats);
+            }
+        }
+        Err(e) => {
+            o.insert("error".into(), e.clone().into());
+        }
+    }
+}
