@@ -2,6 +2,8 @@
 //! adds the bounded columns with their bound statistics; `udq bound-sweep` writes its
 //! table, JSON and figure; bad values are clear errors.
 
+mod common;
+
 use std::process::Command;
 
 fn udq() -> Command {
@@ -16,32 +18,26 @@ fn tmp(name: &str) -> std::path::PathBuf {
 fn track_with_the_bounded_law_and_scaled_limits() {
     let dir = tmp("track-bounded");
     let json = dir.join("t.json");
-    let o = udq()
-        .args([
-            "track",
-            "--duration",
-            "3",
-            "--hold",
-            "0.5",
-            "--no-plots",
-            "--torque-bound",
-            "bounded",
-            "--effort-scale",
-            "0.4",
-            "--columns",
-            "coupled,coupled_bounded,decoupled_bounded",
-            "--out",
-        ])
-        .arg(&dir)
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
+    let stdout = common::run_ok(
+        udq()
+            .args([
+                "track",
+                "--duration",
+                "3",
+                "--hold",
+                "0.5",
+                "--no-plots",
+                "--torque-bound",
+                "bounded",
+                "--effort-scale",
+                "0.4",
+                "--columns",
+                "coupled,coupled_bounded,decoupled_bounded",
+                "--out",
+            ])
+            .arg(&dir)
+            .arg("--json")
+            .arg(&json),
     );
     for key in [
         "Coupled_bounded",
@@ -84,25 +80,19 @@ fn track_with_the_bounded_law_and_scaled_limits() {
 #[test]
 fn bound_sweep_writes_table_json_and_figure() {
     let dir = tmp("bound-sweep");
-    let o = udq()
-        .args([
-            "bound-sweep",
-            "--scales",
-            "1,0.3",
-            "--durations",
-            "3",
-            "--keep",
-            "nearest,direction",
-            "--out",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
+    let stdout = common::run_ok(
+        udq()
+            .args([
+                "bound-sweep",
+                "--scales",
+                "1,0.3",
+                "--durations",
+                "3",
+                "--keep",
+                "nearest,direction",
+                "--out",
+            ])
+            .arg(&dir),
     );
     assert!(stdout.contains("bounded/nearest") && stdout.contains("bounded/direction"));
     let v: serde_json::Value =

@@ -82,3 +82,16 @@ pub fn long_chain(n: usize) -> String {
     s.push_str("</robot>\n");
     s
 }
+
+/// Runs a command, asserts that it succeeded (printing its output if not), returns its
+/// stdout.
+pub fn run_ok(cmd: &mut std::process::Command) -> String {
+    let o = cmd.output().expect("the command runs");
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
