@@ -339,3 +339,22 @@ fn every_module_carries_the_chain_model_it_was_generated_from() {
         assert_eq!(info.urdf_sha256.len(), 64);
     }
 }
+
+/// One trait, one behaviour: past the last joint both paths give `""`, `Revolute` and no
+/// limits (the generated code always did; the generic path panicked).
+#[test]
+fn joint_metadata_past_the_last_joint_is_the_same_on_both_paths() {
+    for (name, model) in common::manifest_models() {
+        let generated = udq::generated::robot(&name).unwrap();
+        let generic = udq::runtime::GenericChain::new(model);
+        let n = generic.dof();
+        for kd in [&*generated as &dyn Kinodynamics, &generic] {
+            for i in [n, n + 1, usize::MAX] {
+                assert_eq!(kd.joint_name(i), "", "{name} {}", kd.path());
+                assert_eq!(kd.joint_kind(i), udq::runtime::JointKind::Revolute);
+                assert_eq!(kd.joint_limits(i), udq::runtime::model::JointLimits::NONE);
+            }
+            assert_eq!(kd.joint_name(n - 1), generic.joint_name(n - 1));
+        }
+    }
+}

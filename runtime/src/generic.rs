@@ -39,13 +39,19 @@ impl Kinodynamics for GenericChain {
         self.model.dof()
     }
     fn joint_name(&self, i: usize) -> &str {
-        &self.model.joints[i].name
+        self.model.joints.get(i).map_or("", |j| j.name.as_str())
     }
     fn joint_kind(&self, i: usize) -> JointKind {
-        self.model.joints[i].kind
+        self.model
+            .joints
+            .get(i)
+            .map_or(JointKind::Revolute, |j| j.kind)
     }
     fn joint_limits(&self, i: usize) -> JointLimits {
-        self.model.joints[i].limits
+        self.model
+            .joints
+            .get(i)
+            .map_or(JointLimits::NONE, |j| j.limits)
     }
     fn path(&self) -> &'static str {
         "generic"

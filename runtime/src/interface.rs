@@ -206,8 +206,12 @@ impl OpCount {
 pub trait Kinodynamics {
     /// The number of movable joints `n`.
     fn dof(&self) -> usize;
+    /// Joint `i`'s URDF name, base to tip; `""` for `i >= dof()` (both paths).
     fn joint_name(&self, i: usize) -> &str;
+    /// Joint `i`'s kind; `Revolute` for `i >= dof()` (both paths).
     fn joint_kind(&self, i: usize) -> JointKind;
+    /// Joint `i`'s URDF limits; [`JointLimits::NONE`] (all infinite) for `i >= dof()`
+    /// (both paths).
     fn joint_limits(&self, i: usize) -> JointLimits;
     /// Which implementation this is (`"generic"` or `"generated"`).
     fn path(&self) -> &'static str;

@@ -36,6 +36,14 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
+    /// No limits: every bound infinite.
+    pub const NONE: JointLimits = JointLimits {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+        velocity: f64::INFINITY,
+        effort: f64::INFINITY,
+    };
+
     /// The positions a joint of `kind` must stay within, `(lower, upper)`: none for a
     /// continuous joint, whatever limits its URDF writes.
     pub fn position_bounds(&self, kind: JointKind) -> (f64, f64) {
