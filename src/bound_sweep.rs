@@ -3,10 +3,8 @@
 //! torque-bounded. Which of the two keeps the arm on its path when it cannot follow the
 //! command, and where bounding does not help.
 
-use crate::experiment::{
-    self, BoundMode, ExperimentConfig, KeepMode, Path as DynPath, Setup, Summary,
-};
-use udq_runtime::control::TaskLaw;
+use crate::experiment::{self, BoundMode, ExperimentConfig, Path as DynPath, Setup, Summary};
+use udq_runtime::control::{Keep, TaskLaw};
 
 /// The effort scales and motion times of the study (issue 20).
 pub const EFFORT_SCALES: [f64; 4] = [1.0, 0.6, 0.4, 0.25];
@@ -51,28 +49,31 @@ pub struct BoundPoint {
     pub effort_scale: f64,
     pub duration: f64,
     pub law: BoundLaw,
-    pub bound: BoundMode,
     /// The bounded law's rule (`None` when clipping).
-    pub keep: Option<KeepMode>,
+    pub keep: Option<Keep>,
     pub result: Result<Summary, String>,
 }
 
-/// A rule's name in tables and legends.
-pub fn keep_name(k: KeepMode) -> &'static str {
-    match k {
-        KeepMode::Nearest => "nearest",
-        KeepMode::Direction => "direction",
-        KeepMode::Feedforward => "feedforward",
+/// A bound mode's name in tables and legends: `clip` (`None`), or `bounded` with its rule
+/// (`bounded/nearest`, ...).
+pub fn mode_name(keep: Option<Keep>) -> String {
+    match keep {
+        None => "clip".into(),
+        Some(k) => format!("bounded/{}", k.name()),
     }
 }
 
 impl BoundPoint {
+    /// Clipped or bounded.
+    pub fn bound(&self) -> BoundMode {
+        match self.keep {
+            None => BoundMode::Clip,
+            Some(_) => BoundMode::Bounded,
+        }
+    }
     /// `clip`, or `bounded` with its rule (`bounded/nearest`, ...).
     pub fn mode(&self) -> String {
-        match self.keep {
-            None => "clip".into(),
-            Some(k) => format!("bounded/{}", keep_name(k)),
-        }
+        mode_name(self.keep)
     }
 
     /// The run finished and stayed near the path (max errors below 0.5 rad and 0.25 m,
@@ -106,7 +107,7 @@ pub fn bound_sweep(
     model: &udq_runtime::ChainModel,
     scales: &[f64],
     durations: &[f64],
-    keeps: &[KeepMode],
+    keeps: &[Keep],
     path: DynPath,
 ) -> Result<Vec<BoundPoint>, String> {
     let mut setups: Vec<(f64, f64, Setup)> = vec![];
@@ -116,10 +117,10 @@ pub fn bound_sweep(
             setups.push((e, d, s));
         }
     }
-    let modes: Vec<Option<KeepMode>> = std::iter::once(None)
+    let modes: Vec<Option<Keep>> = std::iter::once(None)
         .chain(keeps.iter().copied().map(Some))
         .collect();
-    let jobs: Vec<(usize, BoundLaw, Option<KeepMode>)> = (0..setups.len())
+    let jobs: Vec<(usize, BoundLaw, Option<Keep>)> = (0..setups.len())
         .flat_map(|i| {
             let modes = &modes;
             BoundLaw::ALL
@@ -129,12 +130,13 @@ pub fn bound_sweep(
         .collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(i, l, k)| {
-        let mut s = setups[i].2.clone();
-        let bound = match k {
-            None => BoundMode::Clip,
+        // a bounded run reads its rule from the setup's [control] keep
+        let (s, bound) = match k {
+            None => (std::borrow::Cow::Borrowed(&setups[i].2), BoundMode::Clip),
             Some(k) => {
+                let mut s = setups[i].2.clone();
                 s.config.control.keep = k;
-                BoundMode::Bounded
+                (std::borrow::Cow::Owned(s), BoundMode::Bounded)
             }
         };
         experiment::run_bounded_to(&s, l.key(), l.law(&s.config), bound, path, None)
@@ -147,11 +149,6 @@ pub fn bound_sweep(
             effort_scale: setups[i].0,
             duration: setups[i].1,
             law,
-            bound: if keep.is_some() {
-                BoundMode::Bounded
-            } else {
-                BoundMode::Clip
-            },
             keep,
             result: r.unwrap_or_else(|| Err("the simulation thread panicked".into())),
         })
@@ -212,9 +209,9 @@ pub fn to_json(points: &[BoundPoint], scales: &[f64], durations: &[f64]) -> serd
             o.insert("duration_s".into(), p.duration.into());
             o.insert("effort_scale".into(), p.effort_scale.into());
             o.insert("law".into(), p.law.key().into());
-            o.insert("torque_bound".into(), p.bound.name().into());
+            o.insert("torque_bound".into(), p.bound().name().into());
             if let Some(k) = p.keep {
-                o.insert("keep".into(), keep_name(k).into());
+                o.insert("keep".into(), k.name().into());
             }
             o.insert("stable".into(), p.stable().into());
             experiment::insert_result(&mut o, &p.result);

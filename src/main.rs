@@ -217,19 +217,12 @@ struct BoundSweepArgs {
     /// The bounded law's rules to run beside clipping (comma separated: nearest,
     /// direction, feedforward).
     #[arg(long, value_delimiter = ',', default_value = "nearest", value_parser = parse_keep)]
-    keep: Vec<udq::experiment::KeepMode>,
+    keep: Vec<udq::runtime::control::Keep>,
 }
 
-fn parse_keep(s: &str) -> Result<udq::experiment::KeepMode, String> {
-    use udq::experiment::KeepMode;
-    match s {
-        "nearest" => Ok(KeepMode::Nearest),
-        "direction" => Ok(KeepMode::Direction),
-        "feedforward" => Ok(KeepMode::Feedforward),
-        _ => Err(format!(
-            "rule '{s}': expected nearest, direction or feedforward"
-        )),
-    }
+fn parse_keep(s: &str) -> Result<udq::runtime::control::Keep, String> {
+    udq::runtime::control::Keep::from_name(s)
+        .ok_or_else(|| format!("rule '{s}': expected nearest, direction or feedforward"))
 }
 
 fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {

@@ -613,7 +613,6 @@ pub fn bound_sweep_figure(
     durations: &[f64],
 ) -> Result<(), String> {
     use crate::bound_sweep::BoundLaw;
-    use crate::experiment::BoundMode;
     let root = SVGBackend::new(file, (1100, 820)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let cols = 2;
@@ -638,6 +637,13 @@ pub fn bound_sweep_figure(
     } else {
         (0.1, 1.1)
     };
+    // the bound modes the points have: clipped, and each rule of the bounded law
+    let mut modes: Vec<Option<udq_runtime::control::Keep>> = vec![];
+    for p in points {
+        if !modes.contains(&p.keep) {
+            modes.push(p.keep);
+        }
+    }
     for (area, &d) in areas.iter().zip(durations) {
         let mut chart = ChartBuilder::on(area)
             .caption(
@@ -658,22 +664,13 @@ pub fn bound_sweep_figure(
             .draw()
             .map_err(|e| e.to_string())?;
         let mut i = 0;
-        let mut modes: Vec<String> = points.iter().map(|p| p.mode()).collect();
-        modes.dedup();
-        modes.sort();
-        modes.dedup();
         for law in BoundLaw::ALL {
-            for mode in &modes {
+            for &mode in &modes {
                 let c = COLORS[i % COLORS.len()];
                 i += 1;
-                let bound = if mode == "clip" {
-                    BoundMode::Clip
-                } else {
-                    BoundMode::Bounded
-                };
                 let mut pts: Vec<(f64, f64)> = points
                     .iter()
-                    .filter(|p| p.duration == d && p.law == law && &p.mode() == mode)
+                    .filter(|p| p.duration == d && p.law == law && p.keep == mode)
                     .filter(|p| p.stable())
                     .filter_map(|p| {
                         let s = p.result.as_ref().ok()?;
@@ -682,7 +679,7 @@ pub fn bound_sweep_figure(
                     .filter(|(_, y)| y.is_finite() && *y > 0.0)
                     .collect();
                 pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let style = if bound == BoundMode::Bounded {
+                let style = if mode.is_some() {
                     c.stroke_width(3)
                 } else {
                     c.mix(0.6).stroke_width(1)
@@ -690,7 +687,11 @@ pub fn bound_sweep_figure(
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), style))
                     .map_err(|e| e.to_string())?
-                    .label(format!("{} {mode}", law.key()))
+                    .label(format!(
+                        "{} {}",
+                        law.key(),
+                        crate::bound_sweep::mode_name(mode)
+                    ))
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
                     });

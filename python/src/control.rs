@@ -76,16 +76,11 @@ pub fn make<K: Kinodynamics + Clone + Send + 'static>(
 /// The torque bound named `mode` (`"clip"` or `"bounded"`), with the bounded law's rule
 /// `keep` and its optional joint-limit bounds `(period, max_deceleration)`.
 pub fn torque_bound(mode: &str, keep: &str, limits: Option<(f64, f64)>) -> PyResult<TorqueBound> {
-    let keep = match keep {
-        "nearest" => Keep::Nearest,
-        "direction" => Keep::Direction,
-        "feedforward" => Keep::Feedforward,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "keep must be \"nearest\", \"direction\" or \"feedforward\", got {other:?}"
-            )))
-        }
-    };
+    let keep = Keep::from_name(keep).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "keep must be \"nearest\", \"direction\" or \"feedforward\", got {keep:?}"
+        ))
+    })?;
     let limits = limits.map(|(period, max_deceleration)| LimitBounds {
         period,
         max_deceleration,

@@ -102,20 +102,6 @@ impl BoundMode {
     }
 }
 
-/// What the bounded law keeps of an infeasible command (`Keep` of the runtime).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum KeepMode {
-    /// The task acceleration's direction, scaled by the largest feasible factor.
-    Direction,
-    /// The direction, scaled, with the nearest joint accelerations to the unbounded
-    /// law's (the default).
-    #[default]
-    Nearest,
-    /// The feed-forward part in full, the feedback scaled.
-    Feedforward,
-}
-
 /// `[control]`: the torque bound and the effort limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -125,7 +111,7 @@ pub struct ControlConfig {
     /// `Decoup_bounded` (the coupled and `decoupled_same` gains, bounded) to `udq track`.
     pub torque_bound: BoundMode,
     /// What the bounded law keeps when the command is infeasible.
-    pub keep: KeepMode,
+    pub keep: Keep,
     /// The URDF effort limits scaled by this for the controller (and the torques the
     /// plant accepts), default 1.
     pub effort_scale: f64,
@@ -140,7 +126,7 @@ impl Default for ControlConfig {
     fn default() -> Self {
         Self {
             torque_bound: BoundMode::Clip,
-            keep: KeepMode::Nearest,
+            keep: Keep::Nearest,
             effort_scale: 1.0,
             limit_bounds: false,
             max_deceleration: 20.0,
@@ -154,11 +140,7 @@ impl ControlConfig {
         match mode {
             BoundMode::Clip => TorqueBound::Clip,
             BoundMode::Bounded => TorqueBound::Bounded {
-                keep: match self.keep {
-                    KeepMode::Direction => Keep::Direction,
-                    KeepMode::Nearest => Keep::Nearest,
-                    KeepMode::Feedforward => Keep::Feedforward,
-                },
+                keep: self.keep,
                 limits: self.limit_bounds.then(|| LimitBounds {
                     period: 1.0 / control_rate,
                     max_deceleration: self.max_deceleration,

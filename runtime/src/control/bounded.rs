@@ -62,8 +62,14 @@ pub const MAX_ACTIVE_SET_ITERATIONS: u32 = 64;
 /// as feasible.
 pub const FEASIBILITY_TOL: f64 = 1e-9;
 
-/// What a bounded tick keeps when the whole command cannot be realised.
+/// What a bounded tick keeps when the whole command cannot be realised. In experiment
+/// files and on the command line by [`Keep::name`] (`"nearest"`, ...).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "std",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum Keep {
     /// The direction of the task acceleration `a`: the tick realises `s a` with the
     /// largest feasible `s` (saturation in the null space's choice), then the null-space
@@ -88,12 +94,17 @@ pub enum Keep {
 }
 
 impl Keep {
+    pub const ALL: [Keep; 3] = [Keep::Nearest, Keep::Direction, Keep::Feedforward];
     pub fn name(self) -> &'static str {
         match self {
             Keep::Direction => "direction",
             Keep::Nearest => "nearest",
             Keep::Feedforward => "feedforward",
         }
+    }
+    /// The rule named `name` (one of [`Keep::name`]'s).
+    pub fn from_name(name: &str) -> Option<Keep> {
+        Keep::ALL.into_iter().find(|k| k.name() == name)
     }
 }
 
@@ -578,12 +589,6 @@ pub struct BoundedSolver {
     pub warm_start: bool,
 }
 
-/// The solution of [`BoundedSolver::solve`].
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Solution {
-    pub state: BoundState,
-}
-
 impl BoundedSolver {
     pub fn new(n: usize) -> Self {
         Self {
@@ -611,9 +616,8 @@ impl BoundedSolver {
         self.warm = None;
     }
 
-    /// The null-space basis of the 6 x n column-major Jacobian: the last `n - 6` columns
-    /// of `Q` in the Householder QR factorisation `J^T = Q R` (orthonormal, and in the
-    /// null space of `J` to rounding, whatever its rank).
+    /// An orthonormal basis `Z` of the null space of the 6 x n column-major Jacobian
+    /// ([`null_basis`]; `factor`, when given, is the damped solve's factor of `J J^T`).
     pub(crate) fn null_space(&mut self, jac: &[f64], factor: Option<&GramFactor>) {
         let n = self.n;
         self.mdim = n.saturating_sub(6);
@@ -629,18 +633,21 @@ impl BoundedSolver {
         }
     }
 
-    /// Builds the problem from `u0`, `u1`, `m`, `acc` (set by the caller), the unbounded
-    /// torques `tau_star = M (u0 + u1) + h` and the effort limits, and solves it; writes
-    /// `qdd` and `tau`.
+    /// Builds the problem of rule `keep` from `u0`, `u1`, `m`, `acc` (set by the caller),
+    /// the unbounded torques `tau_star = M (u0 + u1) + h` and the effort limits, and
+    /// solves it; writes `qdd` and `tau`. When the state says `infeasible` or `fallback`,
+    /// `qdd` and `tau` are left as they were: what to command then is the caller's
+    /// (the clipped unbounded command).
     pub(crate) fn solve(
         &mut self,
         tau_star: &[f64],
         effort: &[f64],
         with_acc: bool,
-        nearest: bool,
+        keep: Keep,
         qdd: &mut [f64],
         tau: &mut [f64],
-    ) -> Solution {
+    ) -> BoundState {
+        let nearest = keep == Keep::Nearest;
         let n = self.n;
         let md = self.mdim;
         let d = 1 + md;
@@ -825,9 +832,14 @@ impl BoundedSolver {
             None
         };
         if fallback || infeasible {
-            // the unbounded command, clipped (what TorqueBound::Clip does)
-            x = [0.0; NV];
-            x[0] = 1.0;
+            return BoundState {
+                scale: 1.0,
+                active: 0,
+                iterations,
+                keep,
+                infeasible,
+                fallback,
+            };
         }
         let s = x[0];
         for i in 0..n {
@@ -843,8 +855,7 @@ impl BoundedSolver {
             for k in 0..md {
                 t += self.mz[k][i] * x[1 + k];
             }
-            // within the bounds by construction; the clamp removes rounding (and clips
-            // in a fallback)
+            // within the bounds by construction; the clamp removes rounding
             let e = effort[i];
             active += u32::from(e.is_finite() && e - t.abs() <= 1e-9 * e.max(1.0));
             tau[i] = t.clamp(-e, e);
@@ -856,15 +867,13 @@ impl BoundedSolver {
                 active += u32::from(qdd[i] >= hi - tol || qdd[i] <= lo + tol);
             }
         }
-        Solution {
-            state: BoundState {
-                scale: s,
-                active,
-                iterations,
-                keep: Keep::Nearest,
-                infeasible,
-                fallback,
-            },
+        BoundState {
+            scale: s,
+            active,
+            iterations,
+            keep,
+            infeasible,
+            fallback,
         }
     }
 }

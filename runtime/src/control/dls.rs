@@ -215,18 +215,6 @@ pub struct GramFactor {
     pub inv_d: [f64; 6],
 }
 
-impl GramFactor {
-    /// Solves `L D L^T x = b` in place.
-    #[inline(always)]
-    pub fn solve(&self, b: &mut [f64; 6]) {
-        Cholesky::<6> {
-            l: self.l,
-            inv_d: self.inv_d,
-        }
-        .solve(b)
-    }
-}
-
 /// `A = J J^T` (`M = 6`, n >= 6) or `J^T J` (`M = n < 6`), both halves filled, and its
 /// trace. `cols` are the Jacobian's columns.
 #[inline(always)]
@@ -308,6 +296,20 @@ impl DampedLeastSquares {
     /// for it, `n >= 6`, and `J J^T` had one.
     pub fn gram_factor(&self) -> Option<&GramFactor> {
         self.factor.as_ref()
+    }
+
+    /// `out = J^+ b = J^T (J J^T)^-1 b`, the undamped pseudo-inverse, on the kept factor of
+    /// the last solve (of this `jac`): false, and `out` untouched, when there is none.
+    pub fn pseudo_inverse_on_factor(&self, jac: &[f64], b: &[f64; 6], out: &mut [f64]) -> bool {
+        let Some(f) = &self.factor else {
+            return false;
+        };
+        let c = Cholesky::<6> {
+            l: f.l,
+            inv_d: f.inv_d,
+        };
+        apply(&c, None, jac.as_chunks::<6>().0, b, None, out);
+        true
     }
 
     pub fn epsilon(&self) -> f64 {

@@ -181,8 +181,11 @@ pub struct ResolvedAcceleration<K> {
     lookahead: f64,
     dls: DampedLeastSquares,
     effort: Vec<f64>,
-    /// URDF position limits (infinite for continuous joints), for joint-limit avoidance.
+    /// URDF position limits (infinite for continuous joints), for joint-limit avoidance
+    /// and the bounded law's limit bounds.
     position_limits: Vec<(f64, f64)>,
+    /// URDF velocity limits, for the bounded law's limit bounds.
+    velocity_limits: Vec<f64>,
     jac: Vec<f64>,
     qdd_0: Vec<f64>,
     /// The plant compensates gravity itself: command `RNEA - g`.
@@ -218,9 +221,11 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         let position_limits = (0..n)
             .map(|i| kd.joint_limits(i).position_bounds(kd.joint_kind(i)))
             .collect();
+        let velocity_limits = (0..n).map(|i| kd.joint_limits(i).velocity).collect();
         Ok(Self {
             dls: DampedLeastSquares::new(redundancy.epsilon, redundancy.lambda_max),
             position_limits,
+            velocity_limits,
             kd,
             law,
             redundancy,
@@ -476,8 +481,8 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
             let mut outside = clipped > 0;
             if let Some(lb) = limits {
                 for i in 0..n {
-                    let lim = self.kd.joint_limits(i);
-                    solver.acc[i] = lb.interval(q[i], qd[i], self.position_limits[i], lim.velocity);
+                    let v = self.velocity_limits[i];
+                    solver.acc[i] = lb.interval(q[i], qd[i], self.position_limits[i], v);
                     let (lo, hi) = solver.acc[i];
                     outside |= out.qdd[i] < lo || out.qdd[i] > hi;
                 }
@@ -559,7 +564,8 @@ struct BoundedInputs<'a> {
 }
 
 /// The bounded law once the unbounded command is known to leave the bounds: `out.qdd`
-/// holds `qdd*` and `out.tau_unclipped` its torques `tau*` at the dynamics state.
+/// holds `qdd*` and `out.tau` / `out.tau_unclipped` its torques `tau*` at the dynamics
+/// state.
 /// Writes the bounded `qdd` and `tau` (`M qdd + h` at the same state,
 /// `h = tau* - M qdd*`).
 fn bounded_tick<K: Kinodynamics>(
@@ -572,59 +578,40 @@ fn bounded_tick<K: Kinodynamics>(
     let n = out.qdd.len();
     kd.mass_matrix(&out.dynamics_q, &mut solver.m[..n * n])?;
     solver.null_space(inp.jac, dls.gram_factor());
-    let mut tau_star = [0.0; super::bounded::MAX_BOUNDED_JOINTS];
-    tau_star[..n].copy_from_slice(&out.tau_unclipped);
-    let qdd_star: [f64; super::bounded::MAX_BOUNDED_JOINTS] =
-        core::array::from_fn(|i| if i < n { out.qdd[i] } else { 0.0 });
     let mut keep = inp.keep;
     loop {
-        // a_scaled and u1 = J# a_scaled (a copy of the solver, so that its warm start
-        // stays the tick's); u0 = qdd* - u1
+        // a_scaled, u1 = J# a_scaled, u0 = qdd* - u1
         let scaled = match keep {
             Keep::Direction | Keep::Nearest => inp.accel,
             Keep::Feedforward => inp.accel - inp.law.feedforward(inp.state, inp.des),
         };
-        match (dls.gram_factor(), inp.damping == 0.0) {
-            // undamped: J# = J^T (J J^T)^-1 on the tick's own factor
-            (Some(f), true) => {
-                let mut r = scaled.to_array();
-                f.solve(&mut r);
-                for (u, col) in solver.u1[..n].iter_mut().zip(inp.jac.as_chunks::<6>().0) {
-                    let mut s = 0.0;
-                    for k in 0..6 {
-                        s = fma(col[k], r[k], s);
-                    }
-                    *u = s;
-                }
-            }
-            _ => {
-                let mut d2 = dls.clone();
-                d2.solve(inp.jac, &scaled.to_array(), None, &mut solver.u1[..n])
-                    .map_err(|e| ControlError::Invalid(e.to_string()))?;
-            }
+        // undamped, J# = J^+ on the tick's own factor; damped, a second damped solve (on
+        // a copy of the solver, so that its warm start stays the tick's)
+        let b = scaled.to_array();
+        let u1 = &mut solver.u1[..n];
+        if !(inp.damping == 0.0 && dls.pseudo_inverse_on_factor(inp.jac, &b, u1)) {
+            let mut d2 = dls.clone();
+            d2.solve(inp.jac, &b, None, u1)
+                .map_err(|e| ControlError::Invalid(e.to_string()))?;
         }
+        // out.qdd holds qdd* until a solve succeeds
         for i in 0..n {
-            solver.u0[i] = qdd_star[i] - solver.u1[i];
+            solver.u0[i] = out.qdd[i] - solver.u1[i];
         }
-        let sol = solver.solve(
-            &tau_star[..n],
+        let state = solver.solve(
+            &out.tau_unclipped,
             inp.effort,
             inp.with_acc,
-            keep == Keep::Nearest,
+            keep,
             &mut out.qdd,
             &mut out.tau,
         );
-        let mut state = sol.state;
-        state.keep = keep;
         if state.infeasible && keep == Keep::Feedforward {
             keep = Keep::Nearest;
             continue;
         }
-        if state.infeasible || state.fallback {
-            // exactly what clipping commands (the tick clips tau)
-            out.qdd.copy_from_slice(&qdd_star[..n]);
-            out.tau.copy_from_slice(&out.tau_unclipped);
-        }
+        // infeasible or a fallback: the solver wrote nothing, so out.qdd and out.tau are
+        // still qdd* and tau*, exactly what clipping commands (the tick clips tau)
         return Ok(state);
     }
 }
