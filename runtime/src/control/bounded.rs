@@ -54,7 +54,8 @@ pub const MAX_BOUNDED_JOINTS: usize = 12;
 
 /// Unknowns: `s`, up to 6 null-space coordinates `y`, and the phase-1 slack `t`.
 const NV: usize = 8;
-/// Rows: torque and acceleration bounds of 12 joints (two each), and `0 <= s <= 1`.
+/// Rows: two-sided torque and acceleration bounds of 12 joints and `0 <= s <= 1`; phase 1
+/// splits each bound row into its two sides.
 const NR: usize = 4 * MAX_BOUNDED_JOINTS + 2;
 /// Active-set iterations before the tick falls back to clipping.
 pub const MAX_ACTIVE_SET_ITERATIONS: u32 = 64;
@@ -269,7 +270,9 @@ enum Fail {
     Unbounded,
 }
 
-/// A working set: indices of the rows held active, in the order they were added.
+/// A working set: the constraints held active, in the order they were added. A
+/// constraint is a side of a two-sided row: `c = 2 r` is `a_r . x <= hi_r`, `c = 2 r + 1`
+/// is `-a_r . x <= -lo_r`.
 #[derive(Clone, Copy, Debug)]
 struct Work {
     idx: [usize; NV],
@@ -278,14 +281,14 @@ struct Work {
 
 impl Work {
     const EMPTY: Work = Work { idx: [0; NV], k: 0 };
-    fn has(&self, r: usize) -> bool {
-        self.idx[..self.k].contains(&r)
+    fn has(&self, c: usize) -> bool {
+        self.idx[..self.k].contains(&c)
     }
-    fn push(&mut self, r: usize) -> Result<(), Fail> {
+    fn push(&mut self, c: usize) -> Result<(), Fail> {
         if self.k == NV {
             return Err(Fail::Degenerate);
         }
-        self.idx[self.k] = r;
+        self.idx[self.k] = c;
         self.k += 1;
         Ok(())
     }
@@ -297,11 +300,24 @@ impl Work {
     }
 }
 
-/// `a_r . x <= b_r`, `r < rows`, in `d` unknowns; rows with `b = inf` never bind.
+/// The sign of constraint `c`'s normal (`+a_r` or `-a_r`).
+#[inline(always)]
+fn side(c: usize) -> f64 {
+    if c & 1 == 0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// `lo_r <= a_r . x <= hi_r`, `r < rows`, in `d` unknowns; an infinite bound never
+/// binds. Two-sided rows: a torque bound's two sides share one normal, so each row
+/// costs one dot product in every test, not two.
 #[derive(Clone, Debug)]
 struct Polytope {
     a: [[f64; NV]; NR],
-    b: [f64; NR],
+    lo: [f64; NR],
+    hi: [f64; NR],
     rows: usize,
     d: usize,
 }
@@ -324,53 +340,85 @@ fn dot(a: &[f64; NV], b: &[f64; NV], d: usize) -> f64 {
 impl Polytope {
     const EMPTY: Polytope = Polytope {
         a: [[0.0; NV]; NR],
-        b: [0.0; NR],
+        lo: [0.0; NR],
+        hi: [0.0; NR],
         rows: 0,
         d: 0,
     };
 
-    /// Appends the row `a . x <= b` (`a` zero beyond the polytope's unknowns).
+    /// Appends the row `lo <= a . x <= hi` (`a` zero beyond the polytope's unknowns).
     #[inline(always)]
-    fn push(&mut self, a: [f64; NV], b: f64) {
+    fn push(&mut self, a: [f64; NV], lo: f64, hi: f64) {
         let r = self.rows;
         self.a[r] = a;
-        self.b[r] = b;
+        self.lo[r] = lo;
+        self.hi[r] = hi;
         self.rows += 1;
     }
 
-    /// Rows scaled to unit norm (a row of no norm is a constant: it stays, with its `b`,
-    /// and can never be made active).
+    /// The bound of constraint `c` (its side's `hi`, or `-lo`).
     #[inline(always)]
-    fn normalise(&mut self) {
-        for r in 0..self.rows {
-            let n = dot(&self.a[r], &self.a[r], self.d).sqrt();
-            if n > 1e-300 {
-                let inv = 1.0 / n;
-                for v in &mut self.a[r][..self.d] {
-                    *v *= inv;
-                }
-                self.b[r] *= inv;
-            }
+    fn bound(&self, c: usize) -> f64 {
+        if c & 1 == 0 {
+            self.hi[c >> 1]
+        } else {
+            -self.lo[c >> 1]
         }
     }
 
-    /// The largest violation `max_r (a_r . x - b_r)` (0 when feasible).
+    /// `n_c . v` for constraint `c`'s normal `n_c`.
     #[inline(always)]
+    fn along(&self, c: usize, v: &[f64; NV]) -> f64 {
+        side(c) * dot(&self.a[c >> 1], v, self.d)
+    }
+
+    /// Rows scaled to unit norm (a row of no norm is a constant: it stays, with its
+    /// bounds, and can never be made active). The norms first, then their square roots
+    /// and reciprocals as one independent batch, then the scaling: no chain of a square
+    /// root and a division per row.
+    #[inline(always)]
+    fn normalise(&mut self) {
+        let mut inv = [0.0; NR];
+        for r in 0..self.rows {
+            inv[r] = dot(&self.a[r], &self.a[r], self.d);
+        }
+        for v in &mut inv[..self.rows] {
+            let n = v.sqrt();
+            *v = if n > 1e-300 { 1.0 / n } else { 1.0 };
+        }
+        for r in 0..self.rows {
+            let s = inv[r];
+            // zeros beyond `d` stay zero: one fixed-length loop
+            for v in &mut self.a[r] {
+                *v *= s;
+            }
+            self.lo[r] *= s;
+            self.hi[r] *= s;
+        }
+    }
+
+    /// The largest violation `max_r max(a_r . x - hi_r, lo_r - a_r . x)` (0 when feasible).
+    #[inline]
     fn violation(&self, x: &[f64; NV]) -> f64 {
         let mut v: f64 = 0.0;
         for r in 0..self.rows {
-            v = v.max(dot(&self.a[r], x, self.d) - self.b[r]);
+            let ax = dot(&self.a[r], x, self.d);
+            v = v.max(ax - self.hi[r]).max(self.lo[r] - ax);
         }
         v
     }
 
-    /// The Cholesky factor of the working rows' Gram matrix `A_W A_W^T`.
-    #[inline(always)]
-    fn gram_factor(&self, w: &Work) -> Result<[[f64; NV]; NV], Fail> {
-        let mut l = [[0.0; NV]; NV];
+    /// The Cholesky factor of the working constraints' Gram matrix `A_W A_W^T`, into the
+    /// first `w.k` rows of `l` (written in place: a returned 8 x 8 array is copied, not
+    /// built where it is used), with the *reciprocal* of each pivot on the diagonal: the
+    /// solves multiply where they would divide (no chain of divisions).
+    #[inline]
+    fn gram_factor(&self, w: &Work, l: &mut [[f64; NV]; NV]) -> Result<(), Fail> {
         for i in 0..w.k {
+            let (ci, ri) = (w.idx[i], w.idx[i] >> 1);
             for j in 0..=i {
-                let mut s = dot(&self.a[w.idx[i]], &self.a[w.idx[j]], self.d);
+                let (cj, rj) = (w.idx[j], w.idx[j] >> 1);
+                let mut s = side(ci) * side(cj) * dot(&self.a[ri], &self.a[rj], self.d);
                 for m in 0..j {
                     s -= l[i][m] * l[j][m];
                 }
@@ -378,89 +426,104 @@ impl Polytope {
                     if s <= 1e-20 {
                         return Err(Fail::Degenerate);
                     }
-                    l[i][i] = s.sqrt();
+                    l[i][i] = 1.0 / s.sqrt();
                 } else {
-                    l[i][j] = s / l[j][j];
+                    l[i][j] = s * l[j][j];
                 }
             }
         }
-        Ok(l)
+        Ok(())
     }
 
-    /// `(A_W A_W^T)^-1 r` from the factor.
-    #[inline(always)]
+    /// `(A_W A_W^T)^-1 r` from the factor (reciprocal pivots on its diagonal).
+    #[inline]
     fn gram_solve(l: &[[f64; NV]; NV], k: usize, mut r: [f64; NV]) -> [f64; NV] {
         for i in 0..k {
             let mut s = r[i];
             for m in 0..i {
                 s -= l[i][m] * r[m];
             }
-            r[i] = s / l[i][i];
+            r[i] = s * l[i][i];
         }
         for i in (0..k).rev() {
             let mut s = r[i];
             for m in i + 1..k {
                 s -= l[m][i] * r[m];
             }
-            r[i] = s / l[i][i];
+            r[i] = s * l[i][i];
         }
         r
     }
 
     /// `A_W^T mu`.
-    #[inline(always)]
+    #[inline]
     fn rows_times(&self, w: &Work, mu: &[f64; NV]) -> [f64; NV] {
         let mut x = [0.0; NV];
         for i in 0..w.k {
-            for (xv, av) in x[..self.d].iter_mut().zip(&self.a[w.idx[i]]) {
-                *xv += mu[i] * av;
+            let c = w.idx[i];
+            let m = side(c) * mu[i];
+            for (xv, av) in x.iter_mut().zip(&self.a[c >> 1]) {
+                *xv += m * av;
             }
         }
         x
     }
 
-    /// `g` projected on the null space of the working rows, and the multipliers
+    /// `g` projected on the null space of the working constraints, and the multipliers
     /// `lambda = (A_W A_W^T)^-1 A_W g`, so that `p = g - A_W^T lambda`.
-    #[inline(always)]
+    #[inline]
     fn project(&self, w: &Work, g: &[f64; NV]) -> Result<([f64; NV], [f64; NV]), Fail> {
-        let l = self.gram_factor(w)?;
+        let mut l = [[0.0; NV]; NV];
+        self.gram_factor(w, &mut l)?;
         let mut r = [0.0; NV];
         for i in 0..w.k {
-            r[i] = dot(&self.a[w.idx[i]], g, self.d);
+            r[i] = self.along(w.idx[i], g);
         }
         let lam = Self::gram_solve(&l, w.k, r);
         let back = self.rows_times(w, &lam);
         let mut p = *g;
-        for k in 0..self.d {
+        for k in 0..NV {
             p[k] -= back[k];
         }
         Ok((p, lam))
     }
 
-    /// The point of the working rows' face nearest the origin, `A_W^T (A_W A_W^T)^-1 b_W`
-    /// (the vertex when they are `d`): where a warm start begins.
-    #[inline(always)]
+    /// The point of the working constraints' face nearest the origin,
+    /// `A_W^T (A_W A_W^T)^-1 b_W` (the vertex when they are `d`): where a warm start
+    /// begins.
+    #[inline]
     fn face_point(&self, w: &Work) -> Result<[f64; NV], Fail> {
-        let l = self.gram_factor(w)?;
+        self.face_point_mu(w).map(|(x, _)| x)
+    }
+
+    /// [`Polytope::face_point`] `x = A_W^T mu` and its `mu`: for the least-distance
+    /// problem, `x` is optimal exactly when `mu <= 0` (the multipliers of `min |x|^2 / 2`
+    /// are `-mu`), which a warm start checks without a projection.
+    #[inline]
+    fn face_point_mu(&self, w: &Work) -> Result<([f64; NV], [f64; NV]), Fail> {
+        let mut l = [[0.0; NV]; NV];
+        self.gram_factor(w, &mut l)?;
         let mut r = [0.0; NV];
         for i in 0..w.k {
-            r[i] = self.b[w.idx[i]];
+            r[i] = self.bound(w.idx[i]);
             if !r[i].is_finite() {
                 return Err(Fail::Degenerate);
             }
         }
-        let mu = Self::gram_solve(&l, w.k, r);
+        let mut mu = Self::gram_solve(&l, w.k, r);
         let mut x = self.rows_times(w, &mu);
         // one step of iterative refinement: the Gram matrix squares the rows' condition
         let mut res = [0.0; NV];
         for i in 0..w.k {
-            res[i] = self.b[w.idx[i]] - dot(&self.a[w.idx[i]], &x, self.d);
+            res[i] = self.bound(w.idx[i]) - self.along(w.idx[i], &x);
         }
-        let dx = self.rows_times(w, &Self::gram_solve(&l, w.k, res));
-        for k in 0..self.d {
+        let dmu = Self::gram_solve(&l, w.k, res);
+        let dx = self.rows_times(w, &dmu);
+        for k in 0..NV {
             x[k] += dx[k];
+            mu[k] += dmu[k];
         }
-        Ok(x)
+        Ok((x, mu))
     }
 
     /// The solution on its final working set, recomputed in one piece (what the steps
@@ -477,9 +540,9 @@ impl Polytope {
         }
     }
 
-    /// The primal active-set method from a feasible `x` with working set `w` (rows active
-    /// at `x`): `objective = Some(c)` maximises `c . x`; `None` minimises `|x|^2 / 2`.
-    /// Returns whether `x` or the working set changed.
+    /// The primal active-set method from a feasible `x` with working set `w` (constraints
+    /// active at `x`): `objective = Some(c)` maximises `c . x`; `None` minimises
+    /// `|x|^2 / 2`. Returns whether `x` or the working set changed.
     /// Bland's rule on both sides (the lowest index enters and leaves among ties).
     fn active_set(
         &self,
@@ -499,7 +562,7 @@ impl Polytope {
                 Some(c) => *c,
                 None => {
                     let mut g = [0.0; NV];
-                    for k in 0..d {
+                    for k in 0..NV {
                         g[k] = -x[k];
                     }
                     g
@@ -515,29 +578,35 @@ impl Polytope {
                     f64::INFINITY
                 };
                 let mut block = None;
+                let tol = 1e-10 * pn;
                 for r in 0..self.rows {
-                    if w.has(r) || !self.b[r].is_finite() {
+                    let ap = dot(&self.a[r], &p, d);
+                    // the side the step moves towards
+                    let (c, rate, slack) = if ap > tol {
+                        (2 * r, ap, self.hi[r] - dot(&self.a[r], x, d))
+                    } else if ap < -tol {
+                        (2 * r + 1, -ap, dot(&self.a[r], x, d) - self.lo[r])
+                    } else {
+                        continue;
+                    };
+                    if !slack.is_finite() || w.has(c) {
                         continue;
                     }
-                    let ap = dot(&self.a[r], &p, d);
-                    if ap > 1e-10 * pn {
-                        let slack = (self.b[r] - dot(&self.a[r], x, d)).max(0.0);
-                        let step = slack / ap;
-                        if step < alpha {
-                            alpha = step;
-                            block = Some(r);
-                        }
+                    let step = slack.max(0.0) / rate;
+                    if step < alpha {
+                        alpha = step;
+                        block = Some(c);
                     }
                 }
                 if !alpha.is_finite() {
                     return Err(Fail::Unbounded);
                 }
-                for k in 0..d {
+                for k in 0..NV {
                     x[k] += alpha * p[k];
                 }
                 moved |= alpha > 0.0;
-                if let Some(r) = block {
-                    w.push(r)?;
+                if let Some(c) = block {
+                    w.push(c)?;
                     moved = true;
                 }
                 continue;
@@ -576,7 +645,6 @@ pub struct BoundedSolver {
     /// The null-space basis (n x m, column `j` at `z[j]`) and `M Z`.
     z: [[f64; MAX_BOUNDED_JOINTS]; 6],
     mz: [[f64; MAX_BOUNDED_JOINTS]; 6],
-    mdim: usize,
     /// Acceleration bounds of the joint-limit rows, when set.
     pub(crate) acc: [(f64, f64); MAX_BOUNDED_JOINTS],
     level1: Polytope,
@@ -600,7 +668,6 @@ impl BoundedSolver {
             t1: [0.0; MAX_BOUNDED_JOINTS],
             z: [[0.0; MAX_BOUNDED_JOINTS]; 6],
             mz: [[0.0; MAX_BOUNDED_JOINTS]; 6],
-            mdim: 0,
             acc: [(f64::NEG_INFINITY, f64::INFINITY); MAX_BOUNDED_JOINTS],
             level1: Polytope::EMPTY,
             level2: Polytope::EMPTY,
@@ -620,15 +687,14 @@ impl BoundedSolver {
     /// ([`null_basis`]; `factor`, when given, is the damped solve's factor of `J J^T`).
     pub(crate) fn null_space(&mut self, jac: &[f64], factor: Option<&GramFactor>) {
         let n = self.n;
-        self.mdim = n.saturating_sub(6);
         // a constant joint count lets every loop unroll
         match n {
-            7 => null_basis::<7>(jac, factor, &mut self.z),
-            8 => null_basis::<8>(jac, factor, &mut self.z),
-            9 => null_basis::<9>(jac, factor, &mut self.z),
-            10 => null_basis::<10>(jac, factor, &mut self.z),
-            11 => null_basis::<11>(jac, factor, &mut self.z),
-            12 => null_basis::<12>(jac, factor, &mut self.z),
+            7 => null_basis::<7, 8>(jac, factor, &mut self.z),
+            8 => null_basis::<8, 8>(jac, factor, &mut self.z),
+            9 => null_basis::<9, 12>(jac, factor, &mut self.z),
+            10 => null_basis::<10, 12>(jac, factor, &mut self.z),
+            11 => null_basis::<11, 12>(jac, factor, &mut self.z),
+            12 => null_basis::<12, 12>(jac, factor, &mut self.z),
             _ => {}
         }
     }
@@ -647,29 +713,70 @@ impl BoundedSolver {
         qdd: &mut [f64],
         tau: &mut [f64],
     ) -> BoundState {
+        // a constant joint count lets every loop unroll (as in `null_space`)
+        match self.n {
+            7 => self.solve_n::<7>(tau_star, effort, with_acc, keep, qdd, tau),
+            8 => self.solve_n::<8>(tau_star, effort, with_acc, keep, qdd, tau),
+            9 => self.solve_n::<9>(tau_star, effort, with_acc, keep, qdd, tau),
+            10 => self.solve_n::<10>(tau_star, effort, with_acc, keep, qdd, tau),
+            11 => self.solve_n::<11>(tau_star, effort, with_acc, keep, qdd, tau),
+            12 => self.solve_n::<12>(tau_star, effort, with_acc, keep, qdd, tau),
+            1 => self.solve_n::<1>(tau_star, effort, with_acc, keep, qdd, tau),
+            2 => self.solve_n::<2>(tau_star, effort, with_acc, keep, qdd, tau),
+            3 => self.solve_n::<3>(tau_star, effort, with_acc, keep, qdd, tau),
+            4 => self.solve_n::<4>(tau_star, effort, with_acc, keep, qdd, tau),
+            5 => self.solve_n::<5>(tau_star, effort, with_acc, keep, qdd, tau),
+            6 => self.solve_n::<6>(tau_star, effort, with_acc, keep, qdd, tau),
+            // no such controller (`TorqueBound::check`): the clipped command
+            _ => BoundState {
+                keep,
+                fallback: true,
+                ..BoundState::default()
+            },
+        }
+    }
+
+    fn solve_n<const N: usize>(
+        &mut self,
+        tau_star: &[f64],
+        effort: &[f64],
+        with_acc: bool,
+        keep: Keep,
+        qdd: &mut [f64],
+        tau: &mut [f64],
+    ) -> BoundState {
         let nearest = keep == Keep::Nearest;
-        let n = self.n;
-        let md = self.mdim;
+        let n = N;
+        debug_assert_eq!(self.n, N);
+        let md = N.saturating_sub(6);
         let d = 1 + md;
-        for i in 0..n {
-            let row = &self.m[i * n..(i + 1) * n];
-            let mut b = 0.0;
-            for j in 0..n {
-                b += row[j] * self.u1[j];
+        // M u1 and M Z as sums of M's columns (M is symmetric: column j = row j), so
+        // that each step is one fixed-length loop over the joints
+        let mut t1 = [0.0; N];
+        let mut mz = [[0.0; N]; 6];
+        for j in 0..n {
+            let col: &[f64; N] = self.m[j * n..(j + 1) * n].try_into().unwrap();
+            let u = self.u1[j];
+            for i in 0..n {
+                t1[i] += col[i] * u;
             }
-            // M u0 + h = M (qdd* - u1) + (tau* - M qdd*) = tau* - M u1
-            self.t0[i] = tau_star[i] - b;
-            self.t1[i] = b;
             for k in 0..md {
-                let mut s = 0.0;
-                for j in 0..n {
-                    s += row[j] * self.z[k][j];
+                let zk = self.z[k][j];
+                for i in 0..n {
+                    mz[k][i] += col[i] * zk;
                 }
-                self.mz[k][i] = s;
+            }
+        }
+        for i in 0..n {
+            // M u0 + h = M (qdd* - u1) + (tau* - M qdd*) = tau* - M u1
+            self.t0[i] = tau_star[i] - t1[i];
+            self.t1[i] = t1[i];
+            for k in 0..md {
+                self.mz[k][i] = mz[k][i];
             }
         }
         // Keep::Nearest works in x' = (wgt (s - 1), y), wgt = |u1|: |x'|^2 = |qdd - qdd*|^2;
-        // a row a0 s + a_y y <= b is there (a0 / wgt) x'_0 + a_y y <= b - a0
+        // a row lo <= a0 s + a_y y <= hi is there lo - a0 <= (a0 / wgt) x'_0 + a_y y <= hi - a0
         let wgt = {
             let mut s2 = 0.0;
             for v in &self.u1[..n] {
@@ -677,6 +784,7 @@ impl BoundedSolver {
             }
             s2.sqrt().max(1e-12)
         };
+        let inv_wgt = 1.0 / wgt;
         let p = if nearest {
             &mut self.nearest
         } else {
@@ -684,41 +792,40 @@ impl BoundedSolver {
         };
         p.rows = 0;
         p.d = d;
-        let mut push = |mut a: [f64; NV], b: f64| {
+        let mut push = |mut a: [f64; NV], lo: f64, hi: f64| {
             if nearest {
                 let a0 = a[0];
-                a[0] = a0 / wgt;
-                p.push(a, b - a0);
+                a[0] = a0 * inv_wgt;
+                p.push(a, lo - a0, hi - a0);
             } else {
-                p.push(a, b);
+                p.push(a, lo, hi);
             }
         };
         let mut a = [0.0; NV];
         for i in 0..n {
+            // -e <= t0 + t1 s + (M Z y) <= e
             a[0] = self.t1[i];
             for k in 0..md {
                 a[1 + k] = self.mz[k][i];
             }
             let e = effort[i];
-            push(a, e - self.t0[i]);
-            push(core::array::from_fn(|k| -a[k]), e + self.t0[i]);
+            push(a, -e - self.t0[i], e - self.t0[i]);
         }
         if with_acc {
             for i in 0..n {
+                // lo <= u0 + u1 s + Z y <= hi
                 a[0] = self.u1[i];
                 for k in 0..md {
                     a[1 + k] = self.z[k][i];
                 }
                 let (lo, hi) = self.acc[i];
-                push(a, hi - self.u0[i]);
-                push(core::array::from_fn(|k| -a[k]), self.u0[i] - lo);
+                push(a, lo - self.u0[i], hi - self.u0[i]);
             }
         }
+        // 0 <= s <= 1, the last row
         let mut e0 = [0.0; NV];
         e0[0] = 1.0;
-        push(e0, 1.0);
-        e0[0] = -1.0;
-        push(e0, 0.0);
+        push(e0, 0.0, 1.0);
         p.normalise();
         let rows = p.rows;
 
@@ -733,38 +840,49 @@ impl BoundedSolver {
         if nearest {
             origin[0] = -wgt;
         }
-        // a warm start: the previous tick's active rows, where their face point is feasible
+        // a warm start: the previous tick's active constraints, where their face point
+        // is feasible
         let mut warm_ok = false;
+        // the warm start's face point is already the least-distance optimum
+        let mut warm_optimal = false;
         if let (true, Some(prev)) = (self.warm_start, self.warm) {
-            if prev.idx[..prev.k].iter().all(|&r| r < rows) {
-                if let Ok(xw) = work.face_point(&prev) {
+            if prev.idx[..prev.k].iter().all(|&c| c >> 1 < rows) {
+                if let Ok((xw, mu)) = work.face_point_mu(&prev) {
                     if work.violation(&xw) <= 1e-12 {
                         x = xw;
                         w = prev;
                         warm_ok = true;
+                        // the active-set method's own stationarity test, without its
+                        // projection (p = 0 on the face, its multipliers are -mu)
+                        let tol = 1e-12 * dot(&xw, &xw, d).sqrt().max(1.0);
+                        warm_optimal = nearest && mu[..prev.k].iter().all(|&m| -m >= -tol);
                     }
                 }
             }
         }
         if !warm_ok {
             // a feasible start: s = 0, y = 0 when it is, else phase 1 (the least largest
-            // violation, from there)
+            // violation, from there): each side of a bound row a one-sided row with the
+            // slack t, `+-a . x - t <= +-bound`
             x = origin;
             let v0 = work.violation(&origin);
             if v0 > 0.0 {
                 let ph = &mut self.phase1;
                 ph.rows = 0;
                 ph.d = d + 1;
-                for r in 0..rows - 2 {
+                for r in 0..rows - 1 {
                     let mut row = work.a[r];
                     row[d] = -1.0;
-                    ph.push(row, work.b[r]);
+                    ph.push(row, f64::NEG_INFINITY, work.hi[r]);
+                    let mut neg: [f64; NV] = core::array::from_fn(|k| -work.a[r][k]);
+                    neg[d] = -1.0;
+                    ph.push(neg, f64::NEG_INFINITY, -work.lo[r]);
                 }
-                ph.push(work.a[rows - 2], work.b[rows - 2]);
-                ph.push(work.a[rows - 1], work.b[rows - 1]);
-                let mut tneg = [0.0; NV];
-                tneg[d] = -1.0;
-                ph.push(tneg, 0.0);
+                ph.push(work.a[rows - 1], work.lo[rows - 1], work.hi[rows - 1]);
+                // t >= 0
+                let mut tpos = [0.0; NV];
+                tpos[d] = 1.0;
+                ph.push(tpos, 0.0, f64::INFINITY);
                 let mut xp = origin;
                 xp[d] = v0;
                 let mut wp = Work::EMPTY;
@@ -781,7 +899,10 @@ impl BoundedSolver {
             }
         }
         if nearest {
-            if result.is_ok() && !infeasible {
+            if warm_optimal {
+                // one active-set iteration's worth: the optimality test
+                iterations = 1;
+            } else if result.is_ok() && !infeasible {
                 result = self
                     .nearest
                     .active_set(None, &mut x, &mut w, &mut iterations);
@@ -790,7 +911,7 @@ impl BoundedSolver {
                     self.nearest.polish(&mut x, &w, true);
                 }
             }
-            x[0] = x[0] / wgt + 1.0;
+            x[0] = x[0] * inv_wgt + 1.0;
         } else {
             if result.is_ok() && !infeasible {
                 let mut c = [0.0; NV];
@@ -809,10 +930,11 @@ impl BoundedSolver {
                 let p2 = &mut self.level2;
                 p2.rows = 0;
                 p2.d = md;
-                for r in 0..rows - 2 {
+                for r in 0..rows - 1 {
                     let mut row = [0.0; NV];
                     row[..NV - 1].copy_from_slice(&l1.a[r][1..]);
-                    p2.push(row, l1.b[r] - l1.a[r][0] * s);
+                    let shift = l1.a[r][0] * s;
+                    p2.push(row, l1.lo[r] - shift, l1.hi[r] - shift);
                 }
                 p2.normalise();
                 let mut y = [0.0; NV];
@@ -890,16 +1012,30 @@ impl BoundedSolver {
 /// `1e-6` of the pivots' or the diagonal's sum), the Householder QR of `J^T`
 /// ([`householder_null`]).
 #[inline(always)]
-fn null_basis<const N: usize>(
+fn null_basis<const N: usize, const P: usize>(
     jac: &[f64],
     factor: Option<&GramFactor>,
     z: &mut [[f64; MAX_BOUNDED_JOINTS]; 6],
 ) {
+    // every array below is a row over the N joints, padded with zeros to P lanes (a
+    // multiple of 4), so that each step is one fixed-length loop that vectorises
+    // without a remainder: J's rows, then W's. The padding lanes stay zero in J, W and
+    // the columns, and are never chosen as pivots.
+    debug_assert!(P >= N && P % 4 == 0);
     let cols = &jac[..6 * N];
-    let mut w = [[0.0; 6]; N];
+    let mut jr = [[0.0; P]; 6];
+    for i in 0..N {
+        for r in 0..6 {
+            jr[r][i] = cols[6 * i + r];
+        }
+    }
+    // W = D^-1/2 L^-1 J (the damped solve's L D L^T) or L^-1 J (a Cholesky L L^T here),
+    // row by row: W_r = (J_r - sum_{k<r} L_rk W'_k) scaled
+    let mut l = [[0.0; 6]; 6];
+    let mut scale = [0.0; 6];
+    let mut unit = false;
     match factor {
         Some(f) => {
-            // J J^T = L D L^T (the damped solve's own factor): W = D^-1/2 L^-1 J
             let sum_d: f64 = f.inv_d.iter().map(|v| 1.0 / v).sum();
             if f.inv_d
                 .iter()
@@ -908,35 +1044,24 @@ fn null_basis<const N: usize>(
                 householder_null::<N>(jac, z);
                 return;
             }
-            let sq: [f64; 6] = core::array::from_fn(|r| f.inv_d[r].sqrt());
-            for (i, wi) in w.iter_mut().enumerate() {
-                let mut t = [0.0; 6];
-                for r in 0..6 {
-                    let mut s = cols[6 * i + r];
-                    for k in 0..r {
-                        s -= f.l[r][k] * t[k];
-                    }
-                    t[r] = s;
-                }
-                for r in 0..6 {
-                    wi[r] = t[r] * sq[r];
-                }
+            l = f.l;
+            unit = true;
+            for r in 0..6 {
+                scale[r] = f.inv_d[r].sqrt();
             }
         }
         None => {
             let mut g = [[0.0; 6]; 6];
-            for i in 0..N {
-                let c = &cols[6 * i..6 * i + 6];
-                for r in 0..6 {
-                    for t in 0..=r {
-                        g[r][t] += c[r] * c[t];
+            for r in 0..6 {
+                for t in 0..=r {
+                    let mut s = 0.0;
+                    for i in 0..P {
+                        s += jr[r][i] * jr[t][i];
                     }
+                    g[r][t] = s;
                 }
             }
             let trace: f64 = (0..6).map(|r| g[r][r]).sum();
-            // L L^T = G, with the reciprocals of the diagonal
-            let mut l = [[0.0; 6]; 6];
-            let mut inv = [0.0; 6];
             for i in 0..6 {
                 for j in 0..=i {
                     let mut s = g[i][j];
@@ -949,34 +1074,40 @@ fn null_basis<const N: usize>(
                             return;
                         }
                         l[i][i] = s.sqrt();
-                        inv[i] = 1.0 / l[i][i];
+                        scale[i] = 1.0 / l[i][i];
                     } else {
-                        l[i][j] = s * inv[j];
+                        l[i][j] = s * scale[j];
                     }
                 }
             }
-            // W = L^-1 J, column by column (independent)
-            for (i, wi) in w.iter_mut().enumerate() {
-                for r in 0..6 {
-                    let mut s = cols[6 * i + r];
-                    for k in 0..r {
-                        s -= l[r][k] * wi[k];
-                    }
-                    wi[r] = s * inv[r];
-                }
+        }
+    }
+    // unit: L is unit lower triangular and t = L^-1 J is scaled afterwards
+    // (W = D^-1/2 t); otherwise each row is scaled as it is formed (W = L^-1 J)
+    let mut w = [[0.0; P]; 6];
+    let mut t = [[0.0; P]; 6];
+    for r in 0..6 {
+        let mut v = jr[r];
+        for k in 0..r {
+            let lk = l[r][k];
+            let prev = if unit { &t[k] } else { &w[k] };
+            for i in 0..P {
+                v[i] -= lk * prev[i];
             }
+        }
+        t[r] = v;
+        for i in 0..P {
+            w[r][i] = v[i] * scale[r];
         }
     }
     // the diagonal of P = 1 - W^T W, and of P deflated by the columns taken so far
-    let mut diag = [0.0; N];
-    for i in 0..N {
-        let mut s = 0.0;
-        for r in 0..6 {
-            s += w[i][r] * w[i][r];
+    let mut diag = [1.0; P];
+    for wr in &w {
+        for i in 0..P {
+            diag[i] -= wr[i] * wr[i];
         }
-        diag[i] = 1.0 - s;
     }
-    let mut taken = [[0.0; N]; 6];
+    let mut taken = [[0.0; P]; 6];
     for j in 0..N - 6 {
         let rank = (N - 6 - j) as f64;
         let mut k = 0;
@@ -992,27 +1123,27 @@ fn null_basis<const N: usize>(
             return;
         }
         // column k of the deflated projector: e_k - W^T w_k - sum_i z_i z_i[k]
-        let mut v = [0.0; N];
-        for i in 0..N {
-            let mut s = 0.0;
-            for r in 0..6 {
-                s += w[i][r] * w[k][r];
+        let mut v = [0.0; P];
+        v[k] = 1.0;
+        for wr in &w {
+            let wk = wr[k];
+            for i in 0..P {
+                v[i] -= wr[i] * wk;
             }
-            v[i] = if i == k { 1.0 - s } else { -s };
         }
         for t in taken.iter().take(j) {
             let tk = t[k];
-            for i in 0..N {
+            for i in 0..P {
                 v[i] -= t[i] * tk;
             }
         }
         let sd = 1.0 / d.sqrt();
-        for i in 0..N {
+        for i in 0..P {
             v[i] *= sd;
             diag[i] -= v[i] * v[i];
         }
         taken[j] = v;
-        z[j][..N].copy_from_slice(&v);
+        z[j][..N].copy_from_slice(&v[..N]);
     }
 }
 
