@@ -1021,7 +1021,7 @@ fn null_basis<const N: usize, const P: usize>(
     // multiple of 4), so that each step is one fixed-length loop that vectorises
     // without a remainder: J's rows, then W's. The padding lanes stay zero in J, W and
     // the columns, and are never chosen as pivots.
-    debug_assert!(P >= N && P % 4 == 0);
+    debug_assert!(P >= N && P.is_multiple_of(4));
     let cols = &jac[..6 * N];
     let mut jr = [[0.0; P]; 6];
     for i in 0..N {
