@@ -378,13 +378,17 @@ impl Polytope {
     /// root and a division per row.
     #[inline(always)]
     fn normalise(&mut self) {
-        let mut inv = [0.0; NR];
+        // padded to whole groups of 8 lanes, so that the roots and reciprocals are
+        // fixed-length vector operations
+        let mut inv = [0.0; NR.next_multiple_of(8)];
         for r in 0..self.rows {
             inv[r] = dot(&self.a[r], &self.a[r], self.d);
         }
-        for v in &mut inv[..self.rows] {
-            let n = v.sqrt();
-            *v = if n > 1e-300 { 1.0 / n } else { 1.0 };
+        for group in inv.chunks_exact_mut(8).take(self.rows.div_ceil(8)) {
+            for v in group {
+                let n = v.sqrt();
+                *v = if n > 1e-300 { 1.0 / n } else { 1.0 };
+            }
         }
         for r in 0..self.rows {
             let s = inv[r];
@@ -412,7 +416,7 @@ impl Polytope {
     /// first `w.k` rows of `l` (written in place: a returned 8 x 8 array is copied, not
     /// built where it is used), with the *reciprocal* of each pivot on the diagonal: the
     /// solves multiply where they would divide (no chain of divisions).
-    #[inline]
+    #[inline(always)]
     fn gram_factor(&self, w: &Work, l: &mut [[f64; NV]; NV]) -> Result<(), Fail> {
         for i in 0..w.k {
             let (ci, ri) = (w.idx[i], w.idx[i] >> 1);
@@ -436,8 +440,13 @@ impl Polytope {
     }
 
     /// `(A_W A_W^T)^-1 r` from the factor (reciprocal pivots on its diagonal).
-    #[inline]
+    #[inline(always)]
     fn gram_solve(l: &[[f64; NV]; NV], k: usize, mut r: [f64; NV]) -> [f64; NV] {
+        if k == 1 {
+            // one constraint (the common case): r / |a|^2
+            r[0] *= l[0][0] * l[0][0];
+            return r;
+        }
         for i in 0..k {
             let mut s = r[i];
             for m in 0..i {
@@ -1110,13 +1119,14 @@ fn null_basis<const N: usize, const P: usize>(
     let mut taken = [[0.0; P]; 6];
     for j in 0..N - 6 {
         let rank = (N - 6 - j) as f64;
-        let mut k = 0;
-        for i in 1..N {
-            if diag[i] > diag[k] {
-                k = i;
-            }
+        // the largest diagonal, its value carried in a register (not reloaded through
+        // the index found so far) and selected without a branch
+        let (mut k, mut d) = (0, diag[0]);
+        for (i, &v) in diag.iter().enumerate().take(N).skip(1) {
+            let better = v > d;
+            k = if better { i } else { k };
+            d = if better { v } else { d };
         }
-        let d = diag[k];
         if d.is_nan() || d <= 0.5 * rank / N as f64 {
             // the diagonal of a rank-r projector sums to r: its largest is >= r / N
             householder_null::<N>(jac, z);
