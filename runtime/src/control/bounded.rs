@@ -648,12 +648,8 @@ pub struct BoundedSolver {
     /// `qdd*(a_keep)` and `J# a_scaled`.
     pub(crate) u0: [f64; MAX_BOUNDED_JOINTS],
     pub(crate) u1: [f64; MAX_BOUNDED_JOINTS],
-    /// `M u0 + h` and `M u1`.
-    t0: [f64; MAX_BOUNDED_JOINTS],
-    t1: [f64; MAX_BOUNDED_JOINTS],
-    /// The null-space basis (n x m, column `j` at `z[j]`) and `M Z`.
+    /// The null-space basis (n x m, column `j` at `z[j]`).
     z: [[f64; MAX_BOUNDED_JOINTS]; 6],
-    mz: [[f64; MAX_BOUNDED_JOINTS]; 6],
     /// Acceleration bounds of the joint-limit rows, when set.
     pub(crate) acc: [(f64, f64); MAX_BOUNDED_JOINTS],
     level1: Polytope,
@@ -673,10 +669,7 @@ impl BoundedSolver {
             m: [0.0; MAX_BOUNDED_JOINTS * MAX_BOUNDED_JOINTS],
             u0: [0.0; MAX_BOUNDED_JOINTS],
             u1: [0.0; MAX_BOUNDED_JOINTS],
-            t0: [0.0; MAX_BOUNDED_JOINTS],
-            t1: [0.0; MAX_BOUNDED_JOINTS],
             z: [[0.0; MAX_BOUNDED_JOINTS]; 6],
-            mz: [[0.0; MAX_BOUNDED_JOINTS]; 6],
             acc: [(f64::NEG_INFINITY, f64::INFINITY); MAX_BOUNDED_JOINTS],
             level1: Polytope::EMPTY,
             level2: Polytope::EMPTY,
@@ -759,8 +752,9 @@ impl BoundedSolver {
         debug_assert_eq!(self.n, N);
         let md = N.saturating_sub(6);
         let d = 1 + md;
-        // M u1 and M Z as sums of M's columns (M is symmetric: column j = row j), so
-        // that each step is one fixed-length loop over the joints
+        // the torques of the scaled part and of the null space, M u1 and M Z, as sums of
+        // M's columns (M is symmetric: column j = row j), so that each step is one
+        // fixed-length loop over the joints
         let mut t1 = [0.0; N];
         let mut mz = [[0.0; N]; 6];
         for j in 0..n {
@@ -776,14 +770,8 @@ impl BoundedSolver {
                 }
             }
         }
-        for i in 0..n {
-            // M u0 + h = M (qdd* - u1) + (tau* - M qdd*) = tau* - M u1
-            self.t0[i] = tau_star[i] - t1[i];
-            self.t1[i] = t1[i];
-            for k in 0..md {
-                self.mz[k][i] = mz[k][i];
-            }
-        }
+        // M u0 + h = M (qdd* - u1) + (tau* - M qdd*) = tau* - M u1
+        let t0: [f64; N] = core::array::from_fn(|i| tau_star[i] - t1[i]);
         // Keep::Nearest works in x' = (wgt (s - 1), y), wgt = |u1|: |x'|^2 = |qdd - qdd*|^2;
         // a row lo <= a0 s + a_y y <= hi is there lo - a0 <= (a0 / wgt) x'_0 + a_y y <= hi - a0
         let wgt = {
@@ -813,12 +801,12 @@ impl BoundedSolver {
         let mut a = [0.0; NV];
         for i in 0..n {
             // -e <= t0 + t1 s + (M Z y) <= e
-            a[0] = self.t1[i];
+            a[0] = t1[i];
             for k in 0..md {
-                a[1 + k] = self.mz[k][i];
+                a[1 + k] = mz[k][i];
             }
             let e = effort[i];
-            push(a, -e - self.t0[i], e - self.t0[i]);
+            push(a, -e - t0[i], e - t0[i]);
         }
         if with_acc {
             for i in 0..n {
@@ -982,9 +970,9 @@ impl BoundedSolver {
         }
         let mut active = 0;
         for i in 0..n {
-            let mut t = self.t0[i] + s * self.t1[i];
+            let mut t = t0[i] + s * t1[i];
             for k in 0..md {
-                t += self.mz[k][i] * x[1 + k];
+                t += mz[k][i] * x[1 + k];
             }
             // within the bounds by construction; the clamp removes rounding
             let e = effort[i];

@@ -67,9 +67,9 @@ type M6 = [[f64; 6]; 6];
 /// every loop unrolls. (The Cholesky factor is `L D^(1/2)`; it exists exactly when every
 /// pivot of `D` is positive.)
 #[derive(Clone, Copy, Debug)]
-struct Cholesky<const M: usize> {
-    l: M6,
-    inv_d: [f64; 6],
+pub(crate) struct Cholesky<const M: usize> {
+    pub(crate) l: M6,
+    pub(crate) inv_d: [f64; 6],
 }
 
 impl<const M: usize> Cholesky<M> {
@@ -209,11 +209,7 @@ pub struct DampedLeastSquares {
 
 /// The undamped `L D L^T` factor of `J J^T` (`L` unit lower triangular: its strict lower
 /// triangle; the reciprocals of `D`), as the last solve made it.
-#[derive(Clone, Copy, Debug)]
-pub struct GramFactor {
-    pub l: [[f64; 6]; 6],
-    pub inv_d: [f64; 6],
-}
+pub(crate) type GramFactor = Cholesky<6>;
 
 /// `A = J J^T` (`M = 6`, n >= 6) or `J^T J` (`M = n < 6`), both halves filled, and its
 /// trace. `cols` are the Jacobian's columns.
@@ -294,21 +290,17 @@ impl DampedLeastSquares {
 
     /// The last solve's undamped factor of `J J^T`, when [`Self::set_keep_factor`] asked
     /// for it, `n >= 6`, and `J J^T` had one.
-    pub fn gram_factor(&self) -> Option<&GramFactor> {
+    pub(crate) fn gram_factor(&self) -> Option<&GramFactor> {
         self.factor.as_ref()
     }
 
     /// `out = J^+ b = J^T (J J^T)^-1 b`, the undamped pseudo-inverse, on the kept factor of
     /// the last solve (of this `jac`): false, and `out` untouched, when there is none.
     pub fn pseudo_inverse_on_factor(&self, jac: &[f64], b: &[f64; 6], out: &mut [f64]) -> bool {
-        let Some(f) = &self.factor else {
+        let Some(c) = &self.factor else {
             return false;
         };
-        let c = Cholesky::<6> {
-            l: f.l,
-            inv_d: f.inv_d,
-        };
-        apply(&c, None, jac.as_chunks::<6>().0, b, None, out);
+        apply(c, None, jac.as_chunks::<6>().0, b, None, out);
         true
     }
 
@@ -471,7 +463,8 @@ impl DampedLeastSquares {
         let mut c = Cholesky::<M>::EMPTY;
         let factored = c.factor(&a, 0.0);
         if M == 6 && self.keep_factor {
-            self.factor = factored.then_some(GramFactor {
+            // M == 6 here: the same arrays, as the 6 x 6 factor
+            self.factor = factored.then_some(Cholesky {
                 l: c.l,
                 inv_d: c.inv_d,
             });
