@@ -173,8 +173,7 @@ fn bench_ticks<K: Kinodynamics + Clone>(
     // limits so high that none is (the same states and settings as `coupled`)
     for (id, scale) in [("coupled_bounded", 0.05), ("coupled_bounded_idle", 1e3)] {
         let mut ctrl = controller(kd.clone(), LAWS[0], setup);
-        let e: Vec<f64> = ctrl.effort_limits().iter().map(|e| e * scale).collect();
-        ctrl.set_effort_limits(&e).expect("limits");
+        ctrl.scale_effort_limits(scale).expect("limits");
         ctrl.set_gravity_compensated(scale < 1.0);
         ctrl.set_torque_bound(TorqueBound::BOUNDED).expect("bound");
         let mut tick = ctrl.new_tick();

@@ -33,8 +33,7 @@ fn controller(robot: &str, bound: TorqueBound, scale: f64, gravity_compensated: 
         Redundancy::new(rest),
     )
     .unwrap();
-    let e: Vec<f64> = c.effort_limits().iter().map(|e| e * scale).collect();
-    c.set_effort_limits(&e).unwrap();
+    c.scale_effort_limits(scale).unwrap();
     c.set_torque_bound(bound).unwrap();
     c.set_gravity_compensated(gravity_compensated);
     c
@@ -704,8 +703,7 @@ fn bounded_tick_on_every_manifest_robot_and_both_paths() {
                 Redundancy::new(vec![0.0; n]),
             )
             .unwrap();
-            let e: Vec<f64> = c.effort_limits().iter().map(|e| 0.2 * e).collect();
-            c.set_effort_limits(&e).unwrap();
+            c.scale_effort_limits(0.2).unwrap();
             c.set_gravity_compensated(true);
             c.set_torque_bound(TorqueBound::BOUNDED).unwrap();
             c

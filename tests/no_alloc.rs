@@ -68,8 +68,7 @@ fn ticks_allocate_bounded<K: Kinodynamics>(
     ctrl.set_lookahead(0.0025).unwrap();
     if bound != TorqueBound::Clip {
         // limits low enough that the bounded law acts in most ticks
-        let e: Vec<f64> = ctrl.effort_limits().iter().map(|e| 0.02 * e).collect();
-        ctrl.set_effort_limits(&e).unwrap();
+        ctrl.scale_effort_limits(0.02).unwrap();
         ctrl.set_gravity_compensated(true);
     }
     ctrl.set_torque_bound(bound).unwrap();

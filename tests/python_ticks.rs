@@ -110,8 +110,7 @@ fn compute() -> Value {
                 let mut c = ResolvedAcceleration::new(kd, law, Redundancy::new(rest)).unwrap();
                 c.set_gravity_compensated(gravity_compensated);
                 if let Some(scale) = bounded {
-                    let e: Vec<f64> = c.effort_limits().iter().map(|e| e * scale).collect();
-                    c.set_effort_limits(&e).unwrap();
+                    c.scale_effort_limits(scale).unwrap();
                     c.set_torque_bound(TorqueBound::BOUNDED).unwrap();
                 }
                 let mut out = c.new_tick();

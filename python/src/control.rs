@@ -61,14 +61,7 @@ pub fn make<K: Kinodynamics + Clone + Send + 'static>(
     let mut c = ResolvedAcceleration::new(kd.clone(), law, redundancy)?;
     c.set_gravity_compensated(settings.gravity_compensated);
     c.set_lookahead(settings.lookahead)?;
-    let s = settings.effort_scale;
-    if !(s.is_finite() && s > 0.0) {
-        return Err(ControlError::Invalid(format!(
-            "effort_scale = {s} must be positive"
-        )));
-    }
-    let e: Vec<f64> = c.effort_limits().iter().map(|e| e * s).collect();
-    c.set_effort_limits(&e)?;
+    c.scale_effort_limits(settings.effort_scale)?;
     c.set_torque_bound(settings.bound)?;
     Ok(Box::new(c))
 }

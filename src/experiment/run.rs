@@ -154,12 +154,10 @@ pub fn run_with<K: Kinodynamics>(
             .map_err(|e| e.to_string())?;
     }
     ctrl.set_gravity_compensated(cfg.plant.gravity_compensation);
-    let effort: Vec<f64> = ctrl
-        .effort_limits()
-        .iter()
-        .map(|e| e * cfg.control.effort_scale)
-        .collect();
-    ctrl.set_effort_limits(&effort).map_err(|e| e.to_string())?;
+    ctrl.scale_effort_limits(cfg.control.effort_scale)
+        .map_err(|e| e.to_string())?;
+    // the plant accepts the same scaled limits
+    let effort = ctrl.effort_limits().to_vec();
     ctrl.set_torque_bound(cfg.control.torque_bound(bound, cfg.control_rate))
         .map_err(|e| e.to_string())?;
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);

@@ -286,6 +286,32 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
         Ok(())
     }
 
+    /// Scales the effort limits by `scale` (finite and positive), as `udq track
+    /// --effort-scale`, the experiment's `[control] effort_scale` and Python's
+    /// `effort_scale` do: a weaker arm, or one pushed harder.
+    pub fn scale_effort_limits(&mut self, scale: f64) -> Result<(), ControlError> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(ControlError::Invalid(format!(
+                "effort_scale = {scale} must be positive"
+            )));
+        }
+        if let Some((i, e)) = self
+            .effort
+            .iter()
+            .map(|e| e * scale)
+            .enumerate()
+            .find(|(_, e)| *e <= 0.0)
+        {
+            return Err(ControlError::Invalid(format!(
+                "effort limit {i} = {e} must be positive"
+            )));
+        }
+        for e in &mut self.effort {
+            *e *= scale;
+        }
+        Ok(())
+    }
+
     /// Whether the plant compensates gravity itself (as Baxter's firmware does): the
     /// command is then `RNEA(q, qd, qdd*) - g(q)` of the model, `M qdd* + C qd`, and the
     /// effort limits bound that command. Default false.
