@@ -3,7 +3,9 @@
 //! resulting `udq` generates code for exactly that arm, which agrees with the generic path.
 //! A broken manifest entry stops the build with one clear message.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
 const ARM: &str = r#"<?xml version="1.0"?>
@@ -59,7 +61,7 @@ fn build(repo: &Path, target: &Path, manifest: &Path) -> std::process::Output {
 
 #[test]
 fn a_manifest_of_your_own_arm_builds_and_runs() {
-    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let repo = common::repo();
     let work = repo.join("target").join("swap-urdf-test");
     let target = work.join("target");
     std::fs::create_dir_all(&work).unwrap();
@@ -84,9 +86,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     );
     let udq = target.join("debug").join("udq");
 
-    let o = Command::new(&udq).arg("robots").output().unwrap();
-    let listing = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success());
+    let listing = common::run_ok(Command::new(&udq).arg("robots"));
     // one line per robot, then its operation counts (indented), derivatives included
     assert_eq!(
         listing
@@ -109,17 +109,13 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
 
     // `udq crosscheck --robot ROBOT --states 1000`, which must succeed: its stdout
     let crosscheck = |robot: &str| {
-        let o = Command::new(&udq)
-            .args(["crosscheck", "--robot", robot, "--states", "1000"])
-            .output()
-            .unwrap();
-        let out = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(
-            o.status.success(),
-            "{out}\n{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        out
+        common::run_ok(Command::new(&udq).args([
+            "crosscheck",
+            "--robot",
+            robot,
+            "--states",
+            "1000",
+        ]))
     };
     let out = crosscheck("my_arm");
     assert!(
