@@ -256,7 +256,7 @@ fn emitted_source_is_straight_line_and_readable() {
     assert_eq!(abad.matches("neg_product_n::<S, 6>").count(), 2);
     assert!(abad
         .trim_end()
-        .ends_with("neg_product_n::<S, 6>(&*minv, &dtau_dqd, dqdd_dqd);"));
+        .ends_with("neg_product_n::<S, 6>(&*minv, &term1, dqdd_dqd);"));
     // the traced part is straight-line code alone; the public function calls it
     let traced = &g.code[g.code.find("fn aba_derivatives_traced<").unwrap()..];
     let traced = &traced[..traced.find("\n}\n").unwrap()];
@@ -300,8 +300,29 @@ fn emitted_source_is_straight_line_and_readable() {
         indexing.is_none(),
         "indexing in generated code: {indexing:?}"
     );
-    // readable: pretty-printed, one statement a line
+    // readable: pretty-printed, one statement a line, the locals declared in groups
+    // (one `let (..);` per 128 of them: few nested scopes for a debug build's DWARF
+    // writer) and those declarations packed into lines
     assert!(bodies.lines().all(|l| l.len() < 120));
+    let traced = &g.code[g.code.find("fn rnea_derivatives_traced<").unwrap()..];
+    let traced = &traced[..traced.find("\n}\n").unwrap()];
+    let lets = traced.matches("\n    let ").count();
+    let assigned = traced.lines().filter(|l| l.starts_with("    t")).count();
+    assert!(assigned > 1000, "{assigned}");
+    // (the inputs' destructuring and the half angles are one `let` each)
+    assert!(
+        lets <= 16 + assigned / 128,
+        "{lets} lets for {assigned} locals"
+    );
+    let lines: Vec<&str> = traced.lines().collect();
+    for w in lines.windows(2) {
+        if w[0].trim() == "let (" {
+            assert!(
+                w[1].contains(", t"),
+                "a declaration one local a line: {w:?}"
+            );
+        }
+    }
     assert!(g.code.contains("let [q0, q1, q2, q3, q4, q5] = *q;"));
 }
 

@@ -6,7 +6,6 @@ use crate::trace::Traced;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
-use udq_runtime::functions::Epilogue;
 
 /// A Rust expression for the constant `x` in the scalar `S`.
 pub fn constant_tokens(x: f64) -> TokenStream {
@@ -173,7 +172,7 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
 
 /// The body of a generated function: destructured inputs, one `let` per live operation in
 /// `emission_order`, and the outputs written as whole arrays; then, for a function with
-/// an [`Epilogue`], the one call into the runtime for it (the operation counts include
+/// an [`Epilogue`](udq_runtime::functions::Epilogue), the one call into the runtime for it (the operation counts include
 /// the epilogue's). No loops, no indexing, no allocation, no panics in the body.
 pub fn function_tokens(
     t: &Traced,
@@ -182,13 +181,9 @@ pub fn function_tokens(
     rt: &TokenStream,
 ) -> (TokenStream, OpCount) {
     let g: &Graph = &t.graph;
-    let all: Vec<u32> = t
-        .outputs
-        .iter()
-        .flat_map(|o| o.values.iter().copied())
-        .collect();
+    let all = t.output_values();
     let live = g.live(&all);
-    let ops = g.count(&live);
+    let ops = t.op_count(n);
     let (fused, live) = fuse_multiply_adds(g, &live, &all);
 
     // sin / cos pairs of the same argument
@@ -272,13 +267,15 @@ pub fn function_tokens(
     }
 
     let order = emission_order(g, &live, &fused, &all);
+    // the straight-line body: the names each statement assigns, and the assignment
+    let mut body: Vec<(Vec<Ident>, TokenStream)> = Vec::new();
     for i in order {
         let node = &g.nodes[i as usize];
         if !live[i as usize] || names.contains_key(&i) {
             continue;
         }
-        let stmt = match *node {
-            Node::Const(_) | Node::Input(..) => continue,
+        match *node {
+            Node::Const(_) | Node::Input(..) => {}
             Node::Sin(a) | Node::Cos(a) => {
                 let (s, c) = trig[&a];
                 let x = operand(a, &names);
@@ -287,19 +284,22 @@ pub fn function_tokens(
                         let (sn, cn) = (fresh(), fresh());
                         names.insert(s, sn.clone());
                         names.insert(c, cn.clone());
-                        quote!(let (#sn, #cn) = S::sin_cos(#x);)
+                        body.push((
+                            vec![sn.clone(), cn.clone()],
+                            quote!((#sn, #cn) = S::sin_cos(#x);),
+                        ));
                     }
                     (Some(s), None) => {
                         let sn = fresh();
                         names.insert(s, sn.clone());
-                        quote!(let #sn = S::sin(#x);)
+                        body.push((vec![sn.clone()], quote!(#sn = S::sin(#x);)));
                     }
                     (None, Some(c)) => {
                         let cn = fresh();
                         names.insert(c, cn.clone());
-                        quote!(let #cn = S::cos(#x);)
+                        body.push((vec![cn.clone()], quote!(#cn = S::cos(#x);)));
                     }
-                    (None, None) => continue,
+                    (None, None) => {}
                 }
             }
             _ => {
@@ -343,11 +343,11 @@ pub fn function_tokens(
                 };
                 let name = fresh();
                 names.insert(i, name.clone());
-                quote!(let #name = #expr;)
+                body.push((vec![name.clone()], quote!(#name = #expr;)));
             }
-        };
-        stmts.push(stmt);
+        }
     }
+    stmts.extend(declared_in_groups(body));
 
     // inputs: destructure the used entries, `_` for the rest
     let mut params = Vec::new();
@@ -387,13 +387,9 @@ pub fn function_tokens(
     for (name, _, vals) in &values {
         writes.push(quote!(*#name = [#(#vals),*];));
     }
-    let mut ops = ops;
     let mut epilogue_note = String::new();
     if let Some(e) = t.epilogue {
         let (adds, muls, negs) = e.op_count(n);
-        ops.adds += adds;
-        ops.muls += muls;
-        ops.negs += negs;
         epilogue_note = format!(
             " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
              `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
@@ -444,15 +440,46 @@ pub fn function_tokens(
     (tokens, ops)
 }
 
+/// How many locals one `let` declares (see [`declared_in_groups`]).
+const LOCALS_PER_LET: usize = 128;
+
+/// The body's assignments, each group of [`LOCALS_PER_LET`] locals declared by one `let`
+/// ahead of the group (`let (t1, t2, ..);`, then `t1 = ..;`): every `let` opens a
+/// lexical scope nested in the one before, and thousands of nested scopes overflow the
+/// stack of LLVM's DWARF writer in a debug build (it recurses once per scope). Declared
+/// in groups, the depth is the statement count / 128 and the optimised code the same
+/// (each local is still assigned exactly once).
+fn declared_in_groups(body: Vec<(Vec<Ident>, TokenStream)>) -> Vec<TokenStream> {
+    let mut out = Vec::new();
+    let mut group: Vec<Ident> = Vec::new();
+    let mut assigns: Vec<TokenStream> = Vec::new();
+    let mut flush = |group: &mut Vec<Ident>, assigns: &mut Vec<TokenStream>| {
+        if !group.is_empty() {
+            out.push(quote!(let (#(#group,)*);));
+            out.append(assigns);
+            group.clear();
+        }
+    };
+    for (names, stmt) in body {
+        if group.len() + names.len() > LOCALS_PER_LET {
+            flush(&mut group, &mut assigns);
+        }
+        group.extend(names);
+        assigns.push(stmt);
+    }
+    flush(&mut group, &mut assigns);
+    out
+}
+
 /// The name of a function's traced part (`rnea_traced`): everything before its
-/// [`Epilogue`], written once per function and inlined into the public function and the
+/// [`Epilogue`](udq_runtime::functions::Epilogue), written once per function and inlined into the public function and the
 /// lane kernels.
 pub fn traced_ident(name: &str) -> Ident {
     format_ident!("{}_traced", name)
 }
 
 /// A call of function `t`'s traced part on the arrays named `args` (inputs, then
-/// outputs, all references to `[S; len]`), followed by its [`Epilogue`] if it has one:
+/// outputs, all references to `[S; len]`), followed by its [`Epilogue`](udq_runtime::functions::Epilogue) if it has one:
 /// `product(n, a, out)` writes the tokens of `out = -a b` for the epilogue's product
 /// (`b` is the traced value, held in a local). `scalar` names the scalar type.
 pub fn call_tokens(
@@ -464,26 +491,37 @@ pub fn call_tokens(
     product: impl Fn(&proc_macro2::Literal, TokenStream, TokenStream) -> TokenStream,
 ) -> TokenStream {
     let traced = traced_ident(t.name);
-    match t.epilogue {
-        None => quote!(#traced::<#scalar>(#(#args),*);),
-        Some(Epilogue::NegMinvProducts) => {
-            // the traced d tau / d(q, qd) in locals, M^-1 in its output, then the products
-            let k = t.inputs.len();
-            let (ins, outs) = args.split_at(k);
-            let [dq, dqd, minv] = outs else {
-                unreachable!("NegMinvProducts ends a function with three outputs")
-            };
-            let len = proc_macro2::Literal::usize_unsuffixed(n * n);
-            let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
-            let first = product(&n_lit, quote!(&*#minv, &dtau_dq), quote!(#dq));
-            let second = product(&n_lit, quote!(&*#minv, &dtau_dqd), quote!(#dqd));
-            quote! {
-                let mut dtau_dq = [<#scalar as #rt::Scalar>::zero(); #len];
-                let mut dtau_dqd = [<#scalar as #rt::Scalar>::zero(); #len];
-                #traced::<#scalar>(#(#ins,)* &mut dtau_dq, &mut dtau_dqd, #minv);
-                #first;
-                #second;
-            }
+    let Some(e) = t.epilogue else {
+        return quote!(#traced::<#scalar>(#(#args),*););
+    };
+    // the epilogue's operands in locals (the traced part writes them there), the rest
+    // of the outputs in place; then one product per operand, into its output
+    let (products, by) = e.products();
+    let k = t.inputs.len();
+    let (ins, outs) = args.split_at(k);
+    let len = proc_macro2::Literal::usize_unsuffixed(n * n);
+    let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
+    let by_arg = &outs[by];
+    let operand = |j: usize| format_ident!("term{}", j);
+    let locals = products.iter().map(|&j| {
+        let local = operand(j);
+        quote!(let mut #local = [<#scalar as #rt::Scalar>::zero(); #len];)
+    });
+    let traced_args = outs.iter().enumerate().map(|(j, o)| {
+        if products.contains(&j) {
+            let local = operand(j);
+            quote!(&mut #local)
+        } else {
+            quote!(#o)
         }
+    });
+    let calls = products.iter().map(|&j| {
+        let (local, out) = (operand(j), &outs[j]);
+        product(&n_lit, quote!(&*#by_arg, &#local), quote!(#out))
+    });
+    quote! {
+        #(#locals)*
+        #traced::<#scalar>(#(#ins,)* #(#traced_args),*);
+        #(#calls;)*
     }
 }

@@ -5,7 +5,7 @@
 use crate::graph::{Graph, InputKind};
 use crate::sym::{Sym, Trace};
 use udq_runtime::functions::{evaluate_traced, Epilogue, Function, FUNCTIONS};
-use udq_runtime::{ChainParams, Scalar, Workspace};
+use udq_runtime::{ChainParams, OpCount, Scalar, Workspace};
 
 /// One output array of a generated function.
 #[derive(Clone, Debug)]
@@ -25,6 +25,31 @@ pub struct Traced {
     /// The runtime call the generated function ends with, if any (the outputs are then
     /// the epilogue's operands, as [`Epilogue`] says).
     pub epilogue: Option<Epilogue>,
+}
+
+impl Traced {
+    /// Every output value, in order.
+    pub fn output_values(&self) -> Vec<u32> {
+        self.outputs
+            .iter()
+            .flat_map(|o| o.values.iter().copied())
+            .collect()
+    }
+
+    /// The operations of the generated function for an `n`-joint chain: the traced
+    /// graph's live nodes and its [`Epilogue`]'s dense step. The one count: the
+    /// generated doc comments, `OP_COUNTS`, `OP_COUNTS_AS_WRITTEN` and `udq robots` all
+    /// come from here.
+    pub fn op_count(&self, n: usize) -> OpCount {
+        let mut ops = self.graph.count(&self.graph.live(&self.output_values()));
+        if let Some(e) = self.epilogue {
+            let (adds, muls, negs) = e.op_count(n);
+            ops.adds += adds;
+            ops.muls += muls;
+            ops.negs += negs;
+        }
+        ops
+    }
 }
 
 /// Traces the table entry `f`: the runtime's [`evaluate_traced`] on [`Sym`], with the

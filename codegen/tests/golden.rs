@@ -244,3 +244,49 @@ fn a_kinematics_only_arm_has_kinematics_and_names_its_massless_bodies() {
         .unwrap();
     assert_eq!(out, [0.0; 4]);
 }
+
+/// One operation count: a snapped robot's counts "as written" (`OP_COUNTS_AS_WRITTEN`,
+/// the header's "operations unsnapped" line, from `module::op_counts` without emitting)
+/// equal the counts of the module generated from the same URDF without snapping (from
+/// the emitter), for every function, `aba_derivatives` and its dense epilogue included.
+#[test]
+fn a_snapped_robot_counts_its_unsnapped_operations_as_the_emitter_does() {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let generate = |snap: Option<f64>| {
+        let mut b = udq_codegen::configure()
+            .base_dir(&robots)
+            .robot("ur5", "ur5.urdf", "base_link", "tool0")
+            .emit_rerun_if_changed(false);
+        if let Some(t) = snap {
+            b = b.snap_angles(t);
+        }
+        b.generate().unwrap().remove(0)
+    };
+    let snapped = generate(Some(1e-6));
+    let plain = generate(None);
+    let line = snapped
+        .code
+        .lines()
+        .find_map(|l| l.strip_prefix("// operations unsnapped: "))
+        .expect("a snapped module says what snapping changed");
+    let expected: Vec<String> = plain
+        .op_counts
+        .iter()
+        .map(|(f, c)| format!("{f} {}", c.total()))
+        .collect();
+    assert_eq!(line, expected.join(", "));
+    // snapping did remove operations (so the two counts are of different code)
+    let total = |g: &udq_codegen::CompiledRobot| -> usize {
+        g.op_counts.iter().map(|(_, c)| c.total()).sum()
+    };
+    assert!(total(&snapped) < total(&plain));
+    // and the epilogue is in both: 2 n^3 adds and muls and 2 n^2 negs on top of the trace
+    let aba_d = |g: &udq_codegen::CompiledRobot| {
+        g.op_counts
+            .iter()
+            .find(|(f, _)| *f == "aba_derivatives")
+            .unwrap()
+            .1
+    };
+    assert!(aba_d(&plain).adds >= 2 * 6 * 6 * 6 && aba_d(&snapped).negs >= 2 * 6 * 6);
+}

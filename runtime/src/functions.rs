@@ -147,11 +147,38 @@ pub enum Epilogue {
 }
 
 impl Epilogue {
-    /// The operations the epilogue adds for an `n`-joint chain: `(adds, muls, negs)`.
-    pub const fn op_count(self, n: usize) -> (usize, usize, usize) {
+    /// What the epilogue computes, as data: `(products, by)`, output `k` of `products`
+    /// becomes `-o[by] o[k]` ([`neg_product`](crate::algebra::dense::neg_product), `n`
+    /// x `n`), `o[by]` unchanged. Every place that runs or emits an epilogue (the generic
+    /// path's [`evaluate`], the generator's call, the operation counts) reads this.
+    pub const fn products(self) -> (&'static [usize], usize) {
         match self {
-            // two products: n^3 multiply-adds each, and n^2 negations (of `M^-1`'s entries)
-            Epilogue::NegMinvProducts => (2 * n * n * n, 2 * n * n * n, 2 * n * n),
+            Epilogue::NegMinvProducts => (&[0, 1], 2),
+        }
+    }
+
+    /// The operations the epilogue adds for an `n`-joint chain: `(adds, muls, negs)`:
+    /// per product, `n^3` multiply-adds and `n^2` negations (of `o[by]`'s entries).
+    pub const fn op_count(self, n: usize) -> (usize, usize, usize) {
+        let k = self.products().0.len();
+        (k * n * n * n, k * n * n * n, k * n * n)
+    }
+
+    /// Runs the epilogue on the traced part's outputs `o` (as [`Self::products`] says),
+    /// with `scratch` (`n n` entries) for each operand in turn.
+    #[cfg(feature = "std")]
+    pub fn apply<S: crate::scalar::Scalar>(self, n: usize, o: &mut [&mut [S]], scratch: &mut [S]) {
+        let (products, by) = self.products();
+        for &k in products {
+            scratch[..n * n].copy_from_slice(&o[k][..n * n]);
+            let (a, out) = if k < by {
+                let (lo, hi) = o.split_at_mut(by);
+                (&*hi[0], &mut *lo[k])
+            } else {
+                let (lo, hi) = o.split_at_mut(k);
+                (&*lo[by], &mut *hi[0])
+            };
+            crate::algebra::dense::neg_product(n, a, &scratch[..n * n], out);
         }
     }
 }
@@ -393,6 +420,26 @@ mod evaluate {
         i: &[&[S]],
         o: &mut [&mut [S]],
     ) {
+        evaluate_traced(f, p, ws, i, o);
+        if let Some(e) = f.spec().epilogue {
+            let mut scratch = core::mem::take(&mut ws.mat_a);
+            e.apply(p.dof(), o, &mut scratch);
+            ws.mat_a = scratch;
+        }
+    }
+
+    /// The part of function `f` that `udq-codegen` traces: all of it for a function
+    /// without an [`Epilogue`](super::Epilogue); for one with, everything before the
+    /// epilogue, which leaves its operands in the outputs
+    /// ([`Epilogue::products`](super::Epilogue::products)). [`evaluate`] is this followed
+    /// by the entry's epilogue, so that the two cannot drift apart.
+    pub fn evaluate_traced<S: Scalar>(
+        f: FunctionId,
+        p: &ChainParams<S>,
+        ws: &mut Workspace<S>,
+        i: &[&[S]],
+        o: &mut [&mut [S]],
+    ) {
         match f {
             FunctionId::Fk => {
                 o[0].copy_from_slice(&kinematics::forward_kinematics(p, i[0]).to_array());
@@ -425,30 +472,12 @@ mod evaluate {
                 let [dq, dqd] = o else { unreachable!() };
                 dynamics::rnea_derivatives(p, ws, i[0], i[1], i[2], dq, dqd)
             }
-            FunctionId::AbaDerivatives => {
-                let [dq, dqd, minv] = o else { unreachable!() };
-                dynamics::aba_derivatives(p, ws, i[0], i[1], i[2], dq, dqd, minv)
-            }
-            FunctionId::MassMatrixInverse => dynamics::mass_matrix_inverse(p, ws, i[0], o[0]),
-        }
-    }
-
-    /// The part of function `f` that `udq-codegen` traces: [`evaluate`] for a function
-    /// without an [`Epilogue`](super::Epilogue), everything before the epilogue (which
-    /// leaves its operands in the outputs, as the epilogue's doc says) for one with.
-    pub fn evaluate_traced<S: Scalar>(
-        f: FunctionId,
-        p: &ChainParams<S>,
-        ws: &mut Workspace<S>,
-        i: &[&[S]],
-        o: &mut [&mut [S]],
-    ) {
-        match f {
+            // the traced part: what Epilogue::NegMinvProducts takes
             FunctionId::AbaDerivatives => {
                 let [dq, dqd, minv] = o else { unreachable!() };
                 dynamics::aba_derivative_terms(p, ws, i[0], i[1], i[2], dq, dqd, minv)
             }
-            _ => evaluate(f, p, ws, i, o),
+            FunctionId::MassMatrixInverse => dynamics::mass_matrix_inverse(p, ws, i[0], o[0]),
         }
     }
 }

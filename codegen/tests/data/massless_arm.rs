@@ -328,25 +328,28 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     let t1 = q0 * S::from_f64(0.5);
     let t2 = q1 * S::from_f64(0.5);
     let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
-    let t7 = t4 * t6;
-    let t8 = t3 * t5;
-    let t9 = -t8;
-    let t10 = t4 * t5;
-    let t11 = t3 * t6;
-    let t12 = S::from_f64(0.4) * t5;
-    let t13 = S::from_f64(0.35) * t8;
-    let t14 = S::mul_add(-S::from_f64(0.15), t11, t13);
-    let t15 = S::mul_add(-t3, t12, t14);
-    let t16 = S::from_f64(0.3) * t5;
-    let t17 = S::from_f64(0.35) * t7;
-    let t18 = S::mul_add(S::from_f64(0.15), t10, t17);
-    let t19 = S::mul_add(-t4, t16, t18);
-    let t20 = S::from_f64(0.35) * t11;
-    let t21 = S::mul_add(S::from_f64(0.15), t8, t20);
-    let t22 = S::mul_add(-t3, t16, t21);
-    let t23 = S::from_f64(0.15) * t7;
-    let t24 = S::mul_add(-S::from_f64(0.35), t10, t23);
-    let t25 = S::mul_add(t4, t12, t24);
+    let (
+        t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
+    );
+    t7 = t4 * t6;
+    t8 = t3 * t5;
+    t9 = -t8;
+    t10 = t4 * t5;
+    t11 = t3 * t6;
+    t12 = S::from_f64(0.4) * t5;
+    t13 = S::from_f64(0.35) * t8;
+    t14 = S::mul_add(-S::from_f64(0.15), t11, t13);
+    t15 = S::mul_add(-t3, t12, t14);
+    t16 = S::from_f64(0.3) * t5;
+    t17 = S::from_f64(0.35) * t7;
+    t18 = S::mul_add(S::from_f64(0.15), t10, t17);
+    t19 = S::mul_add(-t4, t16, t18);
+    t20 = S::from_f64(0.35) * t11;
+    t21 = S::mul_add(S::from_f64(0.15), t8, t20);
+    t22 = S::mul_add(-t3, t16, t21);
+    t23 = S::from_f64(0.15) * t7;
+    t24 = S::mul_add(-S::from_f64(0.35), t10, t23);
+    t25 = S::mul_add(t4, t12, t24);
     *pose = [t7, t9, t10, t11, t15, t19, t22, t25];
 }
 ///The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i.
@@ -361,22 +364,23 @@ pub fn jacobian<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
 #[allow(clippy::all, unused_variables, non_snake_case)]
 fn jacobian_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
     let [q0, _] = *q;
-    let t1 = q0 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 + t2;
-    let t5 = t3 * t4;
-    let t6 = -t5;
-    let t7 = S::mul_add(-t2, t4, S::from_f64(1.0));
-    let t8 = S::from_f64(0.3) * t7;
-    let t9 = -t8;
-    let t10 = S::from_f64(0.3) * t5;
-    let t11 = -t10;
-    let t12 = S::from_f64(0.4) * t2;
-    let t13 = S::mul_add(S::from_f64(0.4), t2, t12);
-    let t14 = t3 * t13;
-    let t15 = S::mul_add(-t2, t13, S::from_f64(0.4));
-    let t16 = t15 * t7;
-    let t17 = S::mul_add(t14, t5, t16);
+    let (t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17);
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 + t2;
+    t5 = t3 * t4;
+    t6 = -t5;
+    t7 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    t8 = S::from_f64(0.3) * t7;
+    t9 = -t8;
+    t10 = S::from_f64(0.3) * t5;
+    t11 = -t10;
+    t12 = S::from_f64(0.4) * t2;
+    t13 = S::mul_add(S::from_f64(0.4), t2, t12);
+    t14 = t3 * t13;
+    t15 = S::mul_add(-t2, t13, S::from_f64(0.4));
+    t16 = t15 * t7;
+    t17 = S::mul_add(t14, t5, t16);
     *jacobian = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -413,20 +417,21 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
 ) {
     let [q0, _] = *q;
     let [qd0, _] = *qd;
-    let t1 = q0 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 + t2;
-    let t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
-    let t6 = qd0 * t5;
-    let t7 = -t6;
-    let t8 = t3 * t4;
-    let t9 = qd0 * t8;
-    let t10 = -t9;
-    let t11 = S::from_f64(0.3) * t8;
-    let t12 = qd0 * t11;
-    let t13 = S::from_f64(0.3) * t5;
-    let t14 = qd0 * t13;
-    let t15 = -t14;
+    let (t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15);
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 + t2;
+    t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    t6 = qd0 * t5;
+    t7 = -t6;
+    t8 = t3 * t4;
+    t9 = qd0 * t8;
+    t10 = -t9;
+    t11 = S::from_f64(0.3) * t8;
+    t12 = qd0 * t11;
+    t13 = S::from_f64(0.3) * t5;
+    t14 = qd0 * t13;
+    t15 = -t14;
     *jacobian_dot = [
         S::from_f64(0.0),
         S::from_f64(0.0),
@@ -459,24 +464,27 @@ fn jdot_qd_traced<S: udq_runtime::Scalar>(
 ) {
     let [q0, _] = *q;
     let [qd0, qd1] = *qd;
-    let t1 = q0 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 + t2;
-    let t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
-    let t6 = qd1 * t5;
-    let t7 = qd0 * t6;
-    let t8 = -t7;
-    let t9 = t3 * t4;
-    let t10 = qd1 * t9;
-    let t11 = qd0 * t10;
-    let t12 = -t11;
-    let t13 = S::from_f64(0.3) * t9;
-    let t14 = qd1 * t13;
-    let t15 = qd0 * t14;
-    let t16 = S::from_f64(0.3) * t5;
-    let t17 = qd1 * t16;
-    let t18 = qd0 * t17;
-    let t19 = -t18;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19,
+    );
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 + t2;
+    t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    t6 = qd1 * t5;
+    t7 = qd0 * t6;
+    t8 = -t7;
+    t9 = t3 * t4;
+    t10 = qd1 * t9;
+    t11 = qd0 * t10;
+    t12 = -t11;
+    t13 = S::from_f64(0.3) * t9;
+    t14 = qd1 * t13;
+    t15 = qd0 * t14;
+    t16 = S::from_f64(0.3) * t5;
+    t17 = qd1 * t16;
+    t18 = qd0 * t17;
+    t19 = -t18;
     *jdot_qd = [t8, t12, S::from_f64(0.0), t15, t19, S::from_f64(0.0)];
 }
 ///Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work.
@@ -507,66 +515,72 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     let t1 = q0 * S::from_f64(0.5);
     let t2 = q1 * S::from_f64(0.5);
     let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
-    let t7 = t4 * t6;
-    let t8 = t3 * t5;
-    let t9 = -t8;
-    let t10 = t4 * t5;
-    let t11 = t3 * t6;
-    let t12 = S::from_f64(0.3) * t11;
-    let t13 = S::mul_add(S::from_f64(0.3), t11, t12);
-    let t14 = S::from_f64(0.3) * t10;
-    let t15 = S::mul_add(S::from_f64(0.3), t10, t14);
-    let t16 = t7 * t15;
-    let t17 = S::mul_add(t8, t13, t16);
-    let t18 = S::from_f64(0.3) - t17;
-    let t19 = S::from_f64(0.5) * t18;
-    let t20 = S::from_f64(0.4) * t3;
-    let t21 = S::mul_add(S::from_f64(0.4), t3, t20);
-    let t22 = S::mul_add(-t3, t21, S::from_f64(0.4));
-    let t23 = t10 * t15;
-    let t24 = S::mul_add(t11, t13, t23);
-    let t25 = S::from_f64(0.3) - t24;
-    let t26 = t22 + t25;
-    let t27 = S::from_f64(0.5) * t26;
-    let t28 = t7 * t13;
-    let t29 = S::mul_add(-t8, t15, t28);
-    let t30 = S::mul_add(t4, t21, t29);
-    let t31 = S::from_f64(0.5) * t30;
-    let t32 = t10 * t31;
-    let t33 = S::mul_add(-t8, t27, t32);
-    let t34 = S::mul_add(t11, t19, t33);
-    let t35 = -t34;
-    let t36 = t11 * t31;
-    let t37 = S::mul_add(-t10, t19, t36);
-    let t38 = S::mul_add(t7, t27, t37);
-    let t39 = t8 * t19;
-    let t40 = S::mul_add(t11, t27, t39);
-    let t41 = S::mul_add(t7, t31, -t40);
-    let t42 = t10 * t27;
-    let t43 = S::mul_add(t8, t31, t42);
-    let t44 = S::mul_add(t7, t19, t43);
-    let t45 = t3 + t3;
-    let t46 = t4 * t45;
-    let t47 = -t46;
-    let t48 = S::mul_add(-t3, t45, S::from_f64(1.0));
-    let t49 = S::from_f64(0.3) * t48;
-    let t50 = -t49;
-    let t51 = S::from_f64(0.3) * t46;
-    let t52 = -t51;
-    let t53 = t4 * t21;
-    let t54 = t22 * t48;
-    let t55 = S::mul_add(t53, t46, t54);
-    let t56 = qd1 * t48;
-    let t57 = qd0 * t56;
-    let t58 = -t57;
-    let t59 = qd1 * t46;
-    let t60 = qd0 * t59;
-    let t61 = -t60;
-    let t62 = qd1 * t51;
-    let t63 = qd0 * t62;
-    let t64 = qd1 * t49;
-    let t65 = qd0 * t64;
-    let t66 = -t65;
+    let (
+        t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
+        t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43,
+        t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
+        t62, t63, t64, t65, t66,
+    );
+    t7 = t4 * t6;
+    t8 = t3 * t5;
+    t9 = -t8;
+    t10 = t4 * t5;
+    t11 = t3 * t6;
+    t12 = S::from_f64(0.3) * t11;
+    t13 = S::mul_add(S::from_f64(0.3), t11, t12);
+    t14 = S::from_f64(0.3) * t10;
+    t15 = S::mul_add(S::from_f64(0.3), t10, t14);
+    t16 = t7 * t15;
+    t17 = S::mul_add(t8, t13, t16);
+    t18 = S::from_f64(0.3) - t17;
+    t19 = S::from_f64(0.5) * t18;
+    t20 = S::from_f64(0.4) * t3;
+    t21 = S::mul_add(S::from_f64(0.4), t3, t20);
+    t22 = S::mul_add(-t3, t21, S::from_f64(0.4));
+    t23 = t10 * t15;
+    t24 = S::mul_add(t11, t13, t23);
+    t25 = S::from_f64(0.3) - t24;
+    t26 = t22 + t25;
+    t27 = S::from_f64(0.5) * t26;
+    t28 = t7 * t13;
+    t29 = S::mul_add(-t8, t15, t28);
+    t30 = S::mul_add(t4, t21, t29);
+    t31 = S::from_f64(0.5) * t30;
+    t32 = t10 * t31;
+    t33 = S::mul_add(-t8, t27, t32);
+    t34 = S::mul_add(t11, t19, t33);
+    t35 = -t34;
+    t36 = t11 * t31;
+    t37 = S::mul_add(-t10, t19, t36);
+    t38 = S::mul_add(t7, t27, t37);
+    t39 = t8 * t19;
+    t40 = S::mul_add(t11, t27, t39);
+    t41 = S::mul_add(t7, t31, -t40);
+    t42 = t10 * t27;
+    t43 = S::mul_add(t8, t31, t42);
+    t44 = S::mul_add(t7, t19, t43);
+    t45 = t3 + t3;
+    t46 = t4 * t45;
+    t47 = -t46;
+    t48 = S::mul_add(-t3, t45, S::from_f64(1.0));
+    t49 = S::from_f64(0.3) * t48;
+    t50 = -t49;
+    t51 = S::from_f64(0.3) * t46;
+    t52 = -t51;
+    t53 = t4 * t21;
+    t54 = t22 * t48;
+    t55 = S::mul_add(t53, t46, t54);
+    t56 = qd1 * t48;
+    t57 = qd0 * t56;
+    t58 = -t57;
+    t59 = qd1 * t46;
+    t60 = qd0 * t59;
+    t61 = -t60;
+    t62 = qd1 * t51;
+    t63 = qd0 * t62;
+    t64 = qd1 * t49;
+    t65 = qd0 * t64;
+    t66 = -t65;
     *pose = [t7, t9, t10, t11, t35, t38, t41, t44];
     *jacobian = [
         S::from_f64(0.0),
@@ -675,35 +689,39 @@ fn aba_traced<S: udq_runtime::Scalar>(
     let [_, q1] = *q;
     let [qd0, qd1] = *qd;
     let [tau0, tau1] = *tau;
-    let t1 = q1 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 * t2;
-    let t5 = S::mul_add(t2, t2, t4);
-    let t6 = S::from_f64(1.0) - t5;
-    let t7 = t2 * t3;
-    let t8 = S::mul_add(t2, t3, t7);
-    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
-    let t11 = t6 * t10;
-    let t12 = S::mul_add(-t8, t10, t11);
-    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
-    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
-    let t15 = t14 - S::from_f64(f64::NAN);
-    let t16 = S::from_f64(1.0) / t15;
-    let t17 = qd0 * t8;
-    let t18 = qd1 * t17;
-    let t19 = qd0 * t6;
-    let t20 = qd1 * t19;
-    let t21 = S::mul_add(-t20, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    let t22 = S::mul_add(-t18, S::from_f64(f64::NAN), t21);
-    let t23 = S::from_f64(f64::NAN) + t22;
-    let t24 = t6 * t23;
-    let t25 = S::mul_add(-t8, t23, t24);
-    let t26 = S::mul_add(S::from_f64(0.4), t23, t25);
-    let t27 = tau0 - t26;
-    let t28 = S::mul_add(-t13, S::from_f64(9.81), t27);
-    let t29 = t16 * t28;
-    let t30 = tau1 * S::from_f64(f64::INFINITY);
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30,
+    );
+    t1 = q1 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 * t2;
+    t5 = S::mul_add(t2, t2, t4);
+    t6 = S::from_f64(1.0) - t5;
+    t7 = t2 * t3;
+    t8 = S::mul_add(t2, t3, t7);
+    t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    t11 = t6 * t10;
+    t12 = S::mul_add(-t8, t10, t11);
+    t13 = S::mul_add(S::from_f64(0.4), t10, t12);
+    t14 = S::mul_add(S::from_f64(0.4), t10, t13);
+    t15 = t14 - S::from_f64(f64::NAN);
+    t16 = S::from_f64(1.0) / t15;
+    t17 = qd0 * t8;
+    t18 = qd1 * t17;
+    t19 = qd0 * t6;
+    t20 = qd1 * t19;
+    t21 = S::mul_add(-t20, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    t22 = S::mul_add(-t18, S::from_f64(f64::NAN), t21);
+    t23 = S::from_f64(f64::NAN) + t22;
+    t24 = t6 * t23;
+    t25 = S::mul_add(-t8, t23, t24);
+    t26 = S::mul_add(S::from_f64(0.4), t23, t25);
+    t27 = tau0 - t26;
+    t28 = S::mul_add(-t13, S::from_f64(9.81), t27);
+    t29 = t16 * t28;
+    t30 = tau1 * S::from_f64(f64::INFINITY);
     *qdd = [t29, t30];
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
@@ -744,11 +762,11 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     dqdd_dqd: &mut [S; 4],
     minv: &mut [S; 4],
 ) {
-    let mut dtau_dq = [<S as udq_runtime::Scalar>::zero(); 4];
-    let mut dtau_dqd = [<S as udq_runtime::Scalar>::zero(); 4];
-    aba_derivatives_traced::<S>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv);
-    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dq, dqdd_dq);
-    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &dtau_dqd, dqdd_dqd);
+    let mut term0 = [<S as udq_runtime::Scalar>::zero(); 4];
+    let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
+    aba_derivatives_traced::<S>(q, qd, tau, &mut term0, &mut term1, minv);
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term0, dqdd_dq);
+    udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term1, dqdd_dqd);
 }
 ///The traced part of [`aba_derivatives`], inlined into it and into the lane kernels.
 #[inline(always)]
@@ -782,25 +800,28 @@ pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]
 #[allow(clippy::all, unused_variables, non_snake_case)]
 fn mass_matrix_inverse_traced<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
     let [_, q1] = *q;
-    let t1 = q1 * S::from_f64(0.5);
-    let (t2, t3) = S::sin_cos(t1);
-    let t4 = t2 * t2;
-    let t5 = S::mul_add(t2, t2, t4);
-    let t6 = S::from_f64(1.0) - t5;
-    let t7 = t2 * t3;
-    let t8 = S::mul_add(t2, t3, t7);
-    let t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    let t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
-    let t11 = t6 * t10;
-    let t12 = S::mul_add(-t8, t10, t11);
-    let t13 = S::mul_add(S::from_f64(0.4), t10, t12);
-    let t14 = S::mul_add(S::from_f64(0.4), t10, t13);
-    let t15 = t14 - S::from_f64(f64::NAN);
-    let t16 = S::from_f64(1.0) / t15;
-    let t17 = S::from_f64(f64::NAN) + t10;
-    let t18 = S::from_f64(f64::NAN) + t17;
-    let t19 = t18 * t16;
-    let t20 = -t19;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+    );
+    t1 = q1 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 * t2;
+    t5 = S::mul_add(t2, t2, t4);
+    t6 = S::from_f64(1.0) - t5;
+    t7 = t2 * t3;
+    t8 = S::mul_add(t2, t3, t7);
+    t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    t11 = t6 * t10;
+    t12 = S::mul_add(-t8, t10, t11);
+    t13 = S::mul_add(S::from_f64(0.4), t10, t12);
+    t14 = S::mul_add(S::from_f64(0.4), t10, t13);
+    t15 = t14 - S::from_f64(f64::NAN);
+    t16 = S::from_f64(1.0) / t15;
+    t17 = S::from_f64(f64::NAN) + t10;
+    t18 = S::from_f64(f64::NAN) + t17;
+    t19 = t18 * t16;
+    t20 = -t19;
     *minv = [t16, t20, t20, S::from_f64(f64::NAN)];
 }
 /// This chain's generated code behind the common interface.
@@ -1186,15 +1207,15 @@ mod lanes_avx2 {
         let dqdd_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dqdd_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        let mut dtau_dq = [<V as udq_runtime::Scalar>::zero(); 4];
-        let mut dtau_dqd = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv_lanes);
+        let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
         udq_runtime::algebra::dense::neg_product::<
             V,
-        >(2, &*minv_lanes, &dtau_dq, dqdd_dq_lanes);
+        >(2, &*minv_lanes, &term0, dqdd_dq_lanes);
         udq_runtime::algebra::dense::neg_product::<
             V,
-        >(2, &*minv_lanes, &dtau_dqd, dqdd_dqd_lanes);
+        >(2, &*minv_lanes, &term1, dqdd_dqd_lanes);
         V::scatter(dqdd_dq_lanes, dqdd_dq);
         V::scatter(dqdd_dqd_lanes, dqdd_dqd);
         V::scatter(minv_lanes, minv);
@@ -1381,15 +1402,15 @@ mod lanes_avx512 {
         let dqdd_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dqdd_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        let mut dtau_dq = [<V as udq_runtime::Scalar>::zero(); 4];
-        let mut dtau_dqd = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut dtau_dq, &mut dtau_dqd, minv_lanes);
+        let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
         udq_runtime::algebra::dense::neg_product::<
             V,
-        >(2, &*minv_lanes, &dtau_dq, dqdd_dq_lanes);
+        >(2, &*minv_lanes, &term0, dqdd_dq_lanes);
         udq_runtime::algebra::dense::neg_product::<
             V,
-        >(2, &*minv_lanes, &dtau_dqd, dqdd_dqd_lanes);
+        >(2, &*minv_lanes, &term1, dqdd_dqd_lanes);
         V::scatter(dqdd_dq_lanes, dqdd_dq);
         V::scatter(dqdd_dqd_lanes, dqdd_dqd);
         V::scatter(minv_lanes, minv);
