@@ -6,6 +6,9 @@
 //! Inputs: 1000 fixed-seed random states within the joint limits, cycled through, as in
 //! the C++ peers (../shared/peers). Everything goes through the `Kinodynamics` interface
 //! (argument checks included), so the figures are the ones callers get.
+//!
+//! At the end, a `warning:` line for every function (and the coupled ticks) where this
+//! run's generated median is not below the generic one.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -257,6 +260,7 @@ fn bench_control_tick(c: &mut Criterion, robot: &str) {
 }
 
 fn benches(c: &mut Criterion) {
+    let started = std::time::SystemTime::now();
     for info in udq::generated::ROBOTS {
         let mut generated = (info.make)();
         let (_, generic_model) = udq::generated_robot(info.name).expect("generated robot");
@@ -264,6 +268,62 @@ fn benches(c: &mut Criterion) {
         bench_robot(c, info.name, "generated", generated.as_mut());
         bench_robot(c, info.name, "generic", &mut generic);
         bench_control_tick(c, info.name);
+    }
+    warn_where_generated_is_not_faster(started);
+}
+
+/// Where criterion writes its results: `CRITERION_HOME`, else `CARGO_TARGET_DIR/criterion`,
+/// else `criterion` beside `release/` of this executable's target directory.
+fn criterion_dir() -> Option<std::path::PathBuf> {
+    if let Some(h) = std::env::var_os("CRITERION_HOME") {
+        return Some(h.into());
+    }
+    if let Some(t) = std::env::var_os("CARGO_TARGET_DIR") {
+        return Some(std::path::PathBuf::from(t).join("criterion"));
+    }
+    let exe = std::env::current_exe().ok()?;
+    Some(exe.parent()?.parent()?.parent()?.join("criterion"))
+}
+
+/// The median (ns) of benchmark `id` if this run measured it (written after `since`).
+fn median_ns(dir: &std::path::Path, id: &str, since: std::time::SystemTime) -> Option<f64> {
+    let file = dir.join(id.replace('/', "_")).join("new/estimates.json");
+    if std::fs::metadata(&file).ok()?.modified().ok()? < since {
+        return None;
+    }
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
+    v["median"]["point_estimate"].as_f64()
+}
+
+/// A warning line for every function (and the coupled tick) where this run's generated
+/// median is not below the generic one: the generator must never lose (issue 19).
+fn warn_where_generated_is_not_faster(since: std::time::SystemTime) {
+    let Some(dir) = criterion_dir() else { return };
+    for info in udq::generated::ROBOTS {
+        let ids = FUNCTIONS
+            .iter()
+            .map(|f| {
+                (
+                    format!("{}/{}/generated", f.name, info.name),
+                    format!("{}/{}/generic", f.name, info.name),
+                )
+            })
+            .chain(["coupled", "coupled_bounded"].map(|law| {
+                (
+                    format!("control_tick/{}/generated/{law}", info.name),
+                    format!("control_tick/{}/generic/{law}", info.name),
+                )
+            }));
+        for (gen, generic) in ids {
+            if let (Some(a), Some(b)) = (
+                median_ns(&dir, &gen, since),
+                median_ns(&dir, &generic, since),
+            ) {
+                if a >= b {
+                    println!("warning: {gen} is not faster than the generic path: {a:.0} ns >= {b:.0} ns");
+                }
+            }
+        }
     }
 }
 
