@@ -715,3 +715,52 @@ fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
         .unwrap_err()
         .contains("limit_margin"));
 }
+
+/// A 6-joint arm needs no rest posture (`Redundancy::non_redundant`, also the default):
+/// its ticks equal those with any rest posture, bit for bit, since the null space is
+/// empty; a redundant arm refuses it with an error that says what it needs.
+#[test]
+fn a_non_redundant_arm_needs_no_rest_posture() {
+    let model = common::model("ur5");
+    let n = model.dof();
+    assert_eq!(n, 6);
+    let law = TaskLaw::Coupled {
+        kp: 100.0,
+        kv: 20.0,
+    };
+    let q: Vec<f64> = (0..n).map(|i| 0.3 - 0.2 * i as f64).collect();
+    let qd: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64).cos()).collect();
+    let make = |r: Redundancy| {
+        ResolvedAcceleration::new(GenericChain::new(model.clone()), law, r).unwrap()
+    };
+    let mut plain = make(Redundancy::non_redundant());
+    let mut with_rest = make(Redundancy::new(vec![1.0; n]));
+    assert_eq!(Redundancy::default(), Redundancy::non_redundant());
+    let start = plain.fk(&q).unwrap();
+    let goal = UnitDualQuat::from_rotation_translation(
+        start.rotation(),
+        start.translation() + Vec3::new(0.05, 0.0, -0.05),
+    );
+    let des = Desired::at_rest(goal);
+    let (mut a, mut b) = (plain.new_tick(), with_rest.new_tick());
+    plain.tick(&q, &qd, &des, &mut a).unwrap();
+    with_rest.tick(&q, &qd, &des, &mut b).unwrap();
+    assert_eq!(a, b);
+    assert!(a.tau.iter().any(|t| t.abs() > 1e-3), "{:?}", a.tau);
+    // a 7-joint arm: refused, naming what is missing
+    let baxter = common::model("baxter_right");
+    let e = ResolvedAcceleration::new(GenericChain::new(baxter), law, Redundancy::default())
+        .unwrap_err();
+    assert!(
+        matches!(&e, ControlError::Invalid(m) if m.contains("needs a rest posture") && m.contains("7 entries")),
+        "{e}"
+    );
+    // a rest posture of the wrong length is still wrong on a 6-joint arm
+    let e = ResolvedAcceleration::new(
+        GenericChain::new(model.clone()),
+        law,
+        Redundancy::new(vec![0.0; 5]),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("5 entries for 6 joints"), "{e}");
+}

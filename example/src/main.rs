@@ -27,7 +27,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         kp: 100.0,
         kv: 20.0,
     };
-    let mut ctrl = ResolvedAcceleration::new(arm, law, Redundancy::new(q.to_vec()))?;
+    // six joints: not redundant, so no rest posture
+    let mut ctrl = ResolvedAcceleration::new(arm, law, Redundancy::non_redundant())?;
     let mut tick = ctrl.new_tick();
     let desired = Desired::at_rest(goal);
     let dt = 1e-3;

@@ -51,6 +51,13 @@ pub struct Redundancy {
     pub limit_margin: f64,
 }
 
+impl Default for Redundancy {
+    /// [`Redundancy::non_redundant`].
+    fn default() -> Self {
+        Self::non_redundant()
+    }
+}
+
 impl Redundancy {
     /// Defaults: `epsilon = 0.04`, `lambda_max = 0.04`, `Kp_null = 10`, `Kd_null = 2 sqrt(10)`.
     pub fn new(rest: Vec<f64>) -> Self {
@@ -65,7 +72,16 @@ impl Redundancy {
         }
     }
 
-    /// Finite settings, `epsilon > 0`, the rest non-negative, a rest posture of `n` entries.
+    /// The settings of [`Self::new`] without a rest posture, for an arm that is not
+    /// redundant (6 joints or fewer), where the null-space settings do nothing: the
+    /// damping settings are the only ones that act. A controller of a redundant arm
+    /// refuses it ([`Self::check`]: it needs the posture its null space pulls towards).
+    pub fn non_redundant() -> Self {
+        Self::new(Vec::new())
+    }
+
+    /// Finite settings, `epsilon > 0`, the rest non-negative, a rest posture of `n` entries
+    /// (or none, for `n <= 6`: [`Self::non_redundant`]).
     pub fn check(&self, n: usize) -> Result<(), ControlError> {
         for (what, v) in [
             ("epsilon", self.epsilon),
@@ -89,7 +105,13 @@ impl Redundancy {
                 )));
             }
         }
-        if self.rest.len() != n {
+        if self.rest.is_empty() && n > 6 {
+            return Err(ControlError::Invalid(format!(
+                "a redundant arm ({n} joints) needs a rest posture for its null space: \
+                 Redundancy::new(rest) with {n} entries"
+            )));
+        }
+        if self.rest.len() != n && !(self.rest.is_empty() && n <= 6) {
             return Err(ControlError::Invalid(format!(
                 "rest posture has {} entries for {n} joints",
                 self.rest.len()
