@@ -111,7 +111,8 @@ impl Redundancy {
                  Redundancy::new(rest) with {n} entries"
             )));
         }
-        if self.rest.len() != n && !(self.rest.is_empty() && n <= 6) {
+        // (no rest posture is left only for n <= 6, where it is not read)
+        if !self.rest.is_empty() && self.rest.len() != n {
             return Err(ControlError::Invalid(format!(
                 "rest posture has {} entries for {n} joints",
                 self.rest.len()
@@ -218,6 +219,16 @@ pub struct ResolvedAcceleration<K> {
     bounded: Option<Box<BoundedSolver>>,
 }
 
+/// Every effort limit positive (infinity for none): the first that is not, named.
+fn check_effort_limits(limits: impl Iterator<Item = f64>) -> Result<(), ControlError> {
+    match limits.enumerate().find(|(_, e)| e.is_nan() || *e <= 0.0) {
+        Some((i, e)) => Err(ControlError::Invalid(format!(
+            "effort limit {i} = {e} must be positive"
+        ))),
+        None => Ok(()),
+    }
+}
+
 #[inline(always)]
 fn check_finite(what: &str, v: &[f64]) -> Result<(), ControlError> {
     // branch-free on the way through; the index is looked for only on failure
@@ -295,15 +306,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                 self.dof()
             )));
         }
-        if let Some((i, e)) = limits
-            .iter()
-            .enumerate()
-            .find(|(_, e)| e.is_nan() || **e <= 0.0)
-        {
-            return Err(ControlError::Invalid(format!(
-                "effort limit {i} = {e} must be positive"
-            )));
-        }
+        check_effort_limits(limits.iter().copied())?;
         self.effort.copy_from_slice(limits);
         Ok(())
     }
@@ -317,17 +320,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                 "effort_scale = {scale} must be positive"
             )));
         }
-        if let Some((i, e)) = self
-            .effort
-            .iter()
-            .map(|e| e * scale)
-            .enumerate()
-            .find(|(_, e)| *e <= 0.0)
-        {
-            return Err(ControlError::Invalid(format!(
-                "effort limit {i} = {e} must be positive"
-            )));
-        }
+        check_effort_limits(self.effort.iter().map(|e| e * scale))?;
         for e in &mut self.effort {
             *e *= scale;
         }
