@@ -170,10 +170,12 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
     order
 }
 
-/// The body of a generated function: destructured inputs, one `let` per live operation in
-/// `emission_order`, and the outputs written as whole arrays; then, for a function with
-/// an [`Epilogue`](udq_runtime::functions::Epilogue), the one call into the runtime for it (the operation counts include
-/// the epilogue's). No loops, no indexing, no allocation, no panics in the body.
+/// The body of a generated function: destructured inputs, one assignment per live
+/// operation in `emission_order` (its locals declared in groups, [`declared_in_groups`]),
+/// and the outputs written as whole arrays; then, for a function with an
+/// [`Epilogue`](udq_runtime::functions::Epilogue), the one call into the runtime for it
+/// (the operation counts include the epilogue's). No loops, no indexing, no allocation,
+/// no panics in the body.
 pub fn function_tokens(
     t: &Traced,
     n: usize,
@@ -472,16 +474,17 @@ fn declared_in_groups(body: Vec<(Vec<Ident>, TokenStream)>) -> Vec<TokenStream> 
 }
 
 /// The name of a function's traced part (`rnea_traced`): everything before its
-/// [`Epilogue`](udq_runtime::functions::Epilogue), written once per function and inlined into the public function and the
-/// lane kernels.
+/// [`Epilogue`](udq_runtime::functions::Epilogue), written once per function and inlined
+/// into the public function and the lane kernels.
 pub fn traced_ident(name: &str) -> Ident {
     format_ident!("{}_traced", name)
 }
 
 /// A call of function `t`'s traced part on the arrays named `args` (inputs, then
-/// outputs, all references to `[S; len]`), followed by its [`Epilogue`](udq_runtime::functions::Epilogue) if it has one:
-/// `product(n, a, out)` writes the tokens of `out = -a b` for the epilogue's product
-/// (`b` is the traced value, held in a local). `scalar` names the scalar type.
+/// outputs, all references to `[S; len]`), followed by its
+/// [`Epilogue`](udq_runtime::functions::Epilogue) if it has one: `product(n, a, out)`
+/// writes the tokens of `out = -a b` for each of the epilogue's products (`b` is the
+/// traced value, held in a local `termK`). `scalar` names the scalar type.
 pub fn call_tokens(
     t: &Traced,
     n: usize,
