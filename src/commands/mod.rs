@@ -1,0 +1,42 @@
+//! The commands, one module each (cargo's layout): its arguments and its `run`.
+//! `main.rs` only parses and dispatches.
+
+pub(crate) mod bound_sweep;
+pub(crate) mod calibrate;
+pub(crate) mod codegen;
+pub(crate) mod crosscheck;
+pub(crate) mod eval;
+pub(crate) mod robots;
+pub(crate) mod sweep;
+pub(crate) mod track;
+pub(crate) mod tune;
+
+use clap::ValueEnum;
+use std::path::Path;
+
+/// Which implementation evaluates a manifest robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Dynamics {
+    Generic,
+    Generated,
+}
+
+/// Three comma-separated numbers.
+pub(crate) fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("'{s}': {e} (three numbers, x,y,z)"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        [_, _, _] => Err(format!("'{s}': every component must be finite")),
+        _ => Err(format!("'{s}': three numbers x,y,z, got {}", v.len())),
+    }
+}
+
+pub(crate) fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}

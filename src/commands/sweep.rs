@@ -1,0 +1,56 @@
+//! `udq sweep`: each law over a grid of Kp at a fixed damping ratio.
+
+use super::track::{dyn_path, experiment_setup, TrackArgs};
+use clap::Args;
+use std::path::Path;
+
+#[derive(Args)]
+pub(crate) struct SweepArgs {
+    #[command(flatten)]
+    pub(crate) track: TrackArgs,
+    /// Smallest Kp of the grid.
+    #[arg(long, default_value_t = 50.0)]
+    pub(crate) kp_min: f64,
+    /// Largest Kp of the grid.
+    #[arg(long, default_value_t = 800.0)]
+    pub(crate) kp_max: f64,
+    /// Number of stiffnesses (log-spaced).
+    #[arg(long, default_value_t = 9)]
+    pub(crate) points: usize,
+    /// Damping ratio Kv / (2 sqrt(Kp)) [default: the paper's 190 / 6, 0.218].
+    #[arg(long)]
+    pub(crate) zeta: Option<f64>,
+}
+
+pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
+    let t = &a.track;
+    let setup = experiment_setup(t)?;
+    let kps = udq::sweep::log_grid(a.kp_min, a.kp_max, a.points)?;
+    let zeta = a.zeta.unwrap_or_else(udq::sweep::paper_damping_ratio);
+    eprintln!(
+        "udq sweep: {} laws x {} stiffnesses, damping ratio {zeta:.4}, t >= {} s ...",
+        udq::sweep::SweepLaw::ALL.len(),
+        kps.len(),
+        setup.config.transient
+    );
+    let curves = udq::sweep::sweep(&setup, &kps, zeta, dyn_path(t.dynamics))?;
+    print!("{}", udq::sweep::table(&curves));
+    let out = t
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(format!("sweep-{}", t.robot)));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let json = serde_json::to_string_pretty(&udq::sweep::to_json(&curves, zeta))
+        .unwrap_or_default()
+        + "\n";
+    std::fs::write(out.join("sweep.json"), &json).map_err(|e| e.to_string())?;
+    if let Some(j) = &t.json {
+        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
+    }
+    if !t.no_plots {
+        udq::plots::sweep_figure(&out.join("sweep.svg"), &curves, zeta)
+            .map_err(|e| format!("figure: {e}"))?;
+    }
+    println!("wrote sweep.json and sweep.svg to {}", out.display());
+    Ok(())
+}
