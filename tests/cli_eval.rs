@@ -369,3 +369,68 @@ fn readme_minimal_cases_file() {
     assert!(String::from_utf8_lossy(&o.stderr).starts_with("udq eval:"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--gravity`: the generic path under Pinocchio's changed gravity (tests/data/gravity);
+/// a cases file made for another gravity is refused by `verify`; generated code, whose
+/// gravity is built in, refuses another one and names the way out.
+#[test]
+fn eval_takes_a_gravity_on_the_generic_path() {
+    let repo = common::repo();
+    let cases = repo.join("tests/data/gravity/ur5.json");
+    let run = |extra: &[&str]| {
+        udq()
+            .arg("verify")
+            .args(extra)
+            .arg("--cases")
+            .arg(&cases)
+            .output()
+            .unwrap()
+    };
+    let urdf = repo.join("robots/ur5.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let chain = ["--urdf", urdf, "--base", "base_link", "--tip", "tool0"];
+    let o = run(&[&chain[..], &["--gravity", "2.5,-4,-8.5"]].concat());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("all within 1e-9") && stdout.contains("gravity_torque"),
+        "{stdout}"
+    );
+    // without it: the file says which gravity it was made for
+    let o = run(&chain);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("states gravity [2.5, -4.0, -8.5]") && stderr.contains("--gravity"),
+        "{stderr}"
+    );
+    // a generated robot: only through the generic path
+    let o = run(&["--robot", "ur5", "--gravity", "2.5,-4,-8.5"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("generated with gravity [0.0, 0.0, -9.81]")
+            && stderr.contains("--dynamics generic"),
+        "{stderr}"
+    );
+    let o = run(&[
+        "--robot",
+        "ur5",
+        "--dynamics",
+        "generic",
+        "--gravity",
+        "2.5,-4,-8.5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // a malformed vector
+    let o = run(&[&chain[..], &["--gravity", "0,9.81"]].concat());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("three numbers"),
+        "{stderr}"
+    );
+}

@@ -160,6 +160,49 @@ proptest! {
     }
 
     #[test]
+    fn tip_jacobians_match_finite_differences_of_the_tip_point((r, fr, qd, qdd) in arb_state()) {
+        // along q(t) = q + qd t + qdd t^2/2: the tip origin's velocity is the linear rows
+        // of J_tip qd, its acceleration those of J_tip qdd + J_tip_dot qd (finite
+        // differences of FK); the angular rows are the screw Jacobian's; J_tip_dot is the
+        // finite difference of J_tip along qd
+        let (name, m) = &models()[r];
+        let (q, qd, qdd) = state(m, &fr, &qd, &qdd);
+        let n = m.dof();
+        let mut c = GenericChain::new(m.clone());
+        let at = |t: f64| -> Vec<f64> {
+            (0..n).map(|i| q[i] + qd[i] * t + 0.5 * qdd[i] * t * t).collect()
+        };
+        let h = 1e-4;
+        let p0 = c.fk(&q).unwrap().translation();
+        let pp = c.fk(&at(h)).unwrap().translation();
+        let pm = c.fk(&at(-h)).unwrap().translation();
+        let fd_v = (pp - pm).scale(0.5 / h).to_array();
+        let fd_a = (pp + pm - p0.scale(2.0)).scale(1.0 / (h * h)).to_array();
+        let (mut jt, mut jtd, mut js) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; 6 * n]);
+        c.jacobian_tip(&q, &mut jt).unwrap();
+        c.jacobian_tip_dot(&q, &qd, &mut jtd).unwrap();
+        c.jacobian(&q, &mut js).unwrap();
+        let v = udq::runtime::control::twist_of(&jt, &qd).to_array();
+        let a: Vec<f64> = (0..6)
+            .map(|k| (0..n).map(|i| jt[6 * i + k] * qdd[i] + jtd[6 * i + k] * qd[i]).sum())
+            .collect();
+        prop_assert!(common::max_abs_diff(&v[3..], &fd_v) < 1e-7, "{name} velocity");
+        prop_assert!(common::max_abs_diff(&a[3..], &fd_a) < 2e-5, "{name} acceleration");
+        for i in 0..n {
+            prop_assert_eq!(&jt[6 * i..6 * i + 3], &js[6 * i..6 * i + 3]);
+        }
+        let e = 1e-6;
+        let qp: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + e * b).collect();
+        let qm: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - e * b).collect();
+        let (mut jp, mut jm) = (vec![0.0; 6 * n], vec![0.0; 6 * n]);
+        c.jacobian_tip(&qp, &mut jp).unwrap();
+        c.jacobian_tip(&qm, &mut jm).unwrap();
+        let fd: Vec<f64> = jp.iter().zip(&jm).map(|(a, b)| (a - b) / (2.0 * e)).collect();
+        let d = common::max_abs_diff(&fd, &jtd);
+        prop_assert!(d < 1e-7, "{name}: {d:e}");
+    }
+
+    #[test]
     fn rnea_equals_mass_matrix_times_qdd_plus_h((r, fr, qd, qdd) in arb_state()) {
         let (name, m) = &models()[r];
         let (q, qd, qdd) = state(m, &fr, &qd, &qdd);

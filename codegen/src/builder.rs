@@ -3,7 +3,9 @@
 //! module per robot into `OUT_DIR` and tells cargo when to run again.
 
 use crate::manifest::RobotEntry;
-use crate::manifest::{check_snap, display_relative, is_identifier, Manifest, ManifestError};
+use crate::manifest::{
+    check_gravity, check_snap, display_relative, is_identifier, Manifest, ManifestError,
+};
 use crate::module::{generate_module_with, ModuleOptions, RobotSpec};
 use crate::OpCount;
 use std::fmt::Write as _;
@@ -81,6 +83,7 @@ pub struct Builder {
     base_dir: Option<PathBuf>,
     runtime_crate: String,
     snap_angles: Option<f64>,
+    gravity: Option<[f64; 3]>,
     registry: bool,
     rerun: bool,
 }
@@ -103,6 +106,7 @@ pub fn configure() -> Builder {
         base_dir: None,
         runtime_crate: "udq_runtime".into(),
         snap_angles: None,
+        gravity: None,
         registry: false,
         rerun: true,
     }
@@ -165,6 +169,15 @@ impl Builder {
         self
     }
 
+    /// The gravity acceleration in the base frame, m/s^2, for every robot that does not
+    /// set its own `gravity` in a manifest (default `[0, 0, -9.81]`: the base's z axis
+    /// up). A constant of the generated code: an arm on a wall (`[0, 9.81, 0]`, say), a
+    /// ceiling (`[0, 0, 9.81]`) or a tilted base. Every component must be finite.
+    pub fn gravity(mut self, gravity: [f64; 3]) -> Self {
+        self.gravity = Some(gravity);
+        self
+    }
+
     /// Also write `OUT_DIR/registry.rs`: a module per robot (`pub mod NAME { include!(..) }`),
     /// `pub static ROBOTS: &[RobotInfo]` and `pub fn with_robot(name, f)` (static dispatch
     /// on a robot chosen by name). Include it once, at a crate's top level.
@@ -195,6 +208,12 @@ impl Builder {
                 message,
             })?;
         }
+        if let Some(g) = self.gravity {
+            check_gravity(g).map_err(|message| BuildError::Robot {
+                robot: "(all)".into(),
+                message,
+            })?;
+        }
         let mut out: Vec<RobotEntry> = Vec::new();
         for r in &self.robots {
             let err = |message: String| BuildError::Robot {
@@ -213,6 +232,7 @@ impl Builder {
                 base: r.base.clone(),
                 tip: r.tip.clone(),
                 snap_angles: self.snap_angles,
+                gravity: self.gravity,
             });
         }
         for m in &self.manifests {
@@ -223,6 +243,7 @@ impl Builder {
             let manifest = Manifest::load(&path)?;
             for mut e in manifest.robots {
                 e.snap_angles = e.snap_angles.or(self.snap_angles);
+                e.gravity = e.gravity.or(self.gravity);
                 out.push(e);
             }
         }

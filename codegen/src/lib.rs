@@ -25,9 +25,8 @@
 //! with `udq-runtime` as a dependency and `udq-codegen` as a build dependency. The module
 //! then holds, for that one chain:
 //!
-//! - straight-line functions generic over `udq_runtime::Scalar`: `fk`, `jacobian`,
-//!   `jacobian_dot`, `jdot_qd`, `kinematics`, `rnea`, `mass_matrix`, `nonlinear`,
-//!   `gravity`, `aba`, `rnea_derivatives`, `aba_derivatives`, `mass_matrix_inverse` (no
+//! - straight-line functions generic over `udq_runtime::Scalar`, one per entry of
+//!   `udq_runtime::FUNCTIONS` (`fk`, `jacobian`, ..., `mass_matrix_inverse`) (no
 //!   loops, no allocation, no indexing that can fail, no panics; `aba_derivatives` ends
 //!   with one call to the runtime's dense `-M^-1 D` product, its
 //!   `udq_runtime::functions::Epilogue`);
@@ -39,7 +38,8 @@
 //!
 //! Options: [`Builder::out_dir`], [`Builder::runtime_crate`] (the path generated code names
 //! the runtime by), [`Builder::snap_angles`] (exact quarter turns for URDFs that write
-//! them short), [`Builder::registry`] (a `ROBOTS` table and `with_robot` for choosing a
+//! them short), [`Builder::gravity`] (a gravity other than `(0, 0, -9.81)` in the base
+//! frame, for a wall- or ceiling-mounted arm), [`Builder::registry`] (a `ROBOTS` table and `with_robot` for choosing a
 //! robot by name at run time). Errors are [`BuildError`]s that name the robot and the
 //! file. The output is reproducible: no absolute path is written into it, so the same URDF
 //! gives byte-identical modules wherever the crate is built.

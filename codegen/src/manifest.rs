@@ -7,6 +7,7 @@
 //! base = "base"
 //! tip  = "right_hand_link"
 //! snap_angles = 1e-9      # optional: rpy angles this close to a multiple of pi/2 are exact
+//! gravity = [0.0, 9.81, 0.0]  # optional: m/s^2 in the base frame (default [0, 0, -9.81])
 //! ```
 
 use serde::Deserialize;
@@ -32,6 +33,9 @@ pub struct RobotEntry {
     /// Rpy angles within this distance (rad) of a multiple of pi/2 are taken as exactly
     /// that multiple (off when `None`; see [`UrdfOptions::snap_angles`]).
     pub snap_angles: Option<f64>,
+    /// The gravity acceleration in the base frame, m/s^2 (`None`: `(0, 0, -9.81)`; see
+    /// [`UrdfOptions::gravity`]): a constant of the generated code.
+    pub gravity: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -43,6 +47,8 @@ struct RawEntry {
     tip: String,
     #[serde(default)]
     snap_angles: Option<f64>,
+    #[serde(default)]
+    gravity: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -112,6 +118,17 @@ pub(crate) fn check_snap(t: f64) -> Result<(), String> {
     }
 }
 
+/// A gravity must be finite.
+pub(crate) fn check_gravity(g: [f64; 3]) -> Result<(), String> {
+    if g.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(format!(
+            "gravity = {g:?}: every component must be finite (m/s^2)"
+        ))
+    }
+}
+
 pub(crate) fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some('a'..='z' | '_'))
@@ -154,6 +171,9 @@ impl Manifest {
             if let Some(t) = r.snap_angles {
                 check_snap(t).map_err(entry_err)?;
             }
+            if let Some(g) = r.gravity {
+                check_gravity(g).map_err(entry_err)?;
+            }
             robots.push(RobotEntry {
                 urdf: dir.join(&r.urdf),
                 urdf_display: display_relative(&r.urdf),
@@ -161,6 +181,7 @@ impl Manifest {
                 base: r.base,
                 tip: r.tip,
                 snap_angles: r.snap_angles,
+                gravity: r.gravity,
             });
         }
         Ok(Self {
@@ -185,7 +206,7 @@ impl Manifest {
 }
 
 impl RobotEntry {
-    /// Reads the entry's chain from its URDF, with its angle snapping.
+    /// Reads the entry's chain from its URDF, with its angle snapping and gravity.
     pub fn load_model(&self) -> Result<ChainModel, ModelError> {
         chain_from_urdf_file_with(
             &self.urdf,
@@ -193,6 +214,7 @@ impl RobotEntry {
             &self.tip,
             &UrdfOptions {
                 snap_angles: self.snap_angles,
+                gravity: self.gravity,
                 ..UrdfOptions::default()
             },
         )

@@ -508,6 +508,11 @@ pub fn generate_module_with(
             pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, #rt::OpCount); #n_fns]> = #counts_aw;
         }
     };
+    let gravity: Vec<TokenStream> = model
+        .gravity()
+        .iter()
+        .map(|&g| emit::f64_value_tokens(g))
+        .collect();
     let imp = trait_impl(n, rt);
     let kernels = lane_kernels(&traced, n, rt);
     let file = quote! {
@@ -529,6 +534,9 @@ pub fn generate_module_with(
         /// parameters), as data: `ChainModel::from_const(&MODEL)` is the generic path's
         /// model of the same chain.
         pub const MODEL: #rt::ConstChain = #model_const;
+        /// The gravity acceleration in the base frame, m/s^2, that the dynamics
+        /// functions were generated with (a constant of their code; `MODEL` holds it too).
+        pub const GRAVITY: [f64; 3] = [#(#gravity),*];
         /// The first joint from which every body outward has no mass or inertia (`None`:
         /// the mass matrix is regular); forward dynamics then returns
         /// `EvalError::Massless`.
@@ -564,6 +572,13 @@ pub fn generate_module_with(
                 total(c).join(", ")
             ));
         }
+    }
+    let g = model.gravity();
+    if g != udq_runtime::model::GRAVITY {
+        header.push_str(&format!(
+            "// gravity: [{}, {}, {}] m/s^2 in the base frame\n",
+            g[0], g[1], g[2]
+        ));
     }
     header.push_str(&format!("// joints ({n}):\n"));
     for j in &model.joints {

@@ -13,6 +13,11 @@ mod two_link {
 }
 
 #[allow(clippy::all, dead_code)]
+mod two_link_tilted {
+    include!("data/two_link_tilted.rs");
+}
+
+#[allow(clippy::all, dead_code)]
 mod massless_arm {
     include!("data/massless_arm.rs");
 }
@@ -36,16 +41,34 @@ fn the_small_arm_generates_the_expected_module() {
     compare_with_golden("two_link");
 }
 
+/// The small arm on a tilted base: gravity with every component nonzero.
+const TILTED: [f64; 3] = [2.5, -4.0, -8.5];
+
+#[test]
+fn the_small_arm_under_another_gravity_generates_the_expected_module() {
+    let g = udq_codegen::configure()
+        .base_dir(data())
+        .robot("two_link_tilted", "two_link.urdf", "base", "tool")
+        .gravity(TILTED)
+        .emit_rerun_if_changed(false)
+        .generate()
+        .unwrap();
+    check_golden("two_link_tilted", &g[0].code);
+}
+
 #[test]
 fn the_kinematics_only_arm_generates_the_expected_module() {
     compare_with_golden("massless_arm");
 }
 
 fn compare_with_golden(name: &str) {
-    let code = generate_robot(&data(), name);
+    check_golden(name, &generate_robot(&data(), name));
+}
+
+fn check_golden(name: &str, code: &str) {
     let golden = data().join(format!("{name}.rs"));
     if std::env::var_os("UDQ_BLESS").is_some() {
-        std::fs::write(&golden, &code).unwrap();
+        std::fs::write(&golden, code).unwrap();
     }
     let expected = std::fs::read_to_string(&golden).unwrap();
     if code != expected {
@@ -88,6 +111,57 @@ fn the_expected_module_agrees_with_the_generic_path() {
         for (u, v) in x.to_array().iter().zip(y.to_array()) {
             assert!((u - v).abs() <= 1e-14);
         }
+    }
+}
+
+/// Generated under a gravity of the builder's, every function equals the generic path on
+/// the same chain under that gravity (the dynamics differ from the default gravity's).
+#[test]
+fn generated_code_under_another_gravity_agrees_with_the_generic_path() {
+    use udq_runtime::FUNCTIONS;
+    let model =
+        udq_runtime::model::chain_from_urdf_file(data().join("two_link.urdf"), "base", "tool")
+            .unwrap();
+    let tilted = model.clone().with_gravity(TILTED).unwrap();
+    assert_eq!(two_link_tilted::GRAVITY, TILTED);
+    assert_eq!(two_link::GRAVITY, udq_runtime::model::GRAVITY);
+    assert!(udq_runtime::ChainModel::from_const(&two_link_tilted::MODEL) == tilted);
+    let mut generic = GenericChain::new(tilted);
+    let mut upright = GenericChain::new(model);
+    let mut gen = two_link_tilted::Robot;
+    let state = [[0.3, 0.1], [0.5, -0.2], [1.0, 0.4]];
+    for f in &FUNCTIONS {
+        let inputs: Vec<&[f64]> = (0..f.inputs.len()).map(|k| &state[k][..]).collect();
+        let mut a = f.output_buffers(2);
+        let mut b = f.output_buffers(2);
+        let mut c = f.output_buffers(2);
+        {
+            let mut ra: Vec<&mut [f64]> = a.iter_mut().map(|v| &mut v[..]).collect();
+            gen.eval(f.id, &inputs, &mut ra).unwrap();
+            let mut rb: Vec<&mut [f64]> = b.iter_mut().map(|v| &mut v[..]).collect();
+            generic.eval(f.id, &inputs, &mut rb).unwrap();
+            let mut rc: Vec<&mut [f64]> = c.iter_mut().map(|v| &mut v[..]).collect();
+            upright.eval(f.id, &inputs, &mut rc).unwrap();
+        }
+        for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+            assert!(
+                (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
+                "{}: {x} vs {y}",
+                f.name
+            );
+        }
+        // the dynamics see the gravity; the kinematics do not
+        let moved = b
+            .iter()
+            .flatten()
+            .zip(c.iter().flatten())
+            .any(|(x, y)| (x - y).abs() > 1e-3);
+        let dynamics = !f.name.starts_with("jacobian")
+            && !matches!(
+                f.name,
+                "fk" | "jdot_qd" | "kinematics" | "mass_matrix" | "mass_matrix_inverse"
+            );
+        assert_eq!(moved, dynamics, "{}", f.name);
     }
 }
 
@@ -190,6 +264,16 @@ fn builder_errors_name_the_robot_and_the_problem() {
         .generate()
         .unwrap_err();
     assert!(e.to_string().contains("snap_angles"), "{e}");
+    let e = udq_codegen::configure()
+        .robot("two_link", "two_link.urdf", "base", "tool")
+        .base_dir(data())
+        .gravity([0.0, f64::INFINITY, -9.81])
+        .generate()
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("gravity") && e.to_string().contains("finite"),
+        "{e}"
+    );
 }
 
 /// A kinematics-only URDF (no `<inertial>` anywhere): the generator emits its kinematics,

@@ -77,10 +77,12 @@ pub struct Arm {
     joint_kinds: Vec<JointKind>,
     /// As the URDF gives them.
     limits: Vec<JointLimits>,
+    /// Gravity in the base frame, m/s^2.
+    gravity: [f64; 3],
 }
 
 impl Arm {
-    fn new(mut held: Box<dyn Held>) -> Arm {
+    fn new(mut held: Box<dyn Held>, gravity: [f64; 3]) -> Arm {
         let kd = held.kd();
         let dof = kd.dof();
         let joint_names = (0..dof).map(|i| kd.joint_name(i).to_string()).collect();
@@ -94,6 +96,7 @@ impl Arm {
             joint_names,
             joint_kinds,
             limits,
+            gravity,
         }
     }
 }
@@ -109,8 +112,10 @@ fn unknown_robot(py: Python<'_>, e: udq_generated::UnknownRobot) -> PyErr {
 /// The generated robot `name` of this build.
 #[pyfunction]
 pub fn generated_robot(py: Python<'_>, name: &str) -> PyResult<Arm> {
+    let info = udq_generated::info(name).map_err(|e| unknown_robot(py, e))?;
+    let gravity = (info.model)().gravity();
     udq_generated::with_robot(name, Make)
-        .map(Arm::new)
+        .map(|held| Arm::new(held, gravity))
         .map_err(|e| unknown_robot(py, e))
 }
 
@@ -118,14 +123,31 @@ pub fn generated_robot(py: Python<'_>, name: &str) -> PyResult<Arm> {
 #[pyfunction]
 pub fn registry_chain(py: Python<'_>, name: &str) -> PyResult<Arm> {
     let info = udq_generated::info(name).map_err(|e| unknown_robot(py, e))?;
-    Ok(Arm::new(Box::new(Typed(GenericChain::new((info.model)())))))
+    let model = (info.model)();
+    let gravity = model.gravity();
+    Ok(Arm::new(Box::new(Typed(GenericChain::new(model))), gravity))
 }
 
-/// The generic path on the chain from link `base` to link `tip` of a URDF document.
+/// The generic path on the chain from link `base` to link `tip` of a URDF document, under
+/// `gravity` (base frame, m/s^2; default (0, 0, -9.81)).
 #[pyfunction]
-pub fn chain_from_urdf_string(py: Python<'_>, text: &str, base: &str, tip: &str) -> PyResult<Arm> {
-    match udq_runtime::model::chain_from_urdf_str(text, base, tip) {
-        Ok(model) => Ok(Arm::new(Box::new(Typed(GenericChain::new(model))))),
+#[pyo3(signature = (text, base, tip, gravity=None))]
+pub fn chain_from_urdf_string(
+    py: Python<'_>,
+    text: &str,
+    base: &str,
+    tip: &str,
+    gravity: Option<[f64; 3]>,
+) -> PyResult<Arm> {
+    let opts = udq_runtime::model::UrdfOptions {
+        gravity,
+        ..Default::default()
+    };
+    match udq_runtime::model::chain_from_urdf_str_with(text, base, tip, &opts) {
+        Ok(model) => {
+            let gravity = model.gravity();
+            Ok(Arm::new(Box::new(Typed(GenericChain::new(model))), gravity))
+        }
         Err(e) => {
             // the variant's name (`UnknownLink`, `Parse`, ...) as the exception's `kind`
             let debug = format!("{e:?}");
@@ -146,6 +168,12 @@ impl Arm {
     #[getter]
     fn dof(&self) -> usize {
         self.dof
+    }
+    /// Gravity in the base frame, m/s^2, `(gx, gy, gz)`.
+    #[getter]
+    fn gravity_vector(&self) -> (f64, f64, f64) {
+        let [x, y, z] = self.gravity;
+        (x, y, z)
     }
     /// `"generated"` or `"generic"`.
     #[getter]

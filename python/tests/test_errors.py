@@ -118,6 +118,12 @@ def test_bad_urdf_is_a_model_error_with_the_reader_error():
     assert e.value.kind == "Io"
     with pytest.raises(TypeError):
         udq.Chain()
+    # a gravity that is not three finite numbers
+    with pytest.raises(ValueError, match="three numbers"):
+        udq.Chain.from_urdf_string(text, "base_link", "tool0", gravity=[0, 9.81])
+    with pytest.raises(udq.ModelError, match="non-finite number in gravity") as e:
+        udq.Chain.from_urdf_string(text, "base_link", "tool0", gravity=[0, float("nan"), -9.81])
+    assert e.value.kind == "NonFinite"
 
 
 def test_unknown_robot_lists_the_known_ones():

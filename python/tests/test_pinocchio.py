@@ -75,3 +75,41 @@ def test_against_pinocchio(path):
             jw = pin.getFrameJacobian(model, data, tip, pin.ReferenceFrame.WORLD)
             jb = obase.inverse().action @ jw
             np.testing.assert_allclose(arm.jacobian(q), jb[SWAP], atol=1e-10)
+            # the tip Jacobian, world-aligned at the tip, and its time variation
+            pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+            pin.updateFramePlacements(model, data)
+            rb = np.kron(np.eye(2), obase.rotation.T)
+            jl = rb @ pin.getFrameJacobian(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+            jld = rb @ pin.getFrameJacobianTimeVariation(model, data, tip, pin.LOCAL_WORLD_ALIGNED)
+            np.testing.assert_allclose(arm.jacobian_tip(q), jl[SWAP], atol=1e-10)
+            np.testing.assert_allclose(arm.jacobian_tip_dot(q, qd), jld[SWAP], atol=1e-9)
+
+
+@pytest.mark.parametrize("path", REFERENCE_FILES, ids=lambda p: p.stem)
+def test_gravity_setting_against_pinocchio(path):
+    # a wall-mounted arm: gravity along the base's +y, set on both sides
+    ref = reference(path)
+    model, base, _ = pinocchio_chain(ref)
+    g = np.array([0.0, 9.81, 0.0])
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    model.gravity.linear = data.oMf[base].rotation @ g
+    data = model.createData()
+    arm = udq.Chain.from_urdf(ROBOTS / ref["urdf"], ref["base"], ref["tip"], gravity=g)
+    assert arm.gravity_vector == (0.0, 9.81, 0.0)
+    upright = udq.Chain.from_urdf(ROBOTS / ref["urdf"], ref["base"], ref["tip"])
+    assert upright.gravity_vector == (0.0, 0.0, -9.81)
+    s = random_states(arm, 20, seed=5)
+    for k in range(20):
+        q, qd, qdd, tau = (s[key][k] for key in ("q", "qd", "qdd", "tau"))
+        np.testing.assert_allclose(arm.rnea(q, qd, qdd), pin.rnea(model, data, q, qd, qdd), atol=1e-9)
+        np.testing.assert_allclose(arm.gravity(q), pin.computeGeneralizedGravity(model, data, q), atol=1e-9)
+        np.testing.assert_allclose(arm.aba(q, qd, tau), pin.aba(model, data, q, qd, tau), atol=1e-8)
+        assert np.abs(upright.gravity(q) - arm.gravity(q)).max() > 1e-2
+    # the setting survives a pickle round trip
+    import pickle
+
+    again = pickle.loads(pickle.dumps(arm))
+    assert again.gravity_vector == arm.gravity_vector
+    q = s["q"][0]
+    np.testing.assert_array_equal(again.gravity(q), arm.gravity(q))

@@ -87,6 +87,12 @@ class Arm:
         return self._arm.path
 
     @property
+    def gravity_vector(self) -> tuple:
+        """Gravity in the base frame, m/s^2, ``(gx, gy, gz)``: what ``rnea``, ``gravity``,
+        ``aba`` and the rest of the dynamics use (``gravity(q)`` is the gravity torque)."""
+        return self._arm.gravity_vector
+
+    @property
     def joint_names(self) -> list:
         """The movable joints' URDF names, base to tip."""
         return self._arm.joint_names
@@ -135,7 +141,7 @@ class Robot(Arm):
 class Chain(Arm):
     """The serial chain from link ``base`` to link ``tip`` of a URDF, on the generic path."""
 
-    __slots__ = ("_urdf", "base", "tip")
+    __slots__ = ("_urdf", "base", "tip", "_gravity")
 
     def __init__(self, *args, **kwargs):
         raise TypeError(
@@ -143,19 +149,27 @@ class Chain(Arm):
         )
 
     @classmethod
-    def from_urdf_string(cls, text: str, base: str, tip: str) -> "Chain":
-        """The chain from ``base`` to ``tip`` of the URDF document ``text``.
+    def from_urdf_string(cls, text: str, base: str, tip: str, gravity=None) -> "Chain":
+        """The chain from ``base`` to ``tip`` of the URDF document ``text``, under
+        ``gravity`` (three numbers, m/s^2 in the base frame; default ``(0, 0, -9.81)``, a
+        wall- or ceiling-mounted arm sets its own).
 
         Raises ``udq.ModelError`` (with ``kind``, the reader's error) for a malformed URDF,
-        a link that is not in it, a tip not below the base, ..."""
-        arm = _udq.chain_from_urdf_string(text, base, tip)
+        a link that is not in it, a tip not below the base, a non-finite gravity, ..."""
+        if gravity is not None:
+            gravity = [float(g) for g in gravity]
+            if len(gravity) != 3:
+                raise ValueError(f"gravity takes three numbers (gx, gy, gz), got {len(gravity)}")
+        arm = _udq.chain_from_urdf_string(text, base, tip, gravity)
         chain = object.__new__(cls)
         chain._arm, chain._urdf, chain.base, chain.tip = arm, text, base, tip
+        chain._gravity = gravity
         return chain
 
     @classmethod
-    def from_urdf(cls, path, base: str, tip: str) -> "Chain":
-        """The chain from ``base`` to ``tip`` of the URDF file ``path``."""
+    def from_urdf(cls, path, base: str, tip: str, gravity=None) -> "Chain":
+        """The chain from ``base`` to ``tip`` of the URDF file ``path`` (``gravity`` as in
+        ``from_urdf_string``)."""
         try:
             text = _Path(path).read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as e:
@@ -163,7 +177,7 @@ class Chain(Arm):
             err.kind = "Io"
             raise err from e
         try:
-            return cls.from_urdf_string(text, base, tip)
+            return cls.from_urdf_string(text, base, tip, gravity)
         except ModelError as e:
             err = ModelError(f"{path}: {e}")
             err.kind = e.kind
@@ -178,4 +192,4 @@ class Chain(Arm):
         return f"{self.base!r} -> {self.tip!r}"
 
     def __reduce__(self):
-        return (Chain.from_urdf_string, (self._urdf, self.base, self.tip))
+        return (Chain.from_urdf_string, (self._urdf, self.base, self.tip, self._gravity))

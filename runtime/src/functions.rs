@@ -89,6 +89,8 @@ pub enum FunctionId {
     Fk,
     Jacobian,
     JacobianDot,
+    JacobianTip,
+    JacobianTipDot,
     JdotQd,
     Kinematics,
     Rnea,
@@ -194,7 +196,7 @@ const fn out(name: &'static str, shape: Shape, case_key: Option<&'static str>) -
 use Input::{Qd, Qdd, Tau, Q};
 
 /// Every function, in [`FunctionId`] order.
-pub const FUNCTIONS: [Function; 13] = [
+pub const FUNCTIONS: [Function; 15] = [
     Function {
         id: FunctionId::Fk,
         name: "fk",
@@ -223,6 +225,24 @@ pub const FUNCTIONS: [Function; 13] = [
         epilogue: None,
     },
     Function {
+        id: FunctionId::JacobianTip,
+        name: "jacobian_tip",
+        doc: "The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).",
+        inputs: &[Q],
+        outputs: &[out("jacobian_tip", Shape::Jacobian, Some("jacobian_tip"))],
+        singular: None,
+        epilogue: None,
+    },
+    Function {
+        id: FunctionId::JacobianTipDot,
+        name: "jacobian_tip_dot",
+        doc: "The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.",
+        inputs: &[Q, Qd],
+        outputs: &[out("jacobian_tip_dot", Shape::Jacobian, Some("jacobian_tip_dot"))],
+        singular: None,
+        epilogue: None,
+    },
+    Function {
         id: FunctionId::JdotQd,
         name: "jdot_qd",
         doc: "`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.",
@@ -247,7 +267,7 @@ pub const FUNCTIONS: [Function; 13] = [
     Function {
         id: FunctionId::Rnea,
         name: "rnea",
-        doc: "Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).",
+        doc: "Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).",
         inputs: &[Q, Qd, Qdd],
         outputs: &[out("tau", Shape::Joints, Some("tau"))],
         singular: None,
@@ -451,6 +471,17 @@ mod evaluate {
             FunctionId::JacobianDot => {
                 kinematics::screw_jacobian(p, i[0], &mut ws.jac);
                 kinematics::jacobian_derivative(&ws.jac, i[1], &mut ws.jdot);
+                write_twists(&ws.jdot, o[0]);
+            }
+            FunctionId::JacobianTip => {
+                let x = kinematics::screw_jacobian(p, i[0], &mut ws.jac);
+                kinematics::tip_jacobian(&mut ws.jac, x.translation());
+                write_twists(&ws.jac, o[0]);
+            }
+            FunctionId::JacobianTipDot => {
+                let x = kinematics::screw_jacobian(p, i[0], &mut ws.jac);
+                kinematics::jacobian_derivative(&ws.jac, i[1], &mut ws.jdot);
+                kinematics::tip_jacobian_derivative(&ws.jac, &mut ws.jdot, i[1], x.translation());
                 write_twists(&ws.jdot, o[0]);
             }
             FunctionId::JdotQd => {

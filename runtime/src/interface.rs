@@ -193,7 +193,8 @@ impl OpCount {
 /// base frame; twists are `(w; v0)`, `v0` the velocity of the body point at the base
 /// origin; a 6 x n Jacobian is a column-major slice of `6 n` numbers, `jac[6 i + k]` row k
 /// of column i (rows `wx wy wz v0x v0y v0z`), the layout of `nalgebra::DMatrix`; an n x n
-/// matrix is `m[i n + j]`; gravity is `(0, 0, -9.81)` in the base frame.
+/// matrix is `m[i n + j]`; gravity is the model's, by default `(0, 0, -9.81)` in the base
+/// frame (a generated robot's is a constant of its code: the builder's `.gravity(..)`).
 ///
 /// Every method checks the number and lengths of its arguments and that inputs are
 /// finite, and returns an [`EvalError`] instead of a wrong number. Methods take
@@ -266,6 +267,23 @@ pub trait Kinodynamics {
     #[inline]
     fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], jdot: &mut [f64]) -> Result<(), EvalError> {
         self.eval(FunctionId::JacobianDot, &[q, qd], &mut [jdot])
+    }
+    /// The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`)
+    /// into `jac` (6 n, the layout of [`Self::jacobian`]): linear rows the velocity of
+    /// the tip origin rather than of the body point at the base origin.
+    #[inline]
+    fn jacobian_tip(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        self.eval(FunctionId::JacobianTip, &[q], &mut [jac])
+    }
+    /// Its time derivative along `qd` into `jdot` (6 n).
+    #[inline]
+    fn jacobian_tip_dot(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        jdot: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.eval(FunctionId::JacobianTipDot, &[q, qd], &mut [jdot])
     }
     /// `J_dot(q, qd) qd`.
     #[inline]
@@ -417,6 +435,17 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     }
     fn jacobian_dot(&mut self, q: &[f64], qd: &[f64], jdot: &mut [f64]) -> Result<(), EvalError> {
         (**self).jacobian_dot(q, qd, jdot)
+    }
+    fn jacobian_tip(&mut self, q: &[f64], jac: &mut [f64]) -> Result<(), EvalError> {
+        (**self).jacobian_tip(q, jac)
+    }
+    fn jacobian_tip_dot(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        jdot: &mut [f64],
+    ) -> Result<(), EvalError> {
+        (**self).jacobian_tip_dot(q, qd, jdot)
     }
     fn jdot_qd(&mut self, q: &[f64], qd: &[f64]) -> Result<[f64; 6], EvalError> {
         (**self).jdot_qd(q, qd)

@@ -12,6 +12,8 @@
 //   fk                          8      20     0     1       2     0
 //   jacobian                    5      10     0     3       1     0
 //   jacobian_dot                2       9     0     3       1     0
+//   jacobian_tip               38      54     0     2       2     0
+//   jacobian_tip_dot           48      73     0     2       2     0
 //   jdot_qd                     2      13     0     3       1     0
 //   kinematics                 22      46     0     8       2     0
 //   rnea                        0       0     0     0       0     0
@@ -169,6 +171,9 @@ pub const MODEL: udq_runtime::ConstChain = udq_runtime::ConstChain {
     urdf_path: &[("shoulder", "revolute"), ("elbow", "revolute"), ("wrist", "fixed")],
     links_fixed_to_base: &["base"],
 };
+/// The gravity acceleration in the base frame, m/s^2, that the dynamics
+/// functions were generated with (a constant of their code; `MODEL` holds it too).
+pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// The first joint from which every body outward has no mass or inertia (`None`:
 /// the mass matrix is regular); forward dynamics then returns
 /// `EvalError::Massless`.
@@ -198,6 +203,24 @@ pub const JACOBIAN_DOT_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     divs: 0usize,
     negs: 3usize,
     sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`jacobian_tip`].
+pub const JACOBIAN_TIP_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 38usize,
+    muls: 54usize,
+    divs: 0usize,
+    negs: 2usize,
+    sincos: 2usize,
+    sqrts: 0usize,
+};
+///Operation count of [`jacobian_tip_dot`].
+pub const JACOBIAN_TIP_DOT_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 48usize,
+    muls: 73usize,
+    divs: 0usize,
+    negs: 2usize,
+    sincos: 2usize,
     sqrts: 0usize,
 };
 ///Operation count of [`jdot_qd`].
@@ -291,10 +314,12 @@ pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     sqrts: 0usize,
 };
 /// Operation count of every generated function.
-pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 13] = [
+pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 15] = [
     ("fk", FK_OPS),
     ("jacobian", JACOBIAN_OPS),
     ("jacobian_dot", JACOBIAN_DOT_OPS),
+    ("jacobian_tip", JACOBIAN_TIP_OPS),
+    ("jacobian_tip_dot", JACOBIAN_TIP_DOT_OPS),
     ("jdot_qd", JDOT_QD_OPS),
     ("kinematics", KINEMATICS_OPS),
     ("rnea", RNEA_OPS),
@@ -312,7 +337,7 @@ pub const SNAP_ANGLES: Option<f64> = None;
 /// With snapping: the chain as the URDF writes it, unsnapped.
 pub const MODEL_AS_WRITTEN: Option<udq_runtime::ConstChain> = None;
 /// With snapping: what each function would cost on the unsnapped chain.
-pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 13]> = None;
+pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 15]> = None;
 ///Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18).
 ///
 ///Operations: 8 adds, 20 muls, 0 divs, 1 negs, 2 sin_cos, 0 sqrt.
@@ -445,6 +470,246 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
         t12,
         t15,
         S::from_f64(0.0),
+    ];
+}
+///The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).
+///
+///Operations: 38 adds, 54 muls, 0 divs, 2 negs, 2 sin_cos, 0 sqrt.
+#[inline]
+pub fn jacobian_tip<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S; 12]) {
+    jacobian_tip_traced::<S>(q, jacobian_tip);
+}
+///The traced part of [`jacobian_tip`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S; 12]) {
+    let [q0, q1] = *q;
+    let t1 = q0 * S::from_f64(0.5);
+    let t2 = q1 * S::from_f64(0.5);
+    let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
+    let (
+        t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
+        t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43,
+        t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
+        t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75,
+    );
+    t7 = t4 * t6;
+    t8 = S::from_f64(0.4) * t3;
+    t9 = S::mul_add(S::from_f64(0.4), t3, t8);
+    t10 = t3 * t5;
+    t11 = t4 * t5;
+    t12 = S::from_f64(0.3) * t11;
+    t13 = S::mul_add(S::from_f64(0.3), t11, t12);
+    t14 = t3 * t6;
+    t15 = S::from_f64(0.3) * t14;
+    t16 = S::mul_add(S::from_f64(0.3), t14, t15);
+    t17 = t7 * t16;
+    t18 = S::mul_add(-t10, t13, t17);
+    t19 = S::mul_add(t4, t9, t18);
+    t20 = S::from_f64(0.5) * t19;
+    t21 = S::mul_add(-t3, t9, S::from_f64(0.4));
+    t22 = t11 * t13;
+    t23 = S::mul_add(t14, t16, t22);
+    t24 = S::from_f64(0.3) - t23;
+    t25 = t21 + t24;
+    t26 = S::from_f64(0.5) * t25;
+    t27 = t7 * t13;
+    t28 = S::mul_add(t10, t16, t27);
+    t29 = S::from_f64(0.3) - t28;
+    t30 = S::from_f64(0.5) * t29;
+    t31 = t10 * t30;
+    t32 = S::mul_add(t14, t26, t31);
+    t33 = S::mul_add(t7, t20, -t32);
+    t34 = t11 * t20;
+    t35 = S::mul_add(-t10, t26, t34);
+    t36 = S::mul_add(t14, t30, t35);
+    t37 = t11 * t36;
+    t38 = S::mul_add(t7, t33, t37);
+    t39 = t14 * t20;
+    t40 = S::mul_add(-t11, t30, t39);
+    t41 = S::mul_add(t7, t26, t40);
+    t42 = t11 * t26;
+    t43 = S::mul_add(t10, t20, t42);
+    t44 = S::mul_add(t7, t30, t43);
+    t45 = t10 * t44;
+    t46 = S::mul_add(t14, t41, t45);
+    t47 = t38 + t46;
+    t48 = t47 + t47;
+    t49 = -t48;
+    t50 = t7 * t41;
+    t51 = S::mul_add(-t10, t36, t50);
+    t52 = t11 * t44;
+    t53 = S::mul_add(-t14, t33, t52);
+    t54 = t51 + t53;
+    t55 = t54 + t54;
+    t56 = t3 + t3;
+    t57 = t4 * t56;
+    t58 = -t57;
+    t59 = S::mul_add(-t3, t56, S::from_f64(1.0));
+    t60 = t14 * t36;
+    t61 = S::mul_add(t7, t44, t60);
+    t62 = t11 * t41;
+    t63 = S::mul_add(t10, t33, t62);
+    t64 = t61 - t63;
+    t65 = t64 + t64;
+    t66 = t59 * t65;
+    t67 = S::mul_add(-S::from_f64(0.3), t59, t66);
+    t68 = t57 * t65;
+    t69 = S::mul_add(-S::from_f64(0.3), t57, t68);
+    t70 = t4 * t9;
+    t71 = t21 * t59;
+    t72 = S::mul_add(t70, t57, t71);
+    t73 = t57 * t48;
+    t74 = S::mul_add(t59, t55, t73);
+    t75 = t72 - t74;
+    *jacobian_tip = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(1.0),
+        t49,
+        t55,
+        S::from_f64(0.0),
+        t58,
+        t59,
+        S::from_f64(0.0),
+        t67,
+        t69,
+        t75,
+    ];
+}
+///The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.
+///
+///Operations: 48 adds, 73 muls, 0 divs, 2 negs, 2 sin_cos, 0 sqrt.
+#[inline]
+pub fn jacobian_tip_dot<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jacobian_tip_dot: &mut [S; 12],
+) {
+    jacobian_tip_dot_traced::<S>(q, qd, jacobian_tip_dot);
+}
+///The traced part of [`jacobian_tip_dot`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jacobian_tip_dot: &mut [S; 12],
+) {
+    let [q0, q1] = *q;
+    let [qd0, qd1] = *qd;
+    let t1 = q0 * S::from_f64(0.5);
+    let t2 = q1 * S::from_f64(0.5);
+    let ([t3, t5], [t4, t6]) = S::sin_cos_array([t1, t2]);
+    let (
+        t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
+        t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43,
+        t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
+        t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79,
+        t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95,
+    );
+    t7 = t3 + t3;
+    t8 = t4 * t7;
+    t9 = S::from_f64(0.3) * t8;
+    t10 = qd1 * t8;
+    t11 = t4 * t6;
+    t12 = t3 * t5;
+    t13 = t3 * t6;
+    t14 = S::from_f64(0.3) * t13;
+    t15 = S::mul_add(S::from_f64(0.3), t13, t14);
+    t16 = t4 * t5;
+    t17 = S::from_f64(0.3) * t16;
+    t18 = S::mul_add(S::from_f64(0.3), t16, t17);
+    t19 = t11 * t18;
+    t20 = S::mul_add(t12, t15, t19);
+    t21 = S::from_f64(0.3) - t20;
+    t22 = S::from_f64(0.5) * t21;
+    t23 = S::from_f64(0.4) * t3;
+    t24 = S::mul_add(S::from_f64(0.4), t3, t23);
+    t25 = t11 * t15;
+    t26 = S::mul_add(-t12, t18, t25);
+    t27 = S::mul_add(t4, t24, t26);
+    t28 = S::from_f64(0.5) * t27;
+    t29 = S::mul_add(-t3, t24, S::from_f64(0.4));
+    t30 = t16 * t18;
+    t31 = S::mul_add(t13, t15, t30);
+    t32 = S::from_f64(0.3) - t31;
+    t33 = t29 + t32;
+    t34 = S::from_f64(0.5) * t33;
+    t35 = t16 * t34;
+    t36 = S::mul_add(t12, t28, t35);
+    t37 = S::mul_add(t11, t22, t36);
+    t38 = t16 * t28;
+    t39 = S::mul_add(-t12, t34, t38);
+    t40 = S::mul_add(t13, t22, t39);
+    t41 = t13 * t40;
+    t42 = S::mul_add(t11, t37, t41);
+    t43 = t12 * t22;
+    t44 = S::mul_add(t13, t34, t43);
+    t45 = S::mul_add(t11, t28, -t44);
+    t46 = t13 * t28;
+    t47 = S::mul_add(-t16, t22, t46);
+    t48 = S::mul_add(t11, t34, t47);
+    t49 = t16 * t48;
+    t50 = S::mul_add(t12, t45, t49);
+    t51 = t42 - t50;
+    t52 = t51 + t51;
+    t53 = t11 * t48;
+    t54 = S::mul_add(-t12, t40, t53);
+    t55 = t16 * t37;
+    t56 = S::mul_add(-t13, t45, t55);
+    t57 = t54 + t56;
+    t58 = t57 + t57;
+    t59 = qd0 * t58;
+    t60 = S::mul_add(t10, t52, t59);
+    t61 = S::mul_add(qd1, t9, -t60);
+    t62 = S::mul_add(-t3, t7, S::from_f64(1.0));
+    t63 = S::from_f64(0.3) * t62;
+    t64 = t16 * t40;
+    t65 = S::mul_add(t11, t45, t64);
+    t66 = t12 * t37;
+    t67 = S::mul_add(t13, t48, t66);
+    t68 = t65 + t67;
+    t69 = t68 + t68;
+    t70 = qd1 * t62;
+    t71 = t70 * t52;
+    t72 = S::mul_add(-qd0, t69, t71);
+    t73 = S::mul_add(-qd1, t63, t72);
+    t74 = qd0 * t62;
+    t75 = -t74;
+    t76 = qd0 * t8;
+    t77 = -t76;
+    t78 = t4 * t24;
+    t79 = t29 * t62;
+    t80 = S::mul_add(t78, t8, t79);
+    t81 = t10 * t69;
+    t82 = S::mul_add(t70, t58, t81);
+    t83 = S::mul_add(qd1, t80, -t82);
+    t84 = qd0 * t9;
+    t85 = S::mul_add(-t76, t52, t84);
+    t86 = S::mul_add(t62, t83, t85);
+    t87 = t74 * t52;
+    t88 = S::mul_add(-qd0, t63, t87);
+    t89 = S::mul_add(t8, t83, t88);
+    t90 = t76 * t58;
+    t91 = S::mul_add(-t74, t69, t90);
+    t92 = S::mul_add(-qd1, t9, t60);
+    t93 = t8 * t92;
+    t94 = S::mul_add(t62, t73, t93);
+    t95 = t91 - t94;
+    *jacobian_tip_dot = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t61,
+        t73,
+        S::from_f64(0.0),
+        t75,
+        t77,
+        S::from_f64(0.0),
+        t86,
+        t89,
+        t95,
     ];
 }
 ///`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.
@@ -598,7 +863,7 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     ];
     *jdot_qd = [t58, t61, S::from_f64(0.0), t63, t66, S::from_f64(0.0)];
 }
-///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).
+///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).
 ///
 ///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
@@ -924,6 +1189,23 @@ impl udq_runtime::Kinodynamics for Robot {
                 let o0 = udq_runtime::output_array::<12>("jacobian_dot", o0)?;
                 jacobian_dot(q, qd, o0);
             }
+            udq_runtime::FunctionId::JacobianTip => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian_tip", o0)?;
+                jacobian_tip(q, o0);
+            }
+            udq_runtime::FunctionId::JacobianTipDot => {
+                let (&[q, qd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian_tip_dot", o0)?;
+                jacobian_tip_dot(q, qd, o0);
+            }
             udq_runtime::FunctionId::JdotQd => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
                     return Err(f.spec().arity_error(arity.0, arity.1));
@@ -1099,6 +1381,27 @@ mod lanes_avx2 {
         jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
         V::scatter(jacobian_dot_lanes, jacobian_dot);
     }
+    ///[`jacobian_tip`](super::jacobian_tip) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian_tip(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian_tip]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_tip_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_traced::<V>(q, jacobian_tip_lanes);
+        V::scatter(jacobian_tip_lanes, jacobian_tip);
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian_tip_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_tip_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_tip_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_dot_traced::<V>(q, qd, jacobian_tip_dot_lanes);
+        V::scatter(jacobian_tip_dot_lanes, jacobian_tip_dot);
+    }
     ///[`jdot_qd`](super::jdot_qd) on 4 states.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
@@ -1242,6 +1545,8 @@ mod lanes_avx2 {
             udq_runtime::FunctionId::Fk => fk(inputs, outputs),
             udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
             udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTip => jacobian_tip(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTipDot => jacobian_tip_dot(inputs, outputs),
             udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
             udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
             udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),
@@ -1293,6 +1598,27 @@ mod lanes_avx512 {
         let jacobian_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
         jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
         V::scatter(jacobian_dot_lanes, jacobian_dot);
+    }
+    ///[`jacobian_tip`](super::jacobian_tip) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian_tip(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian_tip]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_tip_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_traced::<V>(q, jacobian_tip_lanes);
+        V::scatter(jacobian_tip_lanes, jacobian_tip);
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian_tip_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_tip_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_tip_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_dot_traced::<V>(q, qd, jacobian_tip_dot_lanes);
+        V::scatter(jacobian_tip_dot_lanes, jacobian_tip_dot);
     }
     ///[`jdot_qd`](super::jdot_qd) on 8 states.
     #[inline(never)]
@@ -1437,6 +1763,8 @@ mod lanes_avx512 {
             udq_runtime::FunctionId::Fk => fk(inputs, outputs),
             udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
             udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTip => jacobian_tip(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTipDot => jacobian_tip_dot(inputs, outputs),
             udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
             udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
             udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),

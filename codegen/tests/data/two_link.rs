@@ -12,6 +12,8 @@
 //   fk                         36      40     0     0       1     0
 //   jacobian                   11      19     0     0       1     0
 //   jacobian_dot               12      25     0     1       1     0
+//   jacobian_tip               64      82     0     1       1     0
+//   jacobian_tip_dot           69      97     0     2       1     0
 //   jdot_qd                    12      28     0     1       1     0
 //   kinematics                 49      75     0     2       1     0
 //   rnea                       14      24     0     0       1     0
@@ -190,6 +192,9 @@ pub const MODEL: udq_runtime::ConstChain = udq_runtime::ConstChain {
     ],
     links_fixed_to_base: &["base"],
 };
+/// The gravity acceleration in the base frame, m/s^2, that the dynamics
+/// functions were generated with (a constant of their code; `MODEL` holds it too).
+pub const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// The first joint from which every body outward has no mass or inertia (`None`:
 /// the mass matrix is regular); forward dynamics then returns
 /// `EvalError::Massless`.
@@ -218,6 +223,24 @@ pub const JACOBIAN_DOT_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     muls: 25usize,
     divs: 0usize,
     negs: 1usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`jacobian_tip`].
+pub const JACOBIAN_TIP_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 64usize,
+    muls: 82usize,
+    divs: 0usize,
+    negs: 1usize,
+    sincos: 1usize,
+    sqrts: 0usize,
+};
+///Operation count of [`jacobian_tip_dot`].
+pub const JACOBIAN_TIP_DOT_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
+    adds: 69usize,
+    muls: 97usize,
+    divs: 0usize,
+    negs: 2usize,
     sincos: 1usize,
     sqrts: 0usize,
 };
@@ -312,10 +335,12 @@ pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
     sqrts: 0usize,
 };
 /// Operation count of every generated function.
-pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 13] = [
+pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 15] = [
     ("fk", FK_OPS),
     ("jacobian", JACOBIAN_OPS),
     ("jacobian_dot", JACOBIAN_DOT_OPS),
+    ("jacobian_tip", JACOBIAN_TIP_OPS),
+    ("jacobian_tip_dot", JACOBIAN_TIP_DOT_OPS),
     ("jdot_qd", JDOT_QD_OPS),
     ("kinematics", KINEMATICS_OPS),
     ("rnea", RNEA_OPS),
@@ -333,7 +358,7 @@ pub const SNAP_ANGLES: Option<f64> = None;
 /// With snapping: the chain as the URDF writes it, unsnapped.
 pub const MODEL_AS_WRITTEN: Option<udq_runtime::ConstChain> = None;
 /// With snapping: what each function would cost on the unsnapped chain.
-pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 13]> = None;
+pub const OP_COUNTS_AS_WRITTEN: Option<[(&str, udq_runtime::OpCount); 15]> = None;
 ///Forward kinematics: the tip pose `x_c(q)` as a unit dual quaternion `[rw, rx, ry, rz, dw, dx, dy, dz]` (eq 18).
 ///
 ///Operations: 36 adds, 40 muls, 0 divs, 0 negs, 1 sin_cos, 0 sqrt.
@@ -542,6 +567,330 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
         t33,
     ];
 }
+///The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).
+///
+///Operations: 64 adds, 82 muls, 0 divs, 1 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+pub fn jacobian_tip<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S; 12]) {
+    jacobian_tip_traced::<S>(q, jacobian_tip);
+}
+///The traced part of [`jacobian_tip`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S; 12]) {
+    let [q0, q1] = *q;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38,
+        t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56,
+        t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74,
+        t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92,
+        t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108,
+        t109, t110,
+    );
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = S::from_f64(0.14943813247359924) * t3;
+    t5 = S::from_f64(0.9887710779360425) * t2;
+    t6 = S::from_f64(0.7071067811865476) * t5;
+    t7 = S::mul_add(S::from_f64(0.7071067811865475), t4, t6);
+    t8 = S::from_f64(0.14943813247359924) * t2;
+    t9 = S::from_f64(0.9887710779360425) * t3;
+    t10 = S::from_f64(0.7071067811865476) * t9;
+    t11 = S::mul_add(S::from_f64(0.7071067811865475), t8, t10);
+    t12 = S::from_f64(0.9950041652780259) * t11;
+    t13 = S::mul_add(-S::from_f64(0.09983341664682818), t7, t12);
+    t14 = t7 + t7;
+    t15 = S::from_f64(0.7071067811865476) * t8;
+    t16 = S::mul_add(S::from_f64(0.7071067811865475), t9, -t15);
+    t17 = S::from_f64(0.7071067811865475) * t9;
+    t18 = S::mul_add(S::from_f64(0.7071067811865476), t8, -t17);
+    t19 = t18 + t18;
+    t20 = t16 * t19;
+    t21 = S::mul_add(-t7, t14, t20);
+    t22 = S::from_f64(1.0) + t21;
+    t23 = S::from_f64(0.05) * t5;
+    t24 = S::mul_add(S::from_f64(0.05), t5, t23);
+    t25 = S::mul_add(-t9, t24, S::from_f64(0.4));
+    t26 = S::from_f64(0.4) * t5;
+    t27 = S::mul_add(S::from_f64(0.4), t5, t26);
+    t28 = S::from_f64(0.05) * t4;
+    t29 = S::mul_add(S::from_f64(0.4), t8, t28);
+    t30 = t29 + t29;
+    t31 = t8 * t30;
+    t32 = S::mul_add(t5, t27, t31);
+    t33 = t25 - t32;
+    t34 = S::from_f64(0.1) + t33;
+    t35 = S::mul_add(q1, t22, t34);
+    t36 = S::from_f64(0.25) * t7;
+    t37 = S::mul_add(S::from_f64(0.25), t7, t36);
+    t38 = S::from_f64(0.25) * t16;
+    t39 = S::mul_add(S::from_f64(0.25), t16, t38);
+    t40 = t16 * t39;
+    t41 = S::mul_add(t7, t37, t40);
+    t42 = S::from_f64(0.25) - t41;
+    t43 = t35 + t42;
+    t44 = S::from_f64(0.5) * t43;
+    t45 = S::from_f64(0.7071067811865476) * t4;
+    t46 = S::mul_add(-S::from_f64(0.7071067811865475), t5, t45);
+    t47 = S::from_f64(0.09983341664682818) * t46;
+    t48 = S::mul_add(S::from_f64(0.9950041652780259), t16, -t47);
+    t49 = t11 * t19;
+    t50 = S::mul_add(t46, t14, t49);
+    t51 = t4 * t27;
+    t52 = S::mul_add(-t8, t24, t51);
+    t53 = S::mul_add(t9, t30, t52);
+    t54 = S::mul_add(q1, t50, t53);
+    t55 = t46 * t37;
+    t56 = S::mul_add(-t11, t39, t55);
+    t57 = t54 + t56;
+    t58 = S::from_f64(0.5) * t57;
+    t59 = S::from_f64(0.09983341664682818) * t11;
+    t60 = S::mul_add(S::from_f64(0.9950041652780259), t7, t59);
+    t61 = t11 * t14;
+    t62 = S::mul_add(-t46, t19, t61);
+    t63 = S::mul_add(t9, t27, S::from_f64(0.05));
+    t64 = t5 * t24;
+    t65 = S::mul_add(t4, t30, t64);
+    t66 = t63 - t65;
+    t67 = S::mul_add(q1, t62, t66);
+    t68 = t11 * t37;
+    t69 = S::mul_add(t46, t39, t68);
+    t70 = t67 + t69;
+    t71 = S::from_f64(0.5) * t70;
+    t72 = t60 * t71;
+    t73 = S::mul_add(-t48, t58, t72);
+    t74 = S::mul_add(t13, t44, t73);
+    t75 = S::from_f64(0.9950041652780259) * t46;
+    t76 = S::mul_add(S::from_f64(0.09983341664682818), t16, t75);
+    t77 = t48 * t71;
+    t78 = S::mul_add(t60, t58, t77);
+    t79 = S::mul_add(t76, t44, t78);
+    t80 = t76 * t79;
+    t81 = S::mul_add(t13, t74, t80);
+    t82 = t48 * t44;
+    t83 = S::mul_add(-t76, t71, t82);
+    t84 = S::mul_add(t13, t58, t83);
+    t85 = S::from_f64(0.9950041652780259) * t16;
+    t86 = S::mul_add(S::from_f64(0.09983341664682818), t46, -t85);
+    t87 = t76 * t58;
+    t88 = S::mul_add(-t60, t44, t87);
+    t89 = S::mul_add(t13, t71, t88);
+    t90 = t60 * t89;
+    t91 = S::mul_add(t84, t86, t90);
+    t92 = t81 - t91;
+    t93 = t92 + t92;
+    t94 = S::mul_add(
+        S::from_f64(0.955336489125606),
+        t93,
+        S::from_f64(-0.09553364891256061),
+    );
+    t95 = S::mul_add(
+        t93,
+        S::from_f64(0.29552020666133966),
+        S::from_f64(-0.029552020666133966),
+    );
+    t96 = t13 * t89;
+    t97 = S::mul_add(-t79, t86, t96);
+    t98 = t60 * t74;
+    t99 = S::mul_add(-t76, t84, t98);
+    t100 = t97 + t99;
+    t101 = t100 + t100;
+    t102 = t60 * t79;
+    t103 = S::mul_add(t13, t84, t102);
+    t104 = t74 * t86;
+    t105 = S::mul_add(t76, t89, t104);
+    t106 = t103 + t105;
+    t107 = t106 + t106;
+    t108 = t107 * S::from_f64(0.29552020666133966);
+    t109 = S::mul_add(S::from_f64(0.955336489125606), t101, t108);
+    t110 = -t109;
+    *jacobian_tip = [
+        S::from_f64(-0.29552020666133966),
+        S::from_f64(0.955336489125606),
+        S::from_f64(0.0),
+        t94,
+        t95,
+        t110,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t62,
+        t50,
+        t22,
+    ];
+}
+///The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.
+///
+///Operations: 69 adds, 97 muls, 0 divs, 2 negs, 1 sin_cos, 0 sqrt.
+#[inline]
+pub fn jacobian_tip_dot<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jacobian_tip_dot: &mut [S; 12],
+) {
+    jacobian_tip_dot_traced::<S>(q, qd, jacobian_tip_dot);
+}
+///The traced part of [`jacobian_tip_dot`], inlined into it and into the lane kernels.
+#[inline(always)]
+#[allow(clippy::all, unused_variables, non_snake_case)]
+fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
+    q: &[S; 2],
+    qd: &[S; 2],
+    jacobian_tip_dot: &mut [S; 12],
+) {
+    let [q0, q1] = *q;
+    let [qd0, qd1] = *qd;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38,
+        t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56,
+        t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74,
+        t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92,
+        t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108,
+        t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123,
+        t124, t125, t126,
+    );
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = S::from_f64(0.14943813247359924) * t3;
+    t5 = S::from_f64(0.9887710779360425) * t2;
+    t6 = S::from_f64(0.7071067811865476) * t5;
+    t7 = S::mul_add(S::from_f64(0.7071067811865475), t4, t6);
+    t8 = t7 + t7;
+    t9 = S::from_f64(0.9887710779360425) * t3;
+    t10 = S::from_f64(0.14943813247359924) * t2;
+    t11 = S::from_f64(0.7071067811865476) * t10;
+    t12 = S::mul_add(S::from_f64(0.7071067811865475), t9, -t11);
+    t13 = S::from_f64(0.7071067811865475) * t9;
+    t14 = S::mul_add(S::from_f64(0.7071067811865476), t10, -t13);
+    t15 = t14 + t14;
+    t16 = t12 * t15;
+    t17 = S::mul_add(-t7, t8, t16);
+    t18 = S::from_f64(1.0) + t17;
+    t19 = S::from_f64(0.955336489125606) * qd0;
+    t20 = S::from_f64(0.7071067811865476) * t4;
+    t21 = S::mul_add(-S::from_f64(0.7071067811865475), t5, t20);
+    t22 = S::from_f64(0.9950041652780259) * t21;
+    t23 = S::mul_add(S::from_f64(0.09983341664682818), t12, t22);
+    t24 = S::from_f64(0.05) * t5;
+    t25 = S::mul_add(S::from_f64(0.05), t5, t24);
+    t26 = S::mul_add(-t9, t25, S::from_f64(0.4));
+    t27 = S::from_f64(0.4) * t5;
+    t28 = S::mul_add(S::from_f64(0.4), t5, t27);
+    t29 = S::from_f64(0.05) * t4;
+    t30 = S::mul_add(S::from_f64(0.4), t10, t29);
+    t31 = t30 + t30;
+    t32 = t10 * t31;
+    t33 = S::mul_add(t5, t28, t32);
+    t34 = t26 - t33;
+    t35 = S::from_f64(0.1) + t34;
+    t36 = S::mul_add(q1, t18, t35);
+    t37 = S::from_f64(0.25) * t7;
+    t38 = S::mul_add(S::from_f64(0.25), t7, t37);
+    t39 = S::from_f64(0.25) * t12;
+    t40 = S::mul_add(S::from_f64(0.25), t12, t39);
+    t41 = t12 * t40;
+    t42 = S::mul_add(t7, t38, t41);
+    t43 = S::from_f64(0.25) - t42;
+    t44 = t36 + t43;
+    t45 = S::from_f64(0.5) * t44;
+    t46 = S::from_f64(0.7071067811865476) * t9;
+    t47 = S::mul_add(S::from_f64(0.7071067811865475), t10, t46);
+    t48 = S::from_f64(0.09983341664682818) * t47;
+    t49 = S::mul_add(S::from_f64(0.9950041652780259), t7, t48);
+    t50 = t47 * t15;
+    t51 = S::mul_add(t21, t8, t50);
+    t52 = t4 * t28;
+    t53 = S::mul_add(-t10, t25, t52);
+    t54 = S::mul_add(t9, t31, t53);
+    t55 = S::mul_add(q1, t51, t54);
+    t56 = t21 * t38;
+    t57 = S::mul_add(-t47, t40, t56);
+    t58 = t55 + t57;
+    t59 = S::from_f64(0.5) * t58;
+    t60 = S::from_f64(0.09983341664682818) * t21;
+    t61 = S::mul_add(S::from_f64(0.9950041652780259), t12, -t60);
+    t62 = t47 * t8;
+    t63 = S::mul_add(-t21, t15, t62);
+    t64 = S::mul_add(t9, t28, S::from_f64(0.05));
+    t65 = t5 * t25;
+    t66 = S::mul_add(t4, t31, t65);
+    t67 = t64 - t66;
+    t68 = S::mul_add(q1, t63, t67);
+    t69 = t47 * t38;
+    t70 = S::mul_add(t21, t40, t69);
+    t71 = t68 + t70;
+    t72 = S::from_f64(0.5) * t71;
+    t73 = t61 * t72;
+    t74 = S::mul_add(t49, t59, t73);
+    t75 = S::mul_add(t23, t45, t74);
+    t76 = S::from_f64(0.9950041652780259) * t12;
+    t77 = S::mul_add(S::from_f64(0.09983341664682818), t21, -t76);
+    t78 = S::from_f64(0.9950041652780259) * t47;
+    t79 = S::mul_add(-S::from_f64(0.09983341664682818), t7, t78);
+    t80 = t23 * t59;
+    t81 = S::mul_add(-t49, t45, t80);
+    t82 = S::mul_add(t79, t72, t81);
+    t83 = t79 * t82;
+    t84 = S::mul_add(-t75, t77, t83);
+    t85 = t61 * t45;
+    t86 = S::mul_add(-t23, t72, t85);
+    t87 = S::mul_add(t79, t59, t86);
+    t88 = t49 * t72;
+    t89 = S::mul_add(-t61, t59, t88);
+    t90 = S::mul_add(t79, t45, t89);
+    t91 = t49 * t90;
+    t92 = S::mul_add(-t23, t87, t91);
+    t93 = t84 + t92;
+    t94 = t93 + t93;
+    t95 = qd0 * S::from_f64(0.29552020666133966);
+    t96 = t49 * t75;
+    t97 = S::mul_add(t79, t87, t96);
+    t98 = t90 * t77;
+    t99 = S::mul_add(t23, t82, t98);
+    t100 = t97 + t99;
+    t101 = t100 + t100;
+    t102 = t95 * t101;
+    t103 = S::mul_add(t19, t94, t102);
+    t104 = S::mul_add(qd1, t18, -t103);
+    t105 = S::from_f64(0.955336489125606) * t104;
+    t106 = S::from_f64(0.29552020666133966) * t104;
+    t107 = t23 * t75;
+    t108 = S::mul_add(t79, t90, t107);
+    t109 = t49 * t82;
+    t110 = S::mul_add(t87, t77, t109);
+    t111 = t108 - t110;
+    t112 = t111 + t111;
+    t113 = qd1 * t63;
+    t114 = S::mul_add(-qd0, S::from_f64(0.09553364891256061), t113);
+    t115 = S::mul_add(t19, t112, t114);
+    t116 = qd1 * t51;
+    t117 = S::mul_add(-qd0, S::from_f64(0.029552020666133966), t116);
+    t118 = S::mul_add(t95, t112, t117);
+    t119 = S::from_f64(0.29552020666133966) * t118;
+    t120 = S::mul_add(S::from_f64(0.955336489125606), t115, t119);
+    t121 = -t120;
+    t122 = t18 * t19;
+    t123 = t18 * t95;
+    t124 = t51 * t95;
+    t125 = S::mul_add(t63, t19, t124);
+    t126 = -t125;
+    *jacobian_tip_dot = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t105,
+        t106,
+        t121,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t122,
+        t123,
+        t126,
+    ];
+}
 ///`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.
 ///
 ///Operations: 12 adds, 28 muls, 0 divs, 1 negs, 1 sin_cos, 0 sqrt.
@@ -745,7 +1094,7 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     ];
     *jdot_qd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), t89, t91, t96];
 }
-///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).
+///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).
 ///
 ///Operations: 14 adds, 24 muls, 0 divs, 0 negs, 1 sin_cos, 0 sqrt.
 #[inline]
@@ -1690,6 +2039,23 @@ impl udq_runtime::Kinodynamics for Robot {
                 let o0 = udq_runtime::output_array::<12>("jacobian_dot", o0)?;
                 jacobian_dot(q, qd, o0);
             }
+            udq_runtime::FunctionId::JacobianTip => {
+                let (&[q], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian_tip", o0)?;
+                jacobian_tip(q, o0);
+            }
+            udq_runtime::FunctionId::JacobianTipDot => {
+                let (&[q, qd], [o0]) = (inputs, outputs) else {
+                    return Err(f.spec().arity_error(arity.0, arity.1));
+                };
+                let q = udq_runtime::input_array::<2>("q", q)?;
+                let qd = udq_runtime::input_array::<2>("qd", qd)?;
+                let o0 = udq_runtime::output_array::<12>("jacobian_tip_dot", o0)?;
+                jacobian_tip_dot(q, qd, o0);
+            }
             udq_runtime::FunctionId::JdotQd => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
                     return Err(f.spec().arity_error(arity.0, arity.1));
@@ -1865,6 +2231,27 @@ mod lanes_avx2 {
         jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
         V::scatter(jacobian_dot_lanes, jacobian_dot);
     }
+    ///[`jacobian_tip`](super::jacobian_tip) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian_tip(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian_tip]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_tip_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_traced::<V>(q, jacobian_tip_lanes);
+        V::scatter(jacobian_tip_lanes, jacobian_tip);
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) on 4 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn jacobian_tip_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_tip_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_tip_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_dot_traced::<V>(q, qd, jacobian_tip_dot_lanes);
+        V::scatter(jacobian_tip_dot_lanes, jacobian_tip_dot);
+    }
     ///[`jdot_qd`](super::jdot_qd) on 4 states.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
@@ -2008,6 +2395,8 @@ mod lanes_avx2 {
             udq_runtime::FunctionId::Fk => fk(inputs, outputs),
             udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
             udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTip => jacobian_tip(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTipDot => jacobian_tip_dot(inputs, outputs),
             udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
             udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
             udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),
@@ -2059,6 +2448,27 @@ mod lanes_avx512 {
         let jacobian_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
         jacobian_dot_traced::<V>(q, qd, jacobian_dot_lanes);
         V::scatter(jacobian_dot_lanes, jacobian_dot);
+    }
+    ///[`jacobian_tip`](super::jacobian_tip) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian_tip(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q], [jacobian_tip]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let jacobian_tip_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_traced::<V>(q, jacobian_tip_lanes);
+        V::scatter(jacobian_tip_lanes, jacobian_tip);
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) on 8 states.
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn jacobian_tip_dot(inputs: &[&[f64]], outputs: &mut [&mut [f64]]) {
+        let (&[q, qd], [jacobian_tip_dot]) = (inputs, outputs) else { return };
+        let q = &V::gather::<2>(q);
+        let qd = &V::gather::<2>(qd);
+        let jacobian_tip_dot_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 12];
+        jacobian_tip_dot_traced::<V>(q, qd, jacobian_tip_dot_lanes);
+        V::scatter(jacobian_tip_dot_lanes, jacobian_tip_dot);
     }
     ///[`jdot_qd`](super::jdot_qd) on 8 states.
     #[inline(never)]
@@ -2203,6 +2613,8 @@ mod lanes_avx512 {
             udq_runtime::FunctionId::Fk => fk(inputs, outputs),
             udq_runtime::FunctionId::Jacobian => jacobian(inputs, outputs),
             udq_runtime::FunctionId::JacobianDot => jacobian_dot(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTip => jacobian_tip(inputs, outputs),
+            udq_runtime::FunctionId::JacobianTipDot => jacobian_tip_dot(inputs, outputs),
             udq_runtime::FunctionId::JdotQd => jdot_qd(inputs, outputs),
             udq_runtime::FunctionId::Kinematics => kinematics(inputs, outputs),
             udq_runtime::FunctionId::Rnea => rnea(inputs, outputs),

@@ -101,6 +101,37 @@ pub fn tip_twist<S: Scalar>(jac: &[Twist<S>], qd: &[S]) -> Twist<S> {
     v
 }
 
+/// Turns the screw Jacobian `jac` into the tip Jacobian, in place, given the tip
+/// position `p` (base coordinates): world-aligned at the tip, Pinocchio's
+/// `LOCAL_WORLD_ALIGNED`. Column i becomes `(w_i; v0_i + w_i x p)`: the same angular
+/// rows; the linear rows the velocity of the tip origin, `p_dot = v0 + w x p` (eq 23),
+/// where the screw Jacobian's are that of the body point at the base origin.
+#[inline]
+pub fn tip_jacobian<S: Scalar>(jac: &mut [Twist<S>], p: Vec3<S>) {
+    for j in jac {
+        *j = Twist::new(j.re, j.du + j.re.cross(p));
+    }
+}
+
+/// Turns `jdot`, the screw Jacobian's derivative along `qd` ([`jacobian_derivative`]),
+/// into the derivative of [`tip_jacobian`], in place, given the screw Jacobian `jac` and
+/// the tip position `p`: column i becomes `(w_dot_i; v0_dot_i + w_dot_i x p + w_i x
+/// p_dot)`, with `p_dot = v0 + w x p` from the tip twist `(w; v0) = J qd`. (Pinocchio's
+/// `getFrameJacobianTimeVariation` in `LOCAL_WORLD_ALIGNED`.)
+#[inline]
+pub fn tip_jacobian_derivative<S: Scalar>(
+    jac: &[Twist<S>],
+    jdot: &mut [Twist<S>],
+    qd: &[S],
+    p: Vec3<S>,
+) {
+    let v = tip_twist(jac, qd);
+    let p_dot = v.du + v.re.cross(p);
+    for (jd, j) in jdot.iter_mut().zip(jac) {
+        *jd = Twist::new(jd.re, jd.du + jd.re.cross(p) + j.re.cross(p_dot));
+    }
+}
+
 /// The pose, screw Jacobian and `J_dot qd` in one pass (what a resolved-acceleration
 /// controller needs each tick).
 #[inline]

@@ -9,6 +9,6 @@ pub use acceleration::{conventional_to_spatial, spatial_to_conventional};
 pub use forward::forward_kinematics;
 pub use jacobian::{
     jacobian_derivative, jacobian_derivative_times_qd, kinematics, screw_jacobian,
-    screw_jacobian_adjoint, tip_twist,
+    screw_jacobian_adjoint, tip_jacobian, tip_jacobian_derivative, tip_twist,
 };
 pub use joint::{joint_transform, joint_trig, screw_displacement, JointTrig};

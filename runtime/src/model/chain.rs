@@ -213,6 +213,18 @@ impl ChainModel {
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
+    /// The gravity acceleration in the base frame, m/s^2 (by default
+    /// [`GRAVITY`](super::GRAVITY), `(0, 0, -9.81)`).
+    pub fn gravity(&self) -> [f64; 3] {
+        self.params.gravity.to_array()
+    }
+    /// The same chain under another gravity (base frame, m/s^2; a wall- or
+    /// ceiling-mounted arm): every dynamics function of the generic path then uses it. An
+    /// error if a component is not finite.
+    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self, super::ModelError> {
+        self.params.gravity = Vec3::from_f64(super::urdf::check_gravity(gravity)?);
+        Ok(self)
+    }
     pub fn joint_names(&self) -> Vec<&str> {
         self.joints.iter().map(|j| j.name.as_str()).collect()
     }

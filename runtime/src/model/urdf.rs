@@ -32,11 +32,26 @@ pub struct UrdfOptions {
     /// short). `None` (the default) snaps only the rounding of the nearest `f64`
     /// ([`QUARTER_TURN_SNAP`]) and otherwise keeps the URDF as written.
     pub snap_angles: Option<f64>,
+    /// The gravity acceleration in the base frame, m/s^2 (`None`: [`GRAVITY`], the base's
+    /// z axis up). A wall- or ceiling-mounted arm, or one on a tilted base, sets its own;
+    /// it must be finite.
+    pub gravity: Option<[f64; 3]>,
 }
 
 impl UrdfOptions {
     fn snap(&self) -> f64 {
         self.snap_angles.unwrap_or(QUARTER_TURN_SNAP)
+    }
+}
+
+/// `g` if every component is finite.
+pub(crate) fn check_gravity(g: [f64; 3]) -> Result<[f64; 3], ModelError> {
+    if g.iter().all(|v| v.is_finite()) {
+        Ok(g)
+    } else {
+        Err(ModelError::NonFinite {
+            what: format!("gravity {g:?}"),
+        })
     }
 }
 
@@ -478,7 +493,7 @@ pub fn chain_from_robot_with(
             .map(|((k, o, a), i)| (k, o, a, i))
             .collect(),
         tip_transform,
-        Vec3::from_f64(GRAVITY),
+        Vec3::from_f64(check_gravity(opts.gravity.unwrap_or(GRAVITY))?),
     );
     Ok(ChainModel {
         base: base.to_string(),
