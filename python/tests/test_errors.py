@@ -29,7 +29,8 @@ def test_wrong_number_of_arguments_is_a_type_error(baxter):
     with pytest.raises(TypeError):
         baxter.rnea(np.zeros(7), np.zeros(7))
     with pytest.raises(TypeError, match=r"takes 3 array\(s\) \(q, qd, qdd\), got 2"):
-        baxter._arm.eval(5, (np.zeros(7), np.zeros(7)))
+        rnea = [f["name"] for f in udq.FUNCTIONS].index("rnea")
+        baxter._arm.eval(rnea, (np.zeros(7), np.zeros(7)))
     with pytest.raises(ValueError, match="no function 99"):
         baxter._arm.eval(99, ())
 

@@ -104,6 +104,56 @@ class Arm:
         udq.BatchError
             In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
         """
+    def jacobian_tip(self, q: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
+        """The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            One state, or a batch of N states (row k is state k).
+        threads : int, keyword-only, default 1
+            Threads a batch is split over (0: every core); the result is the same for any.
+
+        Returns
+        -------
+        jacobian_tip : numpy.ndarray, shape (6, n) or (N, 6, n)
+            rows wx wy wz v0x v0y v0z, one column per joint (a Fortran-ordered view, as Pinocchio's).
+
+        Raises
+        ------
+        ValueError
+            An input of the wrong shape (the message names it and the shape expected).
+        udq.NonFiniteError
+            A NaN or infinite input (named, with its entry).
+        udq.BatchError
+            In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
+        """
+    def jacobian_tip_dot(self, q: ArrayLike, qd: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
+        """The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            One state, or a batch of N states (row k is state k).
+        qd : array_like, shape (n,) or (N, n)
+            One state, or a batch of N states (row k is state k).
+        threads : int, keyword-only, default 1
+            Threads a batch is split over (0: every core); the result is the same for any.
+
+        Returns
+        -------
+        jacobian_tip_dot : numpy.ndarray, shape (6, n) or (N, 6, n)
+            rows wx wy wz v0x v0y v0z, one column per joint (a Fortran-ordered view, as Pinocchio's).
+
+        Raises
+        ------
+        ValueError
+            An input of the wrong shape (the message names it and the shape expected).
+        udq.NonFiniteError
+            A NaN or infinite input (named, with its entry).
+        udq.BatchError
+            In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
+        """
     def jdot_qd(self, q: ArrayLike, qd: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
         """`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.
 
@@ -162,7 +212,7 @@ class Arm:
             In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
         """
     def rnea(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
-        """Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), gravity (0, 0, -9.81).
+        """Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).
 
         Parameters
         ----------
