@@ -98,8 +98,8 @@ impl<K: Kinodynamics> Kinodynamics for Replay<K> {
     fn joint_limits(&self, i: usize) -> udq::runtime::JointLimits {
         self.inner.joint_limits(i)
     }
-    fn path(&self) -> &'static str {
-        "replay"
+    fn backend(&self) -> udq::runtime::Backend {
+        self.inner.backend()
     }
     fn eval(
         &mut self,

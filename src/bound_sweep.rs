@@ -3,7 +3,7 @@
 //! torque-bounded. Which of the two keeps the arm on its path when it cannot follow the
 //! command, and where bounding does not help.
 
-use crate::experiment::{self, BoundMode, ExperimentConfig, Path as DynPath, Setup, Summary};
+use crate::experiment::{self, Backend, BoundMode, ExperimentConfig, Setup, Summary};
 use udq_runtime::control::{Keep, TaskLaw};
 
 /// The effort scales and motion times of the study (issue 20).
@@ -108,7 +108,7 @@ pub fn bound_sweep(
     scales: &[f64],
     durations: &[f64],
     keeps: &[Keep],
-    path: DynPath,
+    path: Backend,
 ) -> Result<Vec<BoundPoint>, String> {
     let mut setups: Vec<(f64, f64, Setup)> = vec![];
     for &d in durations {

@@ -3,7 +3,7 @@
 //! curves, then predicts the other logs' Table-1 rows with the fitted plant (they are the
 //! held-out test: the fit never sees them).
 
-use crate::experiment::{self, Path as DynPath, RunLog, Setup};
+use crate::experiment::{self, Backend, RunLog, Setup};
 use crate::paper::{HardwareLog, LogStats};
 use udq_runtime::control::TaskLaw;
 use udq_runtime::sim::PlantConfig;
@@ -145,7 +145,7 @@ pub fn misfit(sim: &RunLog, hw: &HardwareLog) -> f64 {
 pub fn cost(setup: &Setup, plant: &PlantConfig, law: TaskLaw, hw: &HardwareLog) -> f64 {
     let mut s = setup.clone();
     s.config.plant = plant.clone();
-    match experiment::run(&s, "calibrate", law, DynPath::Generated) {
+    match experiment::run(&s, "calibrate", law, Backend::Generated) {
         Ok(log) => misfit(&log, hw),
         Err(_) => f64::INFINITY,
     }

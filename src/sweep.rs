@@ -3,7 +3,7 @@
 //! of each law, so that one sees whether coupling wins at every stiffness or only at the
 //! paper's gains.
 
-use crate::experiment::{self, Path as DynPath, Setup, Summary};
+use crate::experiment::{self, Backend, Setup, Summary};
 use udq_runtime::control::TaskLaw;
 
 /// One law of the sweep.
@@ -87,7 +87,7 @@ pub fn sweep(
     setup: &Setup,
     kps: &[f64],
     zeta: f64,
-    path: DynPath,
+    path: Backend,
 ) -> Result<Vec<(SweepLaw, Vec<SweepPoint>)>, String> {
     if !(zeta.is_finite() && zeta > 0.0) {
         return Err(format!(

@@ -2,7 +2,7 @@
 //! table, CSV logs, figures and JSON; and the tuning cache that feeds the tuned columns.
 
 use crate::experiment::{
-    self, BoundMode, ExperimentConfig, Gains, Path as DynPath, RunLog, Setup, Summary,
+    self, Backend, BoundMode, ExperimentConfig, Gains, RunLog, Setup, Summary,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -234,7 +234,7 @@ pub fn column_json(
 pub fn run_columns(
     setup: &Setup,
     cols: &[Column],
-    path: DynPath,
+    path: Backend,
     csv_dir: Option<&Path>,
 ) -> Result<Vec<RunLog>, String> {
     use std::sync::atomic::Ordering::SeqCst;

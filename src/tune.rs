@@ -6,7 +6,7 @@
 //! (10 x 8), then two rounds of local refinement around the best;
 //! simulations run in parallel across the cores.
 
-use crate::experiment::{self, Gains, Path as DynPath, Setup, Summary};
+use crate::experiment::{self, Backend, Gains, Setup, Summary};
 use crate::track::TuneCache;
 use udq_runtime::control::TaskLaw;
 
@@ -28,7 +28,7 @@ fn evaluate(
     setup: &Setup,
     laws: &[TaskLaw],
     weight: f64,
-    path: DynPath,
+    path: Backend,
     threads: usize,
 ) -> Vec<Option<f64>> {
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -47,7 +47,7 @@ pub fn search(
     setup: &Setup,
     make: fn(f64, f64) -> TaskLaw,
     weight: f64,
-    path: DynPath,
+    path: Backend,
     threads: usize,
 ) -> Result<(Gains, f64, usize), String> {
     let kps: Vec<f64> = (0..10)
@@ -116,7 +116,7 @@ pub fn search(
 pub fn tune(
     setup: &Setup,
     weight: f64,
-    path: DynPath,
+    path: Backend,
     threads: usize,
 ) -> Result<TuneCache, String> {
     let (coupled, cc, e1) = search(

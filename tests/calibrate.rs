@@ -5,7 +5,7 @@
 mod common;
 
 use udq::calibrate::{self, PARAMETERS};
-use udq::experiment::{self, Path as DynPath};
+use udq::experiment::{self, Backend};
 use udq::paper::{HardwareLog, LogSample};
 use udq::runtime::control::TaskLaw;
 use udq::runtime::sim::{Plant, PlantConfig};
@@ -90,10 +90,10 @@ fn the_misfit_is_zero_on_its_own_run_and_the_fit_recovers_a_payload() {
     // the "hardware": the experiment's plant carrying 1.2 kg at the tip
     let mut truth = s.clone();
     truth.config.plant.payload_mass = 1.2;
-    let run = experiment::run(&truth, "truth", law, DynPath::Generated).unwrap();
+    let run = experiment::run(&truth, "truth", law, Backend::Generated).unwrap();
     let log = as_log(&run);
     assert!(calibrate::misfit(&run, &log) < 1e-9);
-    let plain = experiment::run(&s, "plain", law, DynPath::Generated).unwrap();
+    let plain = experiment::run(&s, "plain", law, Backend::Generated).unwrap();
     assert!(calibrate::misfit(&plain, &log) > 0.05);
     // fitting the payload alone (the other parameters at the truth) finds it
     let k = PARAMETERS
@@ -179,7 +179,7 @@ fn the_command_fits_writes_a_plant_file_and_track_reads_it() {
     // logs in the authors' format: each column's own simulated run, at 200 Hz
     for c in udq::track::columns(&s.config, None) {
         let Some(f) = files.get(c.key) else { continue };
-        let run = experiment::run(&s, c.key, c.law, DynPath::Generated).unwrap();
+        let run = experiment::run(&s, c.key, c.law, Backend::Generated).unwrap();
         let mut csv = String::from("time,x_current,y_current,z_current,qw_current,qx_current,qy_current,qz_current,x_desired,y_desired,z_desired,qw_desired,qx_desired,qy_desired,qz_desired,\n");
         for r in &run.rows {
             let v: Vec<String> = std::iter::once(r.t)

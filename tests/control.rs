@@ -4,7 +4,7 @@
 
 mod common;
 
-use udq::experiment::{self, ExperimentConfig, Path as DynPath};
+use udq::experiment::{self, Backend, ExperimentConfig};
 use udq::runtime::algebra::{Quat, Twist, UnitDualQuat, Vec3};
 use udq::runtime::control::{
     coupled, decoupled, pose_error, ControlError, Desired, Redundancy, ResolvedAcceleration,
@@ -47,7 +47,7 @@ fn ideal_plant_both_laws_track_below_1e_6_after_the_transient() {
         TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
         TaskLaw::Decoupled { kp: 190.0, kv: 6.0 },
     ] {
-        let log = experiment::run(&s, law.name(), law, DynPath::Generated).unwrap();
+        let log = experiment::run(&s, law.name(), law, Backend::Generated).unwrap();
         let sum = experiment::summarize(&log, 2.0);
         assert!(
             sum.max_pos_m < 1e-6 && sum.max_orient_rad < 1e-6,
@@ -187,8 +187,8 @@ fn eq_2_form_equals_one_rnea_and_generic_equals_generated() {
     }
     // the closed loops of the two paths are the same trajectory
     let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
-    let a = experiment::run(&s, "a", law, DynPath::Generic).unwrap();
-    let b = experiment::run(&s, "b", law, DynPath::Generated).unwrap();
+    let a = experiment::run(&s, "a", law, Backend::Generic).unwrap();
+    let b = experiment::run(&s, "b", law, Backend::Generated).unwrap();
     assert_eq!(a.rows.len(), b.rows.len());
     for (ra, rb) in a.rows.iter().zip(&b.rows) {
         assert!((ra.e_pos - rb.e_pos).abs() < 1e-9 && (ra.e_orient - rb.e_orient).abs() < 1e-9);
@@ -423,7 +423,7 @@ fn a_start_offset_is_corrected() {
         &s,
         "coupled",
         TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
-        DynPath::Generated,
+        Backend::Generated,
     )
     .unwrap();
     assert!((log.rows[0].e_pos - 0.05 * 2f64.sqrt()).abs() < 1e-9);
@@ -434,7 +434,7 @@ fn a_start_offset_is_corrected() {
         &baxter_setup(short_config(false)),
         "c",
         TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
-        DynPath::Generated,
+        Backend::Generated,
     )
     .unwrap();
     let after = |l: &experiment::RunLog| {
@@ -464,7 +464,7 @@ fn other_arms_get_a_reachable_default_experiment() {
             &s,
             "coupled",
             TaskLaw::Coupled { kp: 190.0, kv: 6.0 },
-            DynPath::Generated,
+            Backend::Generated,
         )
         .unwrap();
         let sum = experiment::summarize(&log, 2.0);
@@ -631,7 +631,7 @@ fn gravity_compensation_by_the_plant() {
     // closed loop, default plant with the compensation: tracks like the plain plant
     let mut c = short_config(false);
     c.plant.gravity_compensation = true;
-    let log = experiment::run(&baxter_setup(c), "c", law, DynPath::Generated).unwrap();
+    let log = experiment::run(&baxter_setup(c), "c", law, Backend::Generated).unwrap();
     let sum = experiment::summarize(&log, 2.0);
     assert!(
         sum.rmse_pos_m < 0.01 && sum.rmse_orient_rad < 0.1,
@@ -646,7 +646,7 @@ fn gravity_compensation_by_the_plant() {
 fn joint_limit_violations_are_reported() {
     let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
     let s = baxter_setup(short_config(true));
-    let clean = experiment::run(&s, "c", law, DynPath::Generic).unwrap();
+    let clean = experiment::run(&s, "c", law, Backend::Generic).unwrap();
     assert_eq!(clean.limit_violations, 0);
     assert_eq!(
         experiment::summarize(&clean, 2.0).first_limit_violation_s,
@@ -661,7 +661,7 @@ fn joint_limit_violations_are_reported() {
         .position(|j| j.name == "right_w2")
         .unwrap();
     tight.model.joints[w2].limits.lower = -1.82;
-    let log = experiment::run(&tight, "c", law, DynPath::Generic).unwrap();
+    let log = experiment::run(&tight, "c", law, Backend::Generic).unwrap();
     let (t, joint, q) = log.first_limit_violation.clone().expect("a violation");
     assert_eq!(joint, "right_w2");
     assert!(q < -1.82 && t > 0.5 && t < 6.0, "{t} {q}");
@@ -690,7 +690,7 @@ fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
         .position(|j| j.name == "right_e0")
         .unwrap();
     s.model.joints[e0].limits.upper = s.q_start[e0] + 0.03;
-    let off = experiment::run(&s, "off", law, DynPath::Generic).unwrap();
+    let off = experiment::run(&s, "off", law, Backend::Generic).unwrap();
     let (_, joint, _) = off
         .first_limit_violation
         .clone()
@@ -701,7 +701,7 @@ fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
     on.config.redundancy.limit_kp = 200.0;
     on.config.redundancy.limit_margin = 0.1;
     // (the generic path: the generated robot carries the URDF's own limits)
-    let log = experiment::run(&on, "on", law, DynPath::Generic).unwrap();
+    let log = experiment::run(&on, "on", law, Backend::Generic).unwrap();
     assert_eq!(log.limit_violations, 0, "{:?}", log.first_limit_violation);
     let (a, b) = (off.summary(), log.summary());
     assert!(
@@ -711,7 +711,7 @@ fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
     // a negative gain or margin is refused
     let mut bad = on.clone();
     bad.config.redundancy.limit_margin = -0.1;
-    assert!(experiment::run(&bad, "bad", law, DynPath::Generic)
+    assert!(experiment::run(&bad, "bad", law, Backend::Generic)
         .unwrap_err()
         .contains("limit_margin"));
 }

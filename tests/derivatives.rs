@@ -81,7 +81,7 @@ fn derivatives_match_pinocchio_on_both_paths() {
                         assert!(
                             (x - y).abs() <= 1e-9 + 1e-9 * y.abs(),
                             "{robot} {} {key}: {x} vs Pinocchio {y}",
-                            kd.path()
+                            kd.backend()
                         );
                         entries += 1;
                     }
@@ -123,7 +123,7 @@ fn derivatives_match_finite_differences_on_every_robot() {
     for (name, model) in common::manifest_models() {
         let n = model.dof();
         for mut kd in both_paths(&name) {
-            let path = kd.path();
+            let path = kd.backend();
             for _ in 0..10 {
                 let (q, qd, qdd) = rng.state(&model);
                 let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
@@ -227,7 +227,7 @@ fn forward_dynamics_derivatives_are_minus_minv_times_inverse_dynamics_derivative
                 kd.mass_matrix_inverse(&q, &mut minv_direct).unwrap();
                 let mut m = vec![0.0; n * n];
                 kd.mass_matrix(&q, &mut m).unwrap();
-                let path = kd.path();
+                let path = kd.backend();
                 // the same M^-1 from both functions, symmetric
                 assert!(common::max_abs_diff(&minv, &minv_direct) <= 1e-12 * norm(&minv));
                 for i in 0..n {

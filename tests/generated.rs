@@ -13,7 +13,7 @@ fn every_generated_robot_matches_the_generic_path() {
     assert!(!udq::generated::ROBOTS.is_empty());
     for info in udq::generated::ROBOTS {
         let mut generated = (info.make)();
-        assert_eq!(generated.path(), "generated");
+        assert_eq!(generated.backend(), udq::runtime::Backend::Generated);
         let mut generic = GenericChain::new(common::model(info.name));
         let r = cross_check(generated.as_mut(), &mut generic, 1000, 42).unwrap();
         assert_eq!(r.worst.len(), FUNCTIONS.len(), "every function is compared");
@@ -127,7 +127,7 @@ fn eval_checks_the_arguments_of_every_function_on_both_paths() {
             assert!(
                 bufs.iter().flatten().all(|v| v.is_finite()),
                 "{} {}",
-                kd.path(),
+                kd.backend(),
                 f.name
             );
             // one input too few
@@ -371,7 +371,7 @@ fn joint_metadata_past_the_last_joint_is_the_same_on_both_paths() {
         let n = generic.dof();
         for kd in [&*generated as &dyn Kinodynamics, &generic] {
             for i in [n, n + 1, usize::MAX] {
-                assert_eq!(kd.joint_name(i), "", "{name} {}", kd.path());
+                assert_eq!(kd.joint_name(i), "", "{name} {}", kd.backend());
                 assert_eq!(kd.joint_kind(i), udq::runtime::JointKind::Revolute);
                 assert_eq!(kd.joint_limits(i), udq::runtime::model::JointLimits::NONE);
             }

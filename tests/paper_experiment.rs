@@ -75,7 +75,7 @@ fn the_robot_starts_at_the_logs_first_measured_pose() {
     c.trajectory.duration = Some(2.5);
     let s = experiment::setup("baxter_right", common::model("baxter_right"), c).unwrap();
     let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
-    let log = experiment::run(&s, "coupled", law, experiment::Path::Generated).unwrap();
+    let log = experiment::run(&s, "coupled", law, experiment::Backend::Generated).unwrap();
     let r0 = &log.rows[0];
     let x = pose(r0.p_c, r0.quat_c);
     let (ep, eo) = tracking_errors(&logged, &x);

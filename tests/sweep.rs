@@ -5,7 +5,7 @@
 
 mod common;
 
-use udq::experiment::{self, Path as DynPath};
+use udq::experiment::{self, Backend};
 use udq::sweep::{self, SweepLaw};
 
 #[test]
@@ -18,7 +18,7 @@ fn at_matched_stiffness_the_laws_track_alike_and_eq_39_at_equal_gains_is_twice_o
     let kps = sweep::log_grid(100.0, 300.0, 3).unwrap();
     let zeta = sweep::paper_damping_ratio();
     assert!((zeta - 0.2176).abs() < 1e-4);
-    let curves = sweep::sweep(&s, &kps, zeta, DynPath::Generated).unwrap();
+    let curves = sweep::sweep(&s, &kps, zeta, Backend::Generated).unwrap();
     let keys: Vec<SweepLaw> = curves.iter().map(|(l, _)| *l).collect();
     assert_eq!(keys, SweepLaw::ALL);
     let orient = |law: usize, k: usize| {
@@ -40,5 +40,5 @@ fn at_matched_stiffness_the_laws_track_alike_and_eq_39_at_equal_gains_is_twice_o
     assert_eq!(json["decoupled_matched"].as_array().unwrap().len(), 3);
     assert!(json["coupled"][0]["rmse_pos_m"].as_f64().unwrap() > 0.0);
     assert!(sweep::log_grid(10.0, 5.0, 4).is_err());
-    assert!(sweep::sweep(&s, &kps, f64::NAN, DynPath::Generated).is_err());
+    assert!(sweep::sweep(&s, &kps, f64::NAN, Backend::Generated).is_err());
 }

@@ -278,7 +278,7 @@ fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
                     velocity: f64::INFINITY, effort: f64::INFINITY,
                 })
             }
-            fn path(&self) -> &'static str { "generated" }
+            fn backend(&self) -> #rt::Backend { #rt::Backend::Generated }
             #rows
             #[inline]
             fn eval(

@@ -88,7 +88,7 @@ impl Arm {
         let joint_names = (0..dof).map(|i| kd.joint_name(i).to_string()).collect();
         let joint_kinds = (0..dof).map(|i| kd.joint_kind(i)).collect();
         let limits = (0..dof).map(|i| kd.joint_limits(i)).collect();
-        let path = kd.path();
+        let path = kd.backend().name();
         Arm {
             inner: Mutex::new(held),
             dof,

@@ -4,7 +4,7 @@
 use crate::errors::raise;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use udq::experiment::{self, Path as DynPath};
+use udq::experiment::{self, Backend};
 use udq::track;
 
 /// Runs the experiment `config` (a TOML file; `None`: the bundled experiment of `robot`)
@@ -22,12 +22,11 @@ pub fn track_json(
     dynamics: &str,
 ) -> PyResult<String> {
     let error = |m: String| raise(py, "Error", m, &[]);
-    let path = match dynamics {
-        "generated" => DynPath::Generated,
-        "generic" => DynPath::Generic,
-        other => {
+    let path = match Backend::from_name(dynamics) {
+        Some(b) => b,
+        None => {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "dynamics must be \"generated\" or \"generic\", got {other:?}"
+                "dynamics must be \"generated\" or \"generic\", got {dynamics:?}"
             )))
         }
     };

@@ -53,8 +53,8 @@ impl Kinodynamics for GenericChain {
             .get(i)
             .map_or(JointLimits::NONE, |j| j.limits)
     }
-    fn path(&self) -> &'static str {
-        "generic"
+    fn backend(&self) -> crate::interface::Backend {
+        crate::interface::Backend::Generic
     }
     fn massless_from(&self) -> Option<usize> {
         self.massless_from

@@ -187,6 +187,60 @@ impl OpCount {
     }
 }
 
+/// Which implementation evaluates a chain: the one type for "generic or generated"
+/// (the trait's [`Kinodynamics::backend`], the command line's `--dynamics`, the
+/// experiment runner's choice). By [`Backend::name`] in files, on the command line and in
+/// Python (`"generic"`, `"generated"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    /// The runtime's algorithms on a chain model read at run time (`GenericChain`).
+    Generic,
+    /// Code generated at build time for one robot.
+    Generated,
+}
+
+impl Backend {
+    /// Both, generic first.
+    pub const ALL: [Backend; 2] = [Backend::Generic, Backend::Generated];
+    /// `"generic"` or `"generated"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Backend::Generic => "generic",
+            Backend::Generated => "generated",
+        }
+    }
+    /// The backend named `name`.
+    pub fn from_name(name: &str) -> Option<Backend> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
+    }
+}
+
+impl core::fmt::Display for Backend {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl core::str::FromStr for Backend {
+    type Err = UnknownBackend;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s).ok_or(UnknownBackend)
+    }
+}
+
+/// A name that is not a [`Backend`]'s.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UnknownBackend;
+
+impl core::fmt::Display for UnknownBackend {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("expected \"generic\" or \"generated\"")
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for UnknownBackend {}
+
 /// Kinematics and dynamics of a serial chain with `n` movable joints, in `f64`.
 ///
 /// Conventions (those of `tests/data/README.md`): poses are unit dual quaternions in the
@@ -214,8 +268,8 @@ pub trait Kinodynamics {
     /// Joint `i`'s URDF limits; [`JointLimits::NONE`] (all infinite) for `i >= dof()`
     /// (both paths).
     fn joint_limits(&self, i: usize) -> JointLimits;
-    /// Which implementation this is (`"generic"` or `"generated"`).
-    fn path(&self) -> &'static str;
+    /// Which implementation this is.
+    fn backend(&self) -> Backend;
 
     /// Evaluates function `f`: `inputs` in the order of its table entry's inputs (each
     /// of length n), `outputs` in the order of its outputs (lengths from their
@@ -404,8 +458,8 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     fn joint_limits(&self, i: usize) -> JointLimits {
         (**self).joint_limits(i)
     }
-    fn path(&self) -> &'static str {
-        (**self).path()
+    fn backend(&self) -> Backend {
+        (**self).backend()
     }
     fn massless_from(&self) -> Option<usize> {
         (**self).massless_from()

@@ -57,7 +57,8 @@ pub use functions::{Function, FunctionId, Input, Shape, FUNCTIONS};
 #[cfg(feature = "std")]
 pub use generic::GenericChain;
 pub use interface::{
-    check_input, check_output, input_array, output_array, EvalError, Kinodynamics, OpCount,
+    check_input, check_output, input_array, output_array, Backend, EvalError, Kinodynamics,
+    OpCount, UnknownBackend,
 };
 #[cfg(feature = "std")]
 pub use model::{ChainModel, ChainParams, ModelError};

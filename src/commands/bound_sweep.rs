@@ -1,6 +1,6 @@
 //! `udq bound-sweep`: the turn short of torque, each law clipped and torque-bounded.
 
-use super::track::{dyn_path, experiment_config, TrackArgs};
+use super::track::{experiment_config, TrackArgs};
 use clap::Args;
 use std::path::Path;
 
@@ -43,7 +43,7 @@ pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
         &a.scales,
         &a.durations,
         &a.keep,
-        dyn_path(t.dynamics),
+        t.dynamics,
     )?;
     print!("{}", udq::bound_sweep::table(&points));
     let out = t

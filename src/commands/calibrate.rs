@@ -71,7 +71,7 @@ pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
     for (c, log) in &logged {
         let mut s = setup.clone();
         s.config.plant = fitted.clone();
-        let run = udq::experiment::run(&s, c.key, c.law, udq::experiment::Path::Generated)?;
+        let run = udq::experiment::run(&s, c.key, c.law, udq::experiment::Backend::Generated)?;
         rows.push(calibrate::Comparison {
             key: c.key.to_string(),
             fitted: c.key == fit_col.key,

@@ -1,11 +1,12 @@
 //! `udq eval` and `udq verify`: the functions of the table at the cases of a JSON file.
 
-use super::{file_name, parse_vec3, Dynamics};
+use super::{file_name, parse_backend, parse_vec3};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use udq::cases;
 use udq::runtime::batch::BatchOptions;
 use udq::runtime::registry::RobotFn;
+use udq::runtime::Backend;
 use udq::runtime::{model::chain_from_urdf_file, ChainModel, GenericChain, Kinodynamics};
 
 #[derive(Args)]
@@ -23,8 +24,8 @@ pub(crate) struct EvalArgs {
     #[arg(long)]
     pub(crate) robot: Option<String>,
     /// With --robot: evaluate through the generated module or the generic path.
-    #[arg(long, value_enum, default_value = "generated")]
-    pub(crate) dynamics: Dynamics,
+    #[arg(long, default_value = "generated", value_name = "generated|generic", value_parser = parse_backend)]
+    pub(crate) dynamics: Backend,
     /// Cases file in the format of tests/data/README.md.
     #[arg(long)]
     pub(crate) cases: PathBuf,
@@ -75,7 +76,7 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
     };
     let (info, mut model) = udq::generated_robot(robot)?;
     if let Some(g) = a.gravity.filter(|&g| g != model.gravity()) {
-        if a.dynamics == Dynamics::Generated {
+        if a.dynamics == Backend::Generated {
             return Err(format!(
                 "--gravity {g:?}: robot '{robot}' was generated with gravity {:?}, built into its code; use --dynamics generic, or generate it with that gravity (the builder's .gravity(..), the manifest's gravity)",
                 model.gravity()
@@ -84,8 +85,8 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
         model = model.with_gravity(g).map_err(|e| e.to_string())?;
     }
     let kd: Box<dyn Kinodynamics> = match a.dynamics {
-        Dynamics::Generated => (info.make)(),
-        Dynamics::Generic => Box::new(GenericChain::new(model.clone())),
+        Backend::Generated => (info.make)(),
+        Backend::Generic => Box::new(GenericChain::new(model.clone())),
     };
     Ok((robot.clone(), file_name(Path::new(info.urdf)), model, kd))
 }
@@ -151,8 +152,8 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
         }
     }
     let opts = BatchOptions::threads(a.threads);
-    let outputs = match (&a.robot, kd.path()) {
-        (Some(r), "generated") => udq::generated::with_robot(
+    let outputs = match (&a.robot, kd.backend()) {
+        (Some(r), Backend::Generated) => udq::generated::with_robot(
             r,
             EvalCases {
                 cases: &inputs,
@@ -172,9 +173,9 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
         "udq eval: {} function(s) x {} case(s) of {robot} ({} path, {} joints, {}) in {:.0} ms",
         functions.len(),
         inputs.len(),
-        kd.path(),
+        kd.backend(),
         model.dof(),
-        if kd.path() == "generated" {
+        if kd.backend() == Backend::Generated {
             udq::runtime::lanes::Isa::current().name()
         } else {
             "scalar"
@@ -198,7 +199,7 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
             "{robot}: {} cases, {} joints, {} path; max |udq - reference| per key:",
             inputs.len(),
             model.dof(),
-            kd.path()
+            kd.backend()
         );
         let mut worst: f64 = 0.0;
         for (k, d) in &diffs {

@@ -11,14 +11,12 @@ pub(crate) mod sweep;
 pub(crate) mod track;
 pub(crate) mod tune;
 
-use clap::ValueEnum;
 use std::path::Path;
+use udq::runtime::Backend;
 
-/// Which implementation evaluates a manifest robot.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub(crate) enum Dynamics {
-    Generic,
-    Generated,
+/// `--dynamics generic|generated`.
+pub(crate) fn parse_backend(s: &str) -> Result<Backend, String> {
+    s.parse().map_err(|e| format!("'{s}': {e}"))
 }
 
 /// Three comma-separated numbers.

@@ -1,6 +1,6 @@
 //! `udq sweep`: each law over a grid of Kp at a fixed damping ratio.
 
-use super::track::{dyn_path, experiment_setup, TrackArgs};
+use super::track::{experiment_setup, TrackArgs};
 use clap::Args;
 use std::path::Path;
 
@@ -33,7 +33,7 @@ pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
         kps.len(),
         setup.config.transient
     );
-    let curves = udq::sweep::sweep(&setup, &kps, zeta, dyn_path(t.dynamics))?;
+    let curves = udq::sweep::sweep(&setup, &kps, zeta, t.dynamics)?;
     print!("{}", udq::sweep::table(&curves));
     let out = t
         .out

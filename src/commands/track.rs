@@ -1,9 +1,10 @@
 //! `udq track` (and the settings `tune`, `sweep`, `bound-sweep`, `calibrate` and
 //! `paper-table` share): the paper's experiment in simulation.
 
-use super::Dynamics;
+use super::parse_backend;
 use clap::{Args, FromArgMatches};
 use std::path::{Path, PathBuf};
+use udq::runtime::Backend;
 
 #[derive(Args, Clone)]
 pub(crate) struct TrackArgs {
@@ -12,8 +13,8 @@ pub(crate) struct TrackArgs {
     #[arg(long, default_value = "baxter_right")]
     pub(crate) robot: String,
     /// Which kinematics / dynamics the controllers run on.
-    #[arg(long, value_enum, default_value = "generated")]
-    pub(crate) dynamics: Dynamics,
+    #[arg(long, default_value = "generated", value_name = "generated|generic", value_parser = parse_backend)]
+    pub(crate) dynamics: Backend,
     /// An ideal plant: no model error, friction, noise or delay.
     #[arg(long)]
     pub(crate) ideal: bool,
@@ -173,13 +174,6 @@ pub(crate) fn experiment_setup(a: &TrackArgs) -> Result<udq::experiment::Setup, 
     udq::experiment::setup(&a.robot, model, experiment_config(a)?)
 }
 
-pub(crate) fn dyn_path(d: Dynamics) -> udq::experiment::Path {
-    match d {
-        Dynamics::Generic => udq::experiment::Path::Generic,
-        Dynamics::Generated => udq::experiment::Path::Generated,
-    }
-}
-
 pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
     use udq::track;
     let cache_path = a
@@ -244,10 +238,7 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
         "udq track: {} ({} joints), {} dynamics, {}, {:.0} Hz control, {motion}",
         a.robot,
         setup.model.dof(),
-        match a.dynamics {
-            Dynamics::Generic => "generic",
-            Dynamics::Generated => "generated",
-        },
+        a.dynamics,
         plant,
         setup.config.control_rate,
     );
@@ -256,7 +247,7 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("track-{}", a.robot)));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let logs = track::run_columns(&setup, &cols, dyn_path(a.dynamics), Some(&out))?;
+    let logs = track::run_columns(&setup, &cols, a.dynamics, Some(&out))?;
     let sums: Vec<_> = logs.iter().map(|l| l.summary()).collect();
     for (l, s) in logs.iter().zip(&sums) {
         eprintln!(

@@ -1,6 +1,6 @@
 //! `udq tune`: search the gains of both laws for the experiment and cache the optimum.
 
-use super::track::{dyn_path, experiment_setup, TrackArgs};
+use super::track::{experiment_setup, TrackArgs};
 use clap::Args;
 
 #[derive(Args)]
@@ -34,7 +34,7 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
         t.robot, a.weight
     );
     let started = std::time::Instant::now();
-    let cache = udq::tune::tune(&setup, a.weight, dyn_path(t.dynamics), threads)?;
+    let cache = udq::tune::tune(&setup, a.weight, t.dynamics, threads)?;
     println!(
         "coupled:   Kp {:>7} Kv {:>6}  cost {:.5}\ndecoupled: Kp {:>7} Kv {:>6}  cost {:.5}\n({} simulations in {:.0} s)",
         cache.coupled.kp, cache.coupled.kv, cache.coupled_cost, cache.decoupled.kp, cache.decoupled.kv,

@@ -26,4 +26,6 @@ use udq_runtime::control::{
 use udq_runtime::control::{Keep, LimitBounds, TorqueBound};
 use udq_runtime::kinematics::spatial_to_conventional;
 use udq_runtime::sim::{Plant, PlantConfig, Rng};
+/// Which implementation a run's controller evaluates the robot with.
+pub use udq_runtime::Backend;
 use udq_runtime::{ChainModel, GenericChain, JointKind, Kinodynamics};

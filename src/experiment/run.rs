@@ -39,17 +39,10 @@ pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// Which implementation the controller runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Path {
-    Generic,
-    Generated,
-}
-
 /// Simulates one controller on the setup, on the chosen path. The controller is
 /// statically dispatched on either path (the generated robot through
 /// [`udq_generated::with_robot`]).
-pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Path) -> Result<RunLog, String> {
+pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Backend) -> Result<RunLog, String> {
     run_to(setup, name, law, path, None)
 }
 
@@ -59,7 +52,7 @@ pub fn run_to(
     setup: &Setup,
     name: &str,
     law: TaskLaw,
-    path: Path,
+    path: Backend,
     csv: Option<&std::path::Path>,
 ) -> Result<RunLog, String> {
     run_bounded_to(setup, name, law, BoundMode::Clip, path, csv)
@@ -72,7 +65,7 @@ pub fn run_bounded_to(
     name: &str,
     law: TaskLaw,
     bound: BoundMode,
-    path: Path,
+    path: Backend,
     csv: Option<&std::path::Path>,
 ) -> Result<RunLog, String> {
     let spec = RunSpec {
@@ -82,8 +75,8 @@ pub fn run_bounded_to(
         csv,
     };
     match path {
-        Path::Generic => run_with(setup, spec, GenericChain::new(setup.model.clone())),
-        Path::Generated => {
+        Backend::Generic => run_with(setup, spec, GenericChain::new(setup.model.clone())),
+        Backend::Generated => {
             struct Run<'a>(&'a Setup, RunSpec<'a>);
             impl udq_generated::RobotFn for Run<'_> {
                 type Output = Result<RunLog, String>;

@@ -1113,8 +1113,8 @@ impl udq_runtime::Kinodynamics for Robot {
                 effort: f64::INFINITY,
             })
     }
-    fn path(&self) -> &'static str {
-        "generated"
+    fn backend(&self) -> udq_runtime::Backend {
+        udq_runtime::Backend::Generated
     }
     fn massless_from(&self) -> Option<usize> {
         MASSLESS_FROM
