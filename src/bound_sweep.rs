@@ -128,20 +128,20 @@ pub fn bound_sweep(
                 .flat_map(move |l| modes.iter().map(move |&k| (i, l, k)))
         })
         .collect();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(i, l, k)| {
-        // a bounded run reads its rule from the setup's [control] keep
-        let (s, bound) = match k {
-            None => (std::borrow::Cow::Borrowed(&setups[i].2), BoundMode::Clip),
-            Some(k) => {
-                let mut s = setups[i].2.clone();
-                s.config.control.keep = k;
-                (std::borrow::Cow::Owned(s), BoundMode::Bounded)
-            }
-        };
-        experiment::run_bounded_to(&s, l.key(), l.law(&s.config), bound, path, None)
-            .map(|log| experiment::summarize(&log, 0.0))
-    });
+    let results =
+        experiment::parallel_map(&jobs, experiment::cores(), "bound-sweep", |&(i, l, k)| {
+            // a bounded run reads its rule from the setup's [control] keep
+            let (s, bound) = match k {
+                None => (std::borrow::Cow::Borrowed(&setups[i].2), BoundMode::Clip),
+                Some(k) => {
+                    let mut s = setups[i].2.clone();
+                    s.config.control.keep = k;
+                    (std::borrow::Cow::Owned(s), BoundMode::Bounded)
+                }
+            };
+            experiment::run_bounded_to(&s, l.key(), l.law(&s.config), bound, path, None)
+                .map(|log| experiment::summarize(&log, 0.0))
+        });
     Ok(jobs
         .into_iter()
         .zip(results)
@@ -150,7 +150,7 @@ pub fn bound_sweep(
             duration: setups[i].1,
             law,
             keep,
-            result: r.unwrap_or_else(|| Err("the simulation thread panicked".into())),
+            result: r,
         })
         .collect())
 }

@@ -98,15 +98,13 @@ pub fn sweep(
         .iter()
         .flat_map(|&l| kps.iter().map(move |&kp| (l, kp, 2.0 * zeta * kp.sqrt())))
         .collect();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let results = experiment::parallel_map(&jobs, experiment::cores(), &done, |&(l, kp, kv)| {
+    let results = experiment::parallel_map(&jobs, experiment::cores(), "sweep", |&(l, kp, kv)| {
         experiment::run(setup, l.key(), l.law(kp, kv), path)
             .map(|log| experiment::summarize(&log, setup.config.transient))
     });
     let mut out: Vec<(SweepLaw, Vec<SweepPoint>)> =
         SweepLaw::ALL.iter().map(|&l| (l, Vec::new())).collect();
     for ((l, kp, kv), result) in jobs.into_iter().zip(results) {
-        let result = result.unwrap_or_else(|| Err("the simulation thread panicked".into()));
         if let Some((_, v)) = out.iter_mut().find(|(x, _)| *x == l) {
             v.push(SweepPoint { kp, kv, result });
         }

@@ -237,36 +237,10 @@ pub fn run_columns(
     path: Backend,
     csv_dir: Option<&Path>,
 ) -> Result<Vec<RunLog>, String> {
-    use std::sync::atomic::Ordering::SeqCst;
     let started = Instant::now();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    let results = std::thread::scope(|s| {
-        // a progress line once the runs take more than a second
-        s.spawn(|| {
-            let mut last = 0;
-            while done.load(SeqCst) < cols.len() && !stop.load(SeqCst) {
-                std::thread::sleep(std::time::Duration::from_millis(100));
-                let secs = started.elapsed().as_secs();
-                if secs >= 1 && secs != last {
-                    last = secs;
-                    eprint!(
-                        "\r  simulating: {} of {} runs done, {secs} s",
-                        done.load(SeqCst),
-                        cols.len()
-                    );
-                }
-            }
-            if last > 0 {
-                eprintln!();
-            }
-        });
-        let r = experiment::parallel_map(cols, experiment::cores(), &done, |c| {
-            let csv = csv_dir.map(|d| d.join(format!("{}.csv", c.key)));
-            experiment::run_bounded_to(setup, c.key, c.law, c.bound, path, csv.as_deref())
-        });
-        stop.store(true, SeqCst);
-        r
+    let results = experiment::parallel_map(cols, experiment::cores(), "simulating", |c| {
+        let csv = csv_dir.map(|d| d.join(format!("{}.csv", c.key)));
+        experiment::run_bounded_to(setup, c.key, c.law, c.bound, path, csv.as_deref())
     });
     if started.elapsed().as_secs_f64() > 1.0 {
         eprintln!(
@@ -275,10 +249,7 @@ pub fn run_columns(
             started.elapsed().as_secs_f64()
         );
     }
-    results
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("a simulation thread panicked".into())))
-        .collect()
+    results.into_iter().collect()
 }
 
 /// The Table-1 layout; with hardware logs (`hw`, per column), their statistics in rows

@@ -31,15 +31,11 @@ fn evaluate(
     path: Backend,
     threads: usize,
 ) -> Vec<Option<f64>> {
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    experiment::parallel_map(laws, threads, &done, |&law| {
+    experiment::parallel_map(laws, threads, "tune", |&law| {
         experiment::run(setup, "tune", law, path)
             .ok()
             .and_then(|log| cost(&experiment::summarize(&log, setup.config.transient), weight))
     })
-    .into_iter()
-    .map(Option::flatten)
-    .collect()
 }
 
 /// Searches the gains of one law; returns (gains, cost, evaluations).

@@ -26,11 +26,15 @@ fn track_writes_table_json_csv_and_figures() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stdout}{stderr}");
+    // standard error is not a terminal here: no progress bar (no carriage returns, no
+    // escape sequences), only the lines that say what ran
     assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
+        !stderr.contains('\r') && !stderr.contains('\u{1b}') && !stderr.contains("[===="),
+        "{stderr:?}"
     );
+    assert!(stderr.contains("udq track: baxter_right"), "{stderr}");
     for key in [
         "Coupled",
         "Decoup_same",

@@ -48,10 +48,15 @@ pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
     let base = setup.config.plant.clone();
     let started = std::time::Instant::now();
     let before = calibrate::cost(&setup, &base, fit_col.law, fit_log);
-    let mut f =
-        |x: &[f64]| calibrate::cost(&setup, &calibrate::plant_at(&base, x), fit_col.law, fit_log);
+    // a progress bar on a terminal: one step per simulation of the fit
+    let bar = udq::experiment::progress_bar(a.evaluations, "calibrate");
+    let mut f = |x: &[f64]| {
+        bar.inc(1);
+        calibrate::cost(&setup, &calibrate::plant_at(&base, x), fit_col.law, fit_log)
+    };
     let (x, best, evals) =
         calibrate::nelder_mead(&mut f, &calibrate::point_of(&base), a.evaluations);
+    bar.finish_and_clear();
     let fitted = calibrate::plant_at(&base, &x);
     println!(
         "misfit to the {} log: {before:.4} with the experiment's plant, {best:.4} fitted ({evals} simulations, {:.0} s)",

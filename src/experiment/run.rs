@@ -2,36 +2,57 @@
 
 use super::*;
 
-/// `f` over `items` on at most `threads` worker threads (each takes the next item when it
-/// is done), results in `items` order; `None` for an item whose worker panicked. `done`
-/// counts the finished items, for a progress line.
+/// `f` over `items` on `threads` worker threads (rayon's work stealing), results in
+/// `items` order, with a progress bar for `what` on a terminal (indicatif; nothing when
+/// standard error is not one). A panic in `f` is resumed on the caller, as a plain
+/// iterator would.
 pub fn parallel_map<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
-    done: &std::sync::atomic::AtomicUsize,
+    what: &str,
     f: impl Fn(&T) -> R + Sync,
-) -> Vec<Option<R>> {
-    use std::sync::atomic::Ordering::SeqCst;
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<R>>> =
-        items.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        for _ in 0..threads.clamp(1, items.len().max(1)) {
-            s.spawn(|| loop {
-                let k = next.fetch_add(1, SeqCst);
-                let Some(item) = items.get(k) else { break };
-                let r = f(item);
-                if let Ok(mut slot) = slots[k].lock() {
-                    *slot = Some(r);
-                }
-                done.fetch_add(1, SeqCst);
-            });
-        }
-    });
-    slots
-        .into_iter()
-        .map(|s| s.into_inner().ok().flatten())
-        .collect()
+) -> Vec<R> {
+    use rayon::prelude::*;
+    let bar = progress_bar(items.len(), what);
+    let run = || {
+        items
+            .par_iter()
+            .map(|x| {
+                let r = f(x);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    };
+    let out = match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.clamp(1, items.len().max(1)))
+        .build()
+    {
+        Ok(pool) => pool.install(run),
+        // no threads to be had: the same map on this one
+        Err(_) => items
+            .iter()
+            .map(|x| {
+                let r = f(x);
+                bar.inc(1);
+                r
+            })
+            .collect(),
+    };
+    bar.finish_and_clear();
+    out
+}
+
+/// A progress bar of `len` steps on standard error, drawn only when it is a terminal.
+pub fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "  {msg} [{bar:30}] {pos}/{len} ({elapsed}, about {eta} left)",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
 }
 
 /// The number of cores, for [`parallel_map`].
