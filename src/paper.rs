@@ -202,7 +202,7 @@ pub fn table_from_logs(
     let cols = crate::track::columns(cfg, None);
     let logs = crate::track::read_column_logs(cfg, &cols, dir)?;
     let mut out = format!(
-        "{:<12} {:>8} {:>12} {:>12} {:>12} {:>12}\n",
+        "{:<16} {:>8} {:>12} {:>12} {:>12} {:>12}\n",
         "", "samples", "RMSE orient", "StD orient", "RMSE pos", "StD pos"
     );
     for (c, log) in cols.iter().zip(&logs) {
@@ -211,8 +211,8 @@ pub fn table_from_logs(
             .stats(cfg.transient)
             .map_err(|e| format!("{}: {e}", c.key))?;
         out.push_str(&format!(
-            "{:<12} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
-            c.title, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
+            "{:<16} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
+            c.key, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
         ));
     }
     Ok(out)

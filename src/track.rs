@@ -74,16 +74,17 @@ pub fn find_tune_cache(
 
 /// One column of the table.
 pub struct Column {
-    /// Its key in the JSON output (and the name of its CSV log).
+    /// Its name everywhere: the table's heading (with `*` for tuned gains), its key in
+    /// `table.json`, its CSV log's file name and its line in the figures.
     pub key: &'static str,
-    pub title: &'static str,
     pub law: TaskLaw,
     /// Clipped (the paper's columns) or torque-bounded.
     pub bound: BoundMode,
 }
 
-/// The columns: the paper's three (Coupled, Decoup_same with the coupled gains, Decoup_opt
-/// with the paper's tuned gains), then Decoup_matched (eq 39 with the orientation gain
+/// The columns: the paper's three (`coupled`, `decoupled_same` with the coupled gains,
+/// `decoupled_opt` with the paper's tuned gains: the paper's Coupled, Decoup_same and
+/// Decoup_opt), then `decoupled_matched` (eq 39 with the orientation gain
 /// doubled, `Kp_o = 2 Kp`, whose small-error stiffness equals the coupled law's) and,
 /// when there is a tuning cache, each law with the gains `udq tune` found on this
 /// simulation.
@@ -92,13 +93,11 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
     let mut cols = vec![
         Column {
             key: "coupled",
-            title: "Coupled",
             law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
             bound: BoundMode::Clip,
         },
         Column {
             key: "decoupled_same",
-            title: "Decoup_same",
             law: TaskLaw::Decoupled {
                 kp: same.kp,
                 kv: same.kv,
@@ -107,7 +106,6 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
         },
         Column {
             key: "decoupled_opt",
-            title: "Decoup_opt",
             law: TaskLaw::Decoupled {
                 kp: opt.kp,
                 kv: opt.kv,
@@ -116,7 +114,6 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
         },
         Column {
             key: "decoupled_matched",
-            title: "Decoup_matched",
             law: TaskLaw::DecoupledSeparate {
                 kp: c.kp,
                 kv: c.kv,
@@ -129,13 +126,11 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
     if cfg.control.torque_bound == BoundMode::Bounded {
         cols.push(Column {
             key: "coupled_bounded",
-            title: "Coupled_bounded",
             law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
             bound: BoundMode::Bounded,
         });
         cols.push(Column {
             key: "decoupled_bounded",
-            title: "Decoup_bounded",
             law: TaskLaw::Decoupled {
                 kp: same.kp,
                 kv: same.kv,
@@ -146,7 +141,6 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
     if let Some(t) = tuned {
         cols.push(Column {
             key: "coupled_tuned",
-            title: "Coup_tuned*",
             law: TaskLaw::Coupled {
                 kp: t.coupled.kp,
                 kv: t.coupled.kv,
@@ -155,7 +149,6 @@ pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column>
         });
         cols.push(Column {
             key: "decoupled_tuned",
-            title: "Decoup_tuned*",
             law: TaskLaw::Decoupled {
                 kp: t.decoupled.kp,
                 kv: t.decoupled.kv,
@@ -252,17 +245,31 @@ pub fn run_columns(
     results.into_iter().collect()
 }
 
+impl Column {
+    /// The table's heading: the key, with `*` when the gains are `udq tune`'s.
+    pub fn title(&self) -> String {
+        if self.key.ends_with("_tuned") {
+            format!("{}*", self.key)
+        } else {
+            self.key.to_string()
+        }
+    }
+}
+
+/// The width of a column of the table (the longest key and a margin).
+const W: usize = 18;
+
 /// The Table-1 layout; with hardware logs (`hw`, per column), their statistics in rows
 /// beside the simulation's.
 pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogStats>]) -> String {
     let mut s = String::new();
-    let head: Vec<String> = cols.iter().map(|c| format!("{:>16}", c.title)).collect();
+    let head: Vec<String> = cols.iter().map(|c| format!("{:>W$}", c.title())).collect();
     s.push_str(&format!("{:<24}{}\n", "", head.join("")));
     let gains: Vec<String> = cols
         .iter()
         .map(|c| {
             let (kp, kv) = c.law.gains();
-            format!("{:>16}", format!("{kp}/{kv}"))
+            format!("{:>W$}", format!("{kp}/{kv}"))
         })
         .collect();
     s.push_str(&format!("{:<24}{}\n", "Kp/Kv", gains.join("")));
@@ -274,7 +281,7 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
             .iter()
             .map(|c| {
                 let (kp, kv) = c.law.orientation_gains();
-                format!("{:>16}", format!("{kp}/{kv}"))
+                format!("{:>W$}", format!("{kp}/{kv}"))
             })
             .collect();
         s.push_str(&format!("{:<24}{}\n", "Kp/Kv orient", orient.join("")));
@@ -287,7 +294,7 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
         }
     };
     let line = |name: &str, f: &dyn Fn(&Summary) -> String| {
-        let v: Vec<String> = sums.iter().map(|x| format!("{:>16}", f(x))).collect();
+        let v: Vec<String> = sums.iter().map(|x| format!("{:>W$}", f(x))).collect();
         format!("{name:<24}{}\n", v.join(""))
     };
     s.push_str(&line("RMSE orient (rad)", &|x| g(x.rmse_orient_rad, 4)));
@@ -305,8 +312,8 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
         for (name, pick, digits) in rows {
             let v: Vec<String> = (0..cols.len())
                 .map(|i| match hw.get(i).copied().flatten() {
-                    Some(x) => format!("{:>16}", g(pick(&x), digits)),
-                    None => format!("{:>16}", "-"),
+                    Some(x) => format!("{:>W$}", g(pick(&x), digits)),
+                    None => format!("{:>W$}", "-"),
                 })
                 .collect();
             s.push_str(&format!("{name:<24}{}\n", v.join("")));
@@ -341,7 +348,7 @@ pub fn table(cols: &[Column], sums: &[Summary], hw: &[Option<crate::paper::LogSt
     }));
     s.push_str(&line("tick p99 (us)", &|x| format!("{:.2}", x.tick_us_p99)));
     s.push_str(&line("tick max (us)", &|x| format!("{:.2}", x.tick_us_max)));
-    if cols.iter().any(|c| c.title.ends_with('*')) {
+    if cols.iter().any(|c| c.key.ends_with("_tuned")) {
         s.push_str("* gains tuned by `udq tune` on this simulation, not the paper's\n");
     }
     s

@@ -40,8 +40,8 @@ fn track_with_the_bounded_law_and_scaled_limits() {
             .arg(&json),
     );
     for key in [
-        "Coupled_bounded",
-        "Decoup_bounded",
+        "coupled_bounded",
+        "decoupled_bounded",
         "ticks at a bound",
         "max |tau| / limit",
     ] {

@@ -36,11 +36,11 @@ fn track_writes_table_json_csv_and_figures() {
     );
     assert!(stderr.contains("udq track: baxter_right"), "{stderr}");
     for key in [
-        "Coupled",
-        "Decoup_same",
-        "Decoup_opt",
-        "Decoup_matched",
-        "Decoup_tuned*",
+        "coupled",
+        "decoupled_same",
+        "decoupled_opt",
+        "decoupled_matched",
+        "decoupled_tuned*",
         "Kp/Kv orient",
         "RMSE orient (rad)",
         "StD pos (m)",
@@ -229,7 +229,10 @@ fn track_with_hardware_logs() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let rows: Vec<&str> = table.lines().skip(1).collect();
     assert_eq!(rows.len(), 3, "{table}");
-    for (row, title) in rows.iter().zip(["Coupled", "Decoup_same", "Decoup_opt"]) {
+    for (row, title) in rows
+        .iter()
+        .zip(["coupled", "decoupled_same", "decoupled_opt"])
+    {
         let cells: Vec<&str> = row.split_whitespace().collect();
         assert_eq!((cells[0], cells[4]), (title, "0.0100"), "{table}");
     }

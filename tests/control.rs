@@ -530,7 +530,7 @@ fn statistics_follow_the_papers_recipe() {
 /// The factor of two between the laws' orientation stiffness: for a small rotation error
 /// theta n at rest, the coupled law's `2 Kp ln x_e` commands `Kp theta n`, eq 39's
 /// `Kp vec(q_e)` commands `Kp sin(theta / 2) n ~ Kp theta n / 2`, so eq 39 with `Kp_o = 2 Kp`
-/// (the Decoup_matched column) commands what the coupled law does, to O(theta^3).
+/// (the decoupled_matched column) commands what the coupled law does, to O(theta^3).
 #[test]
 fn the_decoupled_orientation_stiffness_is_half_the_coupled_one() {
     let (kp, kv) = (190.0, 6.0);

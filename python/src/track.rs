@@ -57,7 +57,7 @@ pub fn track_json(
             let (kp_orient, kv_orient) = c.law.orientation_gains();
             serde_json::json!({
                 "key": c.key,
-                "title": c.title,
+                "title": c.title(),
                 "law": c.law.name(),
                 "kp": kp, "kv": kv, "kp_orient": kp_orient, "kv_orient": kv_orient,
                 "summary": log.summary(),

@@ -90,10 +90,10 @@ pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
         a.fit,
         fit_col.key,
         evals,
-        toml::to_string(&fitted).map_err(|e| e.to_string())?
+        toml::to_string(&fitted).map_err(|e| format!("the fitted plant as TOML: {e}"))?
     );
     if let Some(d) = a.write.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(d).map_err(|e| e.to_string())?;
+        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
     }
     std::fs::write(&a.write, text)
         .map_err(|e| format!("cannot write {}: {e}", a.write.display()))?;

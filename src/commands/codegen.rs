@@ -40,7 +40,7 @@ pub(crate) fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
             })
             .unwrap_or_else(|| "robot".into())
     });
-    let cwd = std::env::current_dir().map_err(|e| e.to_string())?;
+    let cwd = std::env::current_dir().map_err(|e| format!("the current directory: {e}"))?;
     let mut b = udq::codegen::configure()
         .base_dir(cwd)
         .robot(name, &a.urdf, &a.base, &a.tip)

@@ -57,7 +57,8 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
             a.base.as_deref().unwrap_or(""),
             a.tip.as_deref().unwrap_or(""),
         );
-        let mut model = chain_from_urdf_file(urdf, base, tip).map_err(|e| e.to_string())?;
+        let mut model = chain_from_urdf_file(urdf, base, tip)
+            .map_err(|e| format!("{}: {e}", urdf.display()))?;
         if let Some(g) = a.gravity {
             model = model.with_gravity(g).map_err(|e| e.to_string())?;
         }
@@ -213,7 +214,7 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
         println!("all within {tol:e}");
         return failures_to_result(&failures);
     }
-    let s = serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?;
+    let s = serde_json::to_string_pretty(&out).map_err(|e| format!("the output as JSON: {e}"))?;
     match &a.out {
         Some(p) => {
             std::fs::write(p, s + "\n").map_err(|e| format!("cannot write {}: {e}", p.display()))?

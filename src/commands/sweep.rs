@@ -41,9 +41,10 @@ pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
         .unwrap_or_else(|| Path::new("out").join(format!("sweep-{}", t.robot)));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let json = serde_json::to_string_pretty(&udq::sweep::to_json(&curves, zeta))
-        .unwrap_or_default()
+        .map_err(|e| format!("the sweep as JSON: {e}"))?
         + "\n";
-    std::fs::write(out.join("sweep.json"), &json).map_err(|e| e.to_string())?;
+    let file = out.join("sweep.json");
+    std::fs::write(&file, &json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
     if let Some(j) = &t.json {
         std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
     }

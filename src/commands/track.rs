@@ -64,7 +64,7 @@ pub(crate) struct TrackArgs {
     #[arg(long)]
     pub(crate) seed: Option<u64>,
     /// Tuning cache: `udq tune` writes it; `udq track` reads it for its tuned columns
-    /// (coupled_tuned, decoupled_tuned; Decoup_opt keeps the paper's gains) [default:
+    /// (coupled_tuned, decoupled_tuned; decoupled_opt keeps the paper's gains) [default:
     /// tuning/ROBOT.toml under the current directory; without that file, track uses the
     /// cache compiled into udq, if it has one for the robot].
     #[arg(long = "cache", alias = "tuning", value_name = "FILE")]
@@ -85,7 +85,7 @@ pub(crate) struct TrackArgs {
     /// effort_scale).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub(crate) effort_scale: Option<f64>,
-    /// clip: the paper's columns only; bounded: also Coupled_bounded and Decoup_bounded,
+    /// clip: the paper's columns only; bounded: also coupled_bounded and decoupled_bounded,
     /// the torque-bounded law ([control] torque_bound).
     #[arg(long, value_name = "clip|bounded", value_parser = parse_bound)]
     pub(crate) torque_bound: Option<udq::experiment::BoundMode>,
@@ -298,18 +298,13 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
     for ((c, s), h) in cols.iter().zip(&sums).zip(&hw_stats) {
         json.insert(c.key.to_string(), track::column_json(c, s, h.as_ref()));
     }
-    let json = serde_json::Value::Object(json);
-    std::fs::write(
-        out.join("table.json"),
-        serde_json::to_string_pretty(&json).unwrap_or_default() + "\n",
-    )
-    .map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&serde_json::Value::Object(json))
+        .map_err(|e| format!("the table as JSON: {e}"))?
+        + "\n";
+    let table = out.join("table.json");
+    std::fs::write(&table, &json).map_err(|e| format!("cannot write {}: {e}", table.display()))?;
     if let Some(j) = &a.json {
-        std::fs::write(
-            j,
-            serde_json::to_string_pretty(&json).unwrap_or_default() + "\n",
-        )
-        .map_err(|e| format!("cannot write {}: {e}", j.display()))?;
+        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
     }
     if !a.no_plots {
         udq::plots::figures(&out, &setup, &logs, &hw, &names)

@@ -45,7 +45,8 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| udq::track::tune_cache_path(&t.robot));
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
     let text = format!(
         "# Written by `udq tune` (plant: {}); the tuned columns of `udq track` read it.\n{}",
@@ -54,7 +55,7 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
         } else {
             "default perturbed"
         },
-        toml::to_string(&cache).map_err(|e| e.to_string())?
+        toml::to_string(&cache).map_err(|e| format!("the tuning cache as TOML: {e}"))?
     );
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     println!("cached in {}", path.display());

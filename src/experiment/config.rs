@@ -107,8 +107,8 @@ impl BoundMode {
 #[serde(default, deny_unknown_fields)]
 pub struct ControlConfig {
     /// `"clip"` (default) or `"bounded"`. The paper's columns always clip (so that Table 1
-    /// is the authors' law); `"bounded"` adds the columns `Coupled_bounded` and
-    /// `Decoup_bounded` (the coupled and `decoupled_same` gains, bounded) to `udq track`.
+    /// is the authors' law); `"bounded"` adds the columns `coupled_bounded` and
+    /// `decoupled_bounded` (the coupled and `decoupled_same` gains, bounded) to `udq track`.
     pub torque_bound: BoundMode,
     /// What the bounded law keeps when the command is infeasible.
     pub keep: Keep,
@@ -180,7 +180,7 @@ pub struct ExperimentConfig {
     pub transient: f64,
     pub coupled: Gains,
     pub decoupled_same: Gains,
-    /// The paper's tuned gains of the decoupled law (Decoup_opt), default 270 / 7.5.
+    /// The paper's tuned gains of the decoupled law (`decoupled_opt`, the paper's Decoup_opt), default 270 / 7.5.
     pub decoupled_opt: Gains,
     pub plant: PlantConfig,
     pub redundancy: RedundancyConfig,
