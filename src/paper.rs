@@ -84,16 +84,23 @@ const VELOCITY_COLUMNS: [&str; 12] = [
     "z_des_rotVel",
 ];
 
-/// Reads one log (CSV with a header; rows may end with a comma). The pose columns are
-/// required; the velocity columns are read when all of them are there.
+/// Reads one log (CSV with a header, read by the `csv` crate: quoted fields, blank lines
+/// and rows that end with a comma are fine). The pose columns are required; the velocity
+/// columns are read when all of them are there.
 pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines
-        .next()
-        .ok_or("empty log")?
-        .split(',')
-        .map(str::trim)
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| format!("the log's header: {e}"))?
+        .iter()
+        .map(str::to_string)
         .collect();
+    if header.iter().all(String::is_empty) {
+        return Err("empty log".into());
+    }
     let col = |name: &str| {
         header
             .iter()
@@ -106,22 +113,14 @@ pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
         .collect::<Result<_, _>>()?;
     let vel: Option<Vec<usize>> = VELOCITY_COLUMNS.iter().map(|n| col(n).ok()).collect();
     let mut samples = Vec::new();
-    for (k, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+    for record in reader.records() {
+        let f = record.map_err(|e| format!("the log: {e}"))?;
+        let line = f.position().map_or(0, |p| p.line());
         let num = |i: usize| {
             f.get(i)
                 .and_then(|s| s.parse::<f64>().ok())
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    format!(
-                        "row {}: column '{}' is not a finite number",
-                        k + 2,
-                        header[i]
-                    )
-                })
+                .ok_or_else(|| format!("row {line}: column '{}' is not a finite number", header[i]))
         };
         let v: Vec<f64> = pose.iter().map(|&i| num(i)).collect::<Result<_, _>>()?;
         let w: Vec<f64> = match &vel {
@@ -252,4 +251,61 @@ pub fn check_desired(setup: &Setup, log: &HardwareLog) -> DesiredCheck {
         }
     }
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> String {
+        POSE_COLUMNS.join(",")
+    }
+
+    fn row(t: f64) -> String {
+        let mut v = vec![format!("{t}")];
+        v.extend(["0.1", "0.2", "0.3", "1", "0", "0", "0"].map(String::from));
+        v.extend(["0.1", "0.25", "0.3", "1", "0", "0", "0"].map(String::from));
+        v.join(",")
+    }
+
+    #[test]
+    fn a_log_with_blank_lines_trailing_commas_and_spaces_reads() {
+        // the authors' files end rows with a comma; a quoted header field and padding
+        // are what a spreadsheet writes
+        let text = format!(
+            "{},\n{},\n\n {} ,\n",
+            header().replacen("time", "\"time\"", 1),
+            row(0.0),
+            row(0.005)
+        );
+        let log = parse_log(&text).unwrap();
+        assert_eq!(log.samples.len(), 2);
+        assert_eq!(log.samples[1].t, 0.005);
+        assert_eq!(log.samples[0].p_d, [0.1, 0.25, 0.3]);
+        assert_eq!(log.samples[0].q_c, [1.0, 0.0, 0.0, 0.0]);
+        // no velocity columns: zeros
+        assert_eq!(log.samples[0].v_c, [0.0; 3]);
+    }
+
+    #[test]
+    fn a_bad_log_names_the_row_and_the_column() {
+        let text = format!(
+            "{}\n{}\n{}\n",
+            header(),
+            row(0.0),
+            row(0.005).replace("0.25", "nan")
+        );
+        let e = parse_log(&text).unwrap_err();
+        assert_eq!(e, "row 3: column 'y_desired' is not a finite number");
+        let text = format!(
+            "{}\n{}\n",
+            header().replace("qz_desired", "qz_des"),
+            row(0.0)
+        );
+        assert_eq!(
+            parse_log(&text).unwrap_err(),
+            "the log has no column 'qz_desired'"
+        );
+        assert_eq!(parse_log("").unwrap_err(), "empty log");
+    }
 }
