@@ -481,19 +481,19 @@ fn statistics_follow_the_papers_recipe() {
     let (rms, std) = experiment::rmse_std(&[1.0, 2.0, 3.0, 4.0]);
     assert!((rms - 7.5f64.sqrt()).abs() < 1e-15);
     assert!((std - 1.25f64.sqrt()).abs() < 1e-15);
-    // tick-time quantiles from the constant-memory histogram: within its 0.5 % bins
+    // tick-time quantiles from the constant-memory histogram: within its 0.1 % precision
     let mut h = experiment::TickHistogram::default();
     for ns in 1..=10_000u64 {
         h.push(ns * 100);
     }
     let rel = |a: f64, b: f64| (a - b).abs() / b;
     assert!(
-        rel(h.quantile_us(0.5), 500.0) < 0.005,
+        rel(h.quantile_us(0.5), 500.0) < 0.001,
         "{}",
         h.quantile_us(0.5)
     );
     assert!(
-        rel(h.quantile_us(0.99), 990.0) < 0.005,
+        rel(h.quantile_us(0.99), 990.0) < 0.001,
         "{}",
         h.quantile_us(0.99)
     );

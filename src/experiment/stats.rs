@@ -128,54 +128,42 @@ impl Moments {
     }
 }
 
-/// Tick wall times in logarithmic bins 0.5 % wide from 1 ns to 100 s: quantiles within
-/// 0.5 % in constant memory.
+/// Tick wall times in an HDR histogram (the `hdrhistogram` crate: 1 ns to 100 s, three
+/// significant digits, so quantiles within 0.1 %) in constant memory, and the exact
+/// maximum.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TickHistogram {
-    bins: Vec<u32>,
-    count: usize,
+    h: hdrhistogram::Histogram<u32>,
+    /// The histogram gives its maximum to its precision only.
     max_ns: u64,
 }
 
 impl Default for TickHistogram {
     fn default() -> Self {
         Self {
-            bins: vec![0; Self::bin(u64::MAX) + 1],
-            count: 0,
+            // bounds and precision are constants within hdrhistogram's limits
+            h: hdrhistogram::Histogram::new_with_bounds(1, 100_000_000_000, 3)
+                .expect("valid histogram bounds"),
             max_ns: 0,
         }
     }
 }
 
 impl TickHistogram {
-    const RATIO: f64 = 1.005;
-    fn bin(ns: u64) -> usize {
-        let ns = (ns.max(1) as f64).min(1e11);
-        (ns.ln() / Self::RATIO.ln()).floor() as usize
-    }
     pub fn push(&mut self, ns: u64) {
-        self.bins[Self::bin(ns)] += 1;
-        self.count += 1;
+        // beyond 100 s (a stalled machine) the tick counts as 100 s
+        self.h.saturating_record(ns.max(1));
         self.max_ns = self.max_ns.max(ns);
     }
-    /// The `p` quantile (us): the geometric middle of its bin; the maximum exactly.
+    /// The `p` quantile (us); the maximum (`p >= 1`) exactly.
     pub fn quantile_us(&self, p: f64) -> f64 {
-        if self.count == 0 {
+        if self.h.is_empty() {
             return 0.0;
         }
         if p >= 1.0 {
             return self.max_ns as f64 / 1e3;
         }
-        let rank = ((self.count as f64 - 1.0) * p).round() as usize;
-        let mut seen = 0usize;
-        for (b, &c) in self.bins.iter().enumerate() {
-            seen += c as usize;
-            if seen > rank {
-                let ns = Self::RATIO.powf(b as f64 + 0.5);
-                return (ns / 1e3).min(self.max_ns as f64 / 1e3);
-            }
-        }
-        self.max_ns as f64 / 1e3
+        (self.h.value_at_quantile(p) as f64 / 1e3).min(self.max_ns as f64 / 1e3)
     }
 }
 
