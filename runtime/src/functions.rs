@@ -137,8 +137,8 @@ pub struct Function {
 /// Unrolled, such a step has no structure for the generator to exploit and only adds
 /// code: on Baxter the two products of [`Epilogue::NegMinvProducts`] were 1354 of
 /// `aba_derivatives`' 8878 operations, about 11 KB of machine code, which took the
-/// function past the 64 KB instruction cache and made it about 1.5x slower than the
-/// traced part followed by the call (docs/generator.md, "Derivatives of the dynamics").
+/// function past the 64 KB instruction cache and made it slower than the traced part
+/// followed by the call (measured in docs/generator.md, "Derivatives of the dynamics").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Epilogue {
     /// The traced part leaves `d tau / d q` and `d tau / d qd` (at the function's `qdd`)

@@ -29,9 +29,10 @@ pub fn neg_product<S: Scalar>(n: usize, a: &[S], b: &[S], out: &mut [S]) {
 }
 
 /// [`neg_product`] for `N` x `N` matrices, not inlined: the one call generated code makes
-/// for the product. With `N` known the inner loops unroll and vectorise (about 50 ns for
-/// N = 7 on the benchmark machine, where the same product as straight-line code added
-/// 11 KB to the caller and made it overflow the instruction cache).
+/// for the product. With `N` known the inner loops unroll and vectorise, where the same
+/// product as straight-line code added 11 KB to the caller and made it overflow the
+/// instruction cache (the measurements are in docs/generator.md, not here, so that they
+/// do not drift in the code).
 #[inline(never)]
 pub fn neg_product_n<S: Scalar, const N: usize>(a: &[S], b: &[S], out: &mut [S]) {
     neg_product(N, a, b, out)
