@@ -1,6 +1,6 @@
 //! The generator's output pinned: `tests/data/two_link.urdf` must generate exactly
-//! `tests/data/two_link.rs` (run with `UDQ_BLESS=1` to accept a deliberate change, and
-//! review the diff). The expected module is also compiled into this test and evaluated,
+//! `tests/data/two_link.rs` (run with `UPDATE_EXPECT=1` to accept a deliberate change,
+//! and review the diff). The expected module is also compiled into this test and evaluated,
 //! so it is known to be valid code that agrees with the generic path. And the output does
 //! not depend on where the inputs live: two copies in two directories give the same bytes.
 
@@ -66,24 +66,9 @@ fn compare_with_golden(name: &str) {
 }
 
 fn check_golden(name: &str, code: &str) {
-    let golden = data().join(format!("{name}.rs"));
-    if std::env::var_os("UDQ_BLESS").is_some() {
-        std::fs::write(&golden, code).unwrap();
-    }
-    let expected = std::fs::read_to_string(&golden).unwrap();
-    if code != expected {
-        let line = code
-            .lines()
-            .zip(expected.lines())
-            .position(|(a, b)| a != b)
-            .unwrap_or(code.lines().count().min(expected.lines().count()));
-        panic!(
-            "generated module differs from tests/data/{name}.rs at line {}:\n  got:      {:?}\n  expected: {:?}\n(UDQ_BLESS=1 accepts it)",
-            line + 1,
-            code.lines().nth(line),
-            expected.lines().nth(line)
-        );
-    }
+    // relative to this file; UPDATE_EXPECT=1 writes it (expect-test), with a diff
+    // printed when they differ
+    expect_test::expect_file![format!("data/{name}.rs")].assert_eq(code);
 }
 
 #[test]
