@@ -45,8 +45,12 @@ pub enum BuildError {
         #[source]
         source: Box<udq_runtime::ModelError>,
     },
-    #[error("robot '{robot}': {message}")]
-    Codegen { robot: String, message: String },
+    #[error("robot '{robot}': {source}")]
+    Codegen {
+        robot: String,
+        #[source]
+        source: crate::CodegenError,
+    },
     #[error("cannot write {path}: {source}")]
     Write {
         path: PathBuf,
@@ -316,7 +320,7 @@ impl Builder {
                 generate_module_with(&spec, &model, as_written.as_ref(), &opts).map_err(|c| {
                     BuildError::Codegen {
                         robot: e.name.clone(),
-                        message: c.0,
+                        source: c,
                     }
                 })?;
             out.push(CompiledRobot {

@@ -4,7 +4,7 @@
 
 use crate::algebra::{RigidInertia, Sym3};
 use crate::generic::GenericChain;
-use crate::interface::Kinodynamics;
+use crate::interface::{EvalError, Kinodynamics};
 use crate::model::ChainModel;
 
 /// A small deterministic generator (splitmix64 with Box-Muller), so runs are reproducible
@@ -169,8 +169,14 @@ impl PlantConfig {
 pub enum SimError {
     #[error("the simulated state is not finite at tick {tick} (t = {time:.4} s): the closed loop diverged")]
     NonFinite { tick: usize, time: f64 },
-    #[error("forward dynamics failed at tick {tick}: {message}")]
-    Dynamics { tick: usize, message: String },
+    /// The plant's forward dynamics (or its firmware's gravity model) refused the state;
+    /// `source` says why.
+    #[error("forward dynamics failed at tick {tick}: {source}")]
+    Dynamics {
+        tick: usize,
+        #[source]
+        source: EvalError,
+    },
 }
 
 /// Scales each body's mass and inertia by `1 + e`, `e ~ U[-error, error]` drawn from `rng`
@@ -241,10 +247,9 @@ impl Plant {
         qd: &[f64],
         tau: &[f64],
         out: &mut [f64],
-    ) -> Result<(), String> {
+    ) -> Result<(), EvalError> {
         if let Some(fw) = &mut self.firmware {
-            fw.gravity(q, &mut self.gravity)
-                .map_err(|e| e.to_string())?;
+            fw.gravity(q, &mut self.gravity)?;
         }
         let c = &self.config;
         let n = tau.len();
@@ -261,7 +266,7 @@ impl Plant {
                 t + g - c.viscous * v - coulomb * (v / c.coulomb_velocity).tanh()
             })
             .collect();
-        self.chain.aba(q, qd, &net, out).map_err(|e| e.to_string())
+        self.chain.aba(q, qd, &net, out)
     }
 
     /// Advances the state by `dt` under constant torque `tau`, in `substeps` RK4 steps.
@@ -275,7 +280,7 @@ impl Plant {
     ) -> Result<(), SimError> {
         let n = self.q.len();
         let h = dt / substeps as f64;
-        let err = |message| SimError::Dynamics { tick, message };
+        let err = |source| SimError::Dynamics { tick, source };
         let (mut k1, mut k2, mut k3, mut k4) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let lag = self.config.actuator_time_constant;
