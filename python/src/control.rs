@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
 use udq_runtime::control::{
-    tracking_errors, ControlError, Desired, Keep, LimitBounds, Redundancy, ResolvedAcceleration,
-    ScrewTrajectory, TaskLaw, Tick, TorqueBound,
+    tracking_errors, ControlError, Desired, DlsError, Keep, LimitBounds, Redundancy,
+    ResolvedAcceleration, ScrewTrajectory, TaskLaw, Tick, TorqueBound,
 };
 use udq_runtime::{DualQuat, Kinodynamics, Twist, UnitDualQuat, Vec3};
 
@@ -96,7 +96,9 @@ pub fn control_error(py: Python<'_>, e: &ControlError) -> PyErr {
         ControlError::Eval(e) => eval_error(py, "controller", e),
         ControlError::NonFinite(_) => raise(py, "NonFiniteError", e.to_string(), &[]),
         ControlError::Invalid(_) => PyValueError::new_err(e.to_string()),
-        ControlError::Unreachable(_) => raise(py, "Error", e.to_string(), &[]),
+        ControlError::Solve(DlsError::NonFinite) => raise(py, "NonFiniteError", e.to_string(), &[]),
+        ControlError::Solve(_) => PyValueError::new_err(e.to_string()),
+        ControlError::IkDidNotConverge { .. } => raise(py, "Error", e.to_string(), &[]),
     }
 }
 

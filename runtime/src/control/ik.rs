@@ -27,7 +27,9 @@ pub fn solve_ik(
     let mut q = seed.to_vec();
     let mut jac = vec![0.0; 6 * n];
     let mut err = f64::INFINITY;
+    let mut steps = 0;
     for _ in 0..500 {
+        steps += 1;
         let x = kd.fk(&q)?;
         let xi = pose_error(target, &x).ln().scale(2.0).to_array();
         err = xi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -54,7 +56,5 @@ pub fn solve_ik(
             q[i] = (q[i] + scale * dq[i]).clamp(l.lower, l.upper);
         }
     }
-    Err(ControlError::Unreachable(format!(
-        "inverse kinematics did not converge (screw error {err:.2e} after 500 steps): the start pose may be out of reach"
-    )))
+    Err(ControlError::IkDidNotConverge { error: err, steps })
 }

@@ -9,7 +9,7 @@
 //! implementation at run time.
 
 use super::bounded::{BoundState, BoundedSolver, Keep, TorqueBound};
-use super::dls::{DampedLeastSquares, DlsError};
+use super::dls::DampedLeastSquares;
 use super::laws::{TaskLaw, TaskState};
 use super::trajectory::Desired;
 use super::ControlError;
@@ -485,12 +485,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                 null,
                 &mut out.qdd,
             )
-            .map_err(|e| match e {
-                DlsError::NonFinite => ControlError::NonFinite(format!("Jacobian: {e}")),
-                DlsError::Singular | DlsError::Dimension { .. } => {
-                    ControlError::Invalid(e.to_string())
-                }
-            })?;
+            .map_err(ControlError::Solve)?;
         check_finite("commanded joint acceleration", &out.qdd)?;
         let h = self.lookahead;
         for i in 0..n {
@@ -632,8 +627,7 @@ fn bounded_tick<K: Kinodynamics>(
         let u1 = &mut solver.u1[..n];
         if !(inp.damping == 0.0 && dls.pseudo_inverse_on_factor(inp.jac, &b, u1)) {
             let mut d2 = dls.clone();
-            d2.solve(inp.jac, &b, None, u1)
-                .map_err(|e| ControlError::Invalid(e.to_string()))?;
+            d2.solve(inp.jac, &b, None, u1)?;
         }
         // out.qdd holds qdd* until a solve succeeds
         for i in 0..n {
