@@ -14,30 +14,18 @@ pub fn parallel_map<T: Sync, R: Send>(
 ) -> Vec<R> {
     use rayon::prelude::*;
     let bar = progress_bar(items.len(), what);
-    let run = || {
-        items
-            .par_iter()
-            .map(|x| {
-                let r = f(x);
-                bar.inc(1);
-                r
-            })
-            .collect()
+    let step = |x: &T| {
+        let r = f(x);
+        bar.inc(1);
+        r
     };
     let out = match rayon::ThreadPoolBuilder::new()
         .num_threads(threads.clamp(1, items.len().max(1)))
         .build()
     {
-        Ok(pool) => pool.install(run),
+        Ok(pool) => pool.install(|| items.par_iter().map(step).collect()),
         // no threads to be had: the same map on this one
-        Err(_) => items
-            .iter()
-            .map(|x| {
-                let r = f(x);
-                bar.inc(1);
-                r
-            })
-            .collect(),
+        Err(_) => items.iter().map(step).collect(),
     };
     bar.finish_and_clear();
     out
