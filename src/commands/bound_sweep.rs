@@ -1,6 +1,7 @@
 //! `udq bound-sweep`: the turn short of torque, each law clipped and torque-bounded.
 
 use super::track::{experiment_config, TrackArgs};
+use super::write_json;
 use clap::Args;
 use std::path::Path;
 
@@ -51,15 +52,11 @@ pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("bound-sweep-{}", t.robot)));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let json =
-        serde_json::to_string_pretty(&udq::bound_sweep::to_json(&points, &a.scales, &a.durations))
-            .map_err(|e| format!("bound_sweep.json: {e}"))?
-            + "\n";
-    let file = out.join("bound_sweep.json");
-    std::fs::write(&file, &json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
-    if let Some(j) = &t.json {
-        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
-    }
+    write_json(
+        &udq::bound_sweep::to_json(&points, &a.scales, &a.durations),
+        &out.join("bound_sweep.json"),
+        t.json.as_deref(),
+    )?;
     if t.no_plots {
         println!("wrote bound_sweep.json to {}", out.display());
     } else {

@@ -33,6 +33,21 @@ pub(crate) fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
+/// Writes `value` as pretty JSON (with a final newline) to `file` and, when asked (the
+/// commands' `--json`), to `also`: the error names the file.
+pub(crate) fn write_json(
+    value: &serde_json::Value,
+    file: &Path,
+    also: Option<&Path>,
+) -> Result<(), String> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| format!("{}: {e}", file.display()))? + "\n";
+    for f in std::iter::once(file).chain(also) {
+        std::fs::write(f, &text).map_err(|e| format!("cannot write {}: {e}", f.display()))?;
+    }
+    Ok(())
+}
+
 pub(crate) fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|f| f.to_string_lossy().into_owned())

@@ -1,6 +1,7 @@
 //! `udq sweep`: each law over a grid of Kp at a fixed damping ratio.
 
 use super::track::{experiment_setup, TrackArgs};
+use super::write_json;
 use clap::Args;
 use std::path::Path;
 
@@ -40,14 +41,11 @@ pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("sweep-{}", t.robot)));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let json = serde_json::to_string_pretty(&udq::sweep::to_json(&curves, zeta))
-        .map_err(|e| format!("the sweep as JSON: {e}"))?
-        + "\n";
-    let file = out.join("sweep.json");
-    std::fs::write(&file, &json).map_err(|e| format!("cannot write {}: {e}", file.display()))?;
-    if let Some(j) = &t.json {
-        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
-    }
+    write_json(
+        &udq::sweep::to_json(&curves, zeta),
+        &out.join("sweep.json"),
+        t.json.as_deref(),
+    )?;
     if !t.no_plots {
         udq::plots::sweep_figure(&out.join("sweep.svg"), &curves, zeta)
             .map_err(|e| format!("figure: {e}"))?;

@@ -1,7 +1,7 @@
 //! `udq track` (and the settings `tune`, `sweep`, `bound-sweep`, `calibrate` and
 //! `paper-table` share): the paper's experiment in simulation.
 
-use super::parse_backend;
+use super::{parse_backend, write_json};
 use clap::{Args, FromArgMatches};
 use std::path::{Path, PathBuf};
 use udq::runtime::Backend;
@@ -298,14 +298,11 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
     for ((c, s), h) in cols.iter().zip(&sums).zip(&hw_stats) {
         json.insert(c.key.to_string(), track::column_json(c, s, h.as_ref()));
     }
-    let json = serde_json::to_string_pretty(&serde_json::Value::Object(json))
-        .map_err(|e| format!("the table as JSON: {e}"))?
-        + "\n";
-    let table = out.join("table.json");
-    std::fs::write(&table, &json).map_err(|e| format!("cannot write {}: {e}", table.display()))?;
-    if let Some(j) = &a.json {
-        std::fs::write(j, &json).map_err(|e| format!("cannot write {}: {e}", j.display()))?;
-    }
+    write_json(
+        &serde_json::Value::Object(json),
+        &out.join("table.json"),
+        a.json.as_deref(),
+    )?;
     if !a.no_plots {
         udq::plots::figures(&out, &setup, &logs, &hw, &names)
             .map_err(|e| format!("figures: {e}"))?;
