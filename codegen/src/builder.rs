@@ -3,9 +3,7 @@
 //! module per robot into `OUT_DIR` and tells cargo when to run again.
 
 use crate::manifest::RobotEntry;
-use crate::manifest::{
-    check_gravity, check_snap, display_relative, is_identifier, Manifest, ManifestError,
-};
+use crate::manifest::{check_snap, display_relative, is_identifier, Manifest, ManifestError};
 use crate::module::{generate_module_with, ModuleOptions, RobotSpec};
 use crate::OpCount;
 use std::fmt::Write as _;
@@ -213,9 +211,9 @@ impl Builder {
             })?;
         }
         if let Some(g) = self.gravity {
-            check_gravity(g).map_err(|message| BuildError::Robot {
+            udq_runtime::model::check_gravity(g).map_err(|e| BuildError::Robot {
                 robot: "(all)".into(),
-                message,
+                message: e.to_string(),
             })?;
         }
         let mut out: Vec<RobotEntry> = Vec::new();

@@ -12,7 +12,9 @@
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use udq_runtime::model::{chain_from_urdf_file_with, ChainModel, ModelError, UrdfOptions};
+use udq_runtime::model::{
+    chain_from_urdf_file_with, check_gravity, ChainModel, ModelError, UrdfOptions,
+};
 
 /// The environment variable that points this workspace's build (`udq-generated`) at
 /// another manifest.
@@ -118,17 +120,6 @@ pub(crate) fn check_snap(t: f64) -> Result<(), String> {
     }
 }
 
-/// A gravity must be finite.
-pub(crate) fn check_gravity(g: [f64; 3]) -> Result<(), String> {
-    if g.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(format!(
-            "gravity = {g:?}: every component must be finite (m/s^2)"
-        ))
-    }
-}
-
 pub(crate) fn is_identifier(s: &str) -> bool {
     let mut c = s.chars();
     matches!(c.next(), Some('a'..='z' | '_'))
@@ -172,7 +163,7 @@ impl Manifest {
                 check_snap(t).map_err(entry_err)?;
             }
             if let Some(g) = r.gravity {
-                check_gravity(g).map_err(entry_err)?;
+                check_gravity(g).map_err(|e| entry_err(e.to_string()))?;
             }
             robots.push(RobotEntry {
                 urdf: dir.join(&r.urdf),

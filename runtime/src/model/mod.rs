@@ -23,7 +23,7 @@ pub use joint::{JointKind, JointLimits};
 #[cfg(feature = "std")]
 pub use urdf::{
     chain_from_robot, chain_from_robot_with, chain_from_urdf_file, chain_from_urdf_file_with,
-    chain_from_urdf_str, chain_from_urdf_str_with, UrdfOptions, GRAVITY,
+    chain_from_urdf_str, chain_from_urdf_str_with, check_gravity, UrdfOptions, GRAVITY,
 };
 #[cfg(feature = "std")]
 pub use xml_limits::XmlLimits;

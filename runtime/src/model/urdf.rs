@@ -44,8 +44,9 @@ impl UrdfOptions {
     }
 }
 
-/// `g` if every component is finite.
-pub(crate) fn check_gravity(g: [f64; 3]) -> Result<[f64; 3], ModelError> {
+/// `g` if every component is finite (what [`UrdfOptions::gravity`] and
+/// [`ChainModel::with_gravity`] accept).
+pub fn check_gravity(g: [f64; 3]) -> Result<[f64; 3], ModelError> {
     if g.iter().all(|v| v.is_finite()) {
         Ok(g)
     } else {
