@@ -590,7 +590,11 @@ fn singular_arm_and_non_finite_state() {
     bad[2] = f64::NAN;
     assert!(matches!(
         c.tick(&bad, &qd, &des, &mut t),
-        Err(ControlError::NonFinite(_))
+        Err(ControlError::NonFinite {
+            what: "q",
+            index: Some(2),
+            ..
+        })
     ));
     // too many joints for the fixed buffers is a typed error, not a panic
     let big =
@@ -603,7 +607,7 @@ fn singular_arm_and_non_finite_state() {
     .unwrap();
     assert!(matches!(
         c.set_torque_bound(TorqueBound::BOUNDED),
-        Err(ControlError::Invalid(_))
+        Err(ControlError::TooManyJoints { dof: 13, max: 12 })
     ));
 }
 

@@ -288,46 +288,74 @@ fn non_finite_state_desired_pose_or_gain_is_rejected() {
     let mut bad_q = q.clone();
     bad_q[3] = f64::NAN;
     assert!(
-        matches!(ctrl.tick(&bad_q, &[0.0; 7], &des, &mut tick), Err(ControlError::NonFinite(m)) if m.contains("q[3]"))
+        matches!(ctrl.tick(&bad_q, &[0.0; 7], &des, &mut tick), Err(ControlError::NonFinite { what: "q", index: Some(3), value }) if value.is_nan())
     );
     let mut bad_qd = vec![0.0; 7];
     bad_qd[0] = f64::INFINITY;
     assert!(
-        matches!(ctrl.tick(&q, &bad_qd, &des, &mut tick), Err(ControlError::NonFinite(m)) if m.contains("qd[0]"))
+        matches!(ctrl.tick(&q, &bad_qd, &des, &mut tick), Err(ControlError::NonFinite { what: "qd", index: Some(0), value }) if value == f64::INFINITY)
     );
     let mut bad_des = des;
     bad_des.accel = Twist::from_array([0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]);
-    assert!(matches!(
-        ctrl.tick(&q, &[0.0; 7], &bad_des, &mut tick),
-        Err(ControlError::NonFinite(_))
-    ));
+    let e = ctrl.tick(&q, &[0.0; 7], &bad_des, &mut tick).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ControlError::NonFinite {
+                what: "desired acceleration",
+                index: Some(1),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.to_string(), "desired acceleration[1] is not finite (NaN)");
     // gains are checked when they are set, and a refused law leaves the old one in place
     assert!(matches!(
         ctrl.set_law(TaskLaw::Decoupled {
             kp: f64::NAN,
             kv: 1.0,
         }),
-        Err(ControlError::NonFinite(_))
+        Err(ControlError::NonFinite {
+            what: "gain Kp",
+            index: None,
+            ..
+        })
     ));
     assert_eq!(ctrl.law(), law);
-    assert!(ctrl.set_lookahead(f64::NAN).is_err() && ctrl.set_lookahead(-1.0).is_err());
+    assert!(matches!(
+        ctrl.set_lookahead(f64::NAN),
+        Err(ControlError::NonFinite {
+            what: "lookahead",
+            ..
+        })
+    ));
+    let e = ctrl.set_lookahead(-1.0).unwrap_err();
+    assert_eq!(e.to_string(), "lookahead = -1 must be non-negative");
     let mut bad_r = Redundancy::new(q.clone());
     bad_r.lambda_max = f64::INFINITY;
     assert!(matches!(
         ctrl.set_redundancy(bad_r),
-        Err(ControlError::NonFinite(_))
+        Err(ControlError::NonFinite {
+            what: "redundancy lambda_max",
+            ..
+        })
     ));
     bad_r = Redundancy::new(q.clone());
     bad_r.epsilon = 0.0;
     assert!(matches!(
         ctrl.set_redundancy(bad_r),
-        Err(ControlError::Invalid(_))
+        Err(ControlError::OutOfRange {
+            what: "redundancy epsilon",
+            must: "positive",
+            ..
+        })
     ));
     // a Tick sized for another arm is refused, not resized
     let mut small = udq::runtime::control::Tick::new(3);
     assert!(matches!(
         ctrl.tick(&q, &[0.0; 7], &des, &mut small),
-        Err(ControlError::Invalid(_))
+        Err(ControlError::TickBuffers { dof: 7 })
     ));
     ctrl.tick(&q, &[0.0; 7], &des, &mut tick).unwrap();
     assert!(ResolvedAcceleration::new(
@@ -752,7 +780,9 @@ fn a_non_redundant_arm_needs_no_rest_posture() {
     let e = ResolvedAcceleration::new(GenericChain::new(baxter), law, Redundancy::default())
         .unwrap_err();
     assert!(
-        matches!(&e, ControlError::Invalid(m) if m.contains("needs a rest posture") && m.contains("7 entries")),
+        e == ControlError::NoRestPosture { dof: 7 }
+            && e.to_string().contains("needs a rest posture")
+            && e.to_string().contains("7 entries"),
         "{e}"
     );
     // a rest posture of the wrong length is still wrong on a 6-joint arm

@@ -239,3 +239,33 @@ fn single_threaded_batches_allocate_nothing() {
     assert_eq!(batch_calls_allocate(&mut generated), 0);
     assert_eq!(batch_calls_allocate(&mut generic), 0);
 }
+
+#[test]
+fn a_refused_tick_allocates_nothing() {
+    // the error names the input and carries the value; no message string is made
+    let s = setup();
+    let law = TaskLaw::Coupled { kp: 190.0, kv: 6.0 };
+    let mut ctrl = ResolvedAcceleration::new(
+        udq::generated::robot("baxter_right").unwrap(),
+        law,
+        Redundancy::new(s.q_start_on_path.clone()),
+    )
+    .unwrap();
+    let mut tick = ctrl.new_tick();
+    let des = s.trajectory.sample(0.5);
+    let mut bad_q = s.q_start_on_path.clone();
+    bad_q[4] = f64::NAN;
+    let qd = vec![0.0; bad_q.len()];
+    let short = vec![0.0; 3];
+    let mut errors = Vec::with_capacity(2);
+    let n = allocations(|| {
+        errors.push(ctrl.tick(&bad_q, &qd, &des, &mut tick).unwrap_err());
+        errors.push(ctrl.tick(&short, &qd, &des, &mut tick).unwrap_err());
+    });
+    assert_eq!(n, 0, "{errors:?}");
+    assert_eq!(errors[0].to_string(), "q[4] is not finite (NaN)");
+    assert_eq!(
+        errors[1].to_string(),
+        "state has 3 positions and 7 velocities for 7 joints"
+    );
+}

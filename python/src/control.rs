@@ -94,11 +94,18 @@ pub fn torque_bound(mode: &str, keep: &str, limits: Option<(f64, f64)>) -> PyRes
 pub fn control_error(py: Python<'_>, e: &ControlError) -> PyErr {
     match e {
         ControlError::Eval(e) => eval_error(py, "controller", e),
-        ControlError::NonFinite(_) => raise(py, "NonFiniteError", e.to_string(), &[]),
-        ControlError::Invalid(_) => PyValueError::new_err(e.to_string()),
-        ControlError::Solve(DlsError::NonFinite) => raise(py, "NonFiniteError", e.to_string(), &[]),
-        ControlError::Solve(_) => PyValueError::new_err(e.to_string()),
+        ControlError::NonFinite { .. } | ControlError::Solve(DlsError::NonFinite) => {
+            raise(py, "NonFiniteError", e.to_string(), &[])
+        }
         ControlError::IkDidNotConverge { .. } => raise(py, "Error", e.to_string(), &[]),
+        ControlError::OutOfRange { .. }
+        | ControlError::Length { .. }
+        | ControlError::State { .. }
+        | ControlError::TickBuffers { .. }
+        | ControlError::NoRestPosture { .. }
+        | ControlError::TooManyJoints { .. }
+        | ControlError::ZeroDirection
+        | ControlError::Solve(_) => PyValueError::new_err(e.to_string()),
     }
 }
 

@@ -129,22 +129,12 @@ pub struct LimitBounds {
 
 impl LimitBounds {
     pub fn check(&self) -> Result<(), ControlError> {
-        for (what, v) in [
-            ("period", self.period),
-            ("max_deceleration", self.max_deceleration),
-        ] {
-            if !v.is_finite() {
-                return Err(ControlError::NonFinite(format!(
-                    "limit bounds {what} = {v}"
-                )));
-            }
-            if v <= 0.0 {
-                return Err(ControlError::Invalid(format!(
-                    "limit bounds {what} = {v} must be positive"
-                )));
-            }
-        }
-        Ok(())
+        ControlError::check_sign("limit bounds period", self.period, true)?;
+        ControlError::check_sign(
+            "limit bounds max_deceleration",
+            self.max_deceleration,
+            true,
+        )
     }
 
     /// The acceleration interval of one joint (see the type's docs).
@@ -211,9 +201,10 @@ impl TorqueBound {
     pub fn check(&self, n: usize) -> Result<(), ControlError> {
         if let TorqueBound::Bounded { limits, .. } = self {
             if n > MAX_BOUNDED_JOINTS {
-                return Err(ControlError::Invalid(format!(
-                    "the torque-bounded law takes at most {MAX_BOUNDED_JOINTS} joints, not {n}"
-                )));
+                return Err(ControlError::TooManyJoints {
+                    dof: n,
+                    max: MAX_BOUNDED_JOINTS,
+                });
             }
             if let Some(l) = limits {
                 l.check()?;

@@ -19,11 +19,15 @@ pub fn solve_ik(
     tol: f64,
 ) -> Result<Vec<f64>, ControlError> {
     let n = kd.dof();
-    if seed.len() != n || !seed.iter().all(|v| v.is_finite()) || !target.is_finite() {
-        return Err(ControlError::Invalid(
-            "IK seed or target is malformed".into(),
-        ));
+    if seed.len() != n {
+        return Err(ControlError::Length {
+            what: "IK seed",
+            len: seed.len(),
+            dof: n,
+        });
     }
+    ControlError::check_finite("IK seed", seed)?;
+    ControlError::check_finite("IK target", &target.to_array())?;
     let mut q = seed.to_vec();
     let mut jac = vec![0.0; 6 * n];
     let mut err = f64::INFINITY;

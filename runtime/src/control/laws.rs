@@ -78,19 +78,12 @@ impl TaskLaw {
     }
     /// Gains must be finite and non-negative.
     pub fn check(&self) -> Result<(), ControlError> {
-        for (kp, kv) in [self.gains(), self.orientation_gains()] {
-            if !kp.is_finite() || !kv.is_finite() {
-                return Err(ControlError::NonFinite(format!(
-                    "gains Kp = {kp}, Kv = {kv}"
-                )));
-            }
-            if kp < 0.0 || kv < 0.0 {
-                return Err(ControlError::Invalid(format!(
-                    "negative gain Kp = {kp}, Kv = {kv}"
-                )));
-            }
-        }
-        Ok(())
+        let (kp, kv) = self.gains();
+        let (kp_o, kv_o) = self.orientation_gains();
+        ControlError::check_sign("gain Kp", kp, false)?;
+        ControlError::check_sign("gain Kv", kv, false)?;
+        ControlError::check_sign("orientation gain Kp", kp_o, false)?;
+        ControlError::check_sign("orientation gain Kv", kv_o, false)
     }
     /// The commanded spatial acceleration of the end effector.
     pub fn acceleration(&self, cur: &TaskState, des: &Desired) -> Twist<f64> {

@@ -83,42 +83,28 @@ impl Redundancy {
     /// Finite settings, `epsilon > 0`, the rest non-negative, a rest posture of `n` entries
     /// (or none, for `n <= 6`: [`Self::non_redundant`]).
     pub fn check(&self, n: usize) -> Result<(), ControlError> {
+        ControlError::check_sign("redundancy epsilon", self.epsilon, true)?;
         for (what, v) in [
-            ("epsilon", self.epsilon),
-            ("lambda_max", self.lambda_max),
-            ("null_kp", self.null_kp),
-            ("null_kd", self.null_kd),
-            ("limit_kp", self.limit_kp),
-            ("limit_margin", self.limit_margin),
+            ("redundancy lambda_max", self.lambda_max),
+            ("redundancy null_kp", self.null_kp),
+            ("redundancy null_kd", self.null_kd),
+            ("redundancy limit_kp", self.limit_kp),
+            ("redundancy limit_margin", self.limit_margin),
         ] {
-            if !v.is_finite() {
-                return Err(ControlError::NonFinite(format!("redundancy {what} = {v}")));
-            }
-            if v < 0.0 || (what == "epsilon" && v == 0.0) {
-                return Err(ControlError::Invalid(format!(
-                    "redundancy {what} = {v} must be {}",
-                    if what == "epsilon" {
-                        "positive"
-                    } else {
-                        "non-negative"
-                    }
-                )));
-            }
+            ControlError::check_sign(what, v, false)?;
         }
         if self.rest.is_empty() && n > 6 {
-            return Err(ControlError::Invalid(format!(
-                "a redundant arm ({n} joints) needs a rest posture for its null space: \
-                 Redundancy::new(rest) with {n} entries"
-            )));
+            return Err(ControlError::NoRestPosture { dof: n });
         }
         // (no rest posture is left only for n <= 6, where it is not read)
         if !self.rest.is_empty() && self.rest.len() != n {
-            return Err(ControlError::Invalid(format!(
-                "rest posture has {} entries for {n} joints",
-                self.rest.len()
-            )));
+            return Err(ControlError::Length {
+                what: "rest posture",
+                len: self.rest.len(),
+                dof: n,
+            });
         }
-        check_finite("rest posture", &self.rest)
+        ControlError::check_finite("rest posture", &self.rest)
     }
 }
 
@@ -222,21 +208,14 @@ pub struct ResolvedAcceleration<K> {
 /// Every effort limit positive (infinity for none): the first that is not, named.
 fn check_effort_limits(limits: impl Iterator<Item = f64>) -> Result<(), ControlError> {
     match limits.enumerate().find(|(_, e)| e.is_nan() || *e <= 0.0) {
-        Some((i, e)) => Err(ControlError::Invalid(format!(
-            "effort limit {i} = {e} must be positive"
-        ))),
+        Some((i, e)) => Err(ControlError::OutOfRange {
+            what: "effort limit",
+            index: Some(i),
+            value: e,
+            must: "positive",
+        }),
         None => Ok(()),
     }
-}
-
-#[inline(always)]
-fn check_finite(what: &str, v: &[f64]) -> Result<(), ControlError> {
-    // branch-free on the way through; the index is looked for only on failure
-    if v.iter().fold(true, |ok, x| ok & x.is_finite()) {
-        return Ok(());
-    }
-    let i = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
-    Err(ControlError::NonFinite(format!("{what}[{i}] = {}", v[i])))
 }
 
 impl<K: Kinodynamics> ResolvedAcceleration<K> {
@@ -300,11 +279,11 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     /// start as the URDF's.
     pub fn set_effort_limits(&mut self, limits: &[f64]) -> Result<(), ControlError> {
         if limits.len() != self.dof() {
-            return Err(ControlError::Invalid(format!(
-                "{} effort limits for {} joints",
-                limits.len(),
-                self.dof()
-            )));
+            return Err(ControlError::Length {
+                what: "effort limits",
+                len: limits.len(),
+                dof: self.dof(),
+            });
         }
         check_effort_limits(limits.iter().copied())?;
         self.effort.copy_from_slice(limits);
@@ -315,11 +294,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     /// --effort-scale`, the experiment's `[control] effort_scale` and Python's
     /// `effort_scale` do: a weaker arm, or one pushed harder.
     pub fn scale_effort_limits(&mut self, scale: f64) -> Result<(), ControlError> {
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(ControlError::Invalid(format!(
-                "effort_scale = {scale} must be positive"
-            )));
-        }
+        ControlError::check_sign("effort_scale", scale, true)?;
         check_effort_limits(self.effort.iter().map(|e| e * scale))?;
         for e in &mut self.effort {
             *e *= scale;
@@ -382,14 +357,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     /// `qd + qdd* h` (half the control period makes the hold error second order in the
     /// period). 0 (the default) evaluates at the measured state.
     pub fn set_lookahead(&mut self, h: f64) -> Result<(), ControlError> {
-        if !h.is_finite() {
-            return Err(ControlError::NonFinite(format!("lookahead = {h}")));
-        }
-        if h < 0.0 {
-            return Err(ControlError::Invalid(format!(
-                "lookahead = {h} must be non-negative"
-            )));
-        }
+        ControlError::check_sign("lookahead", h, false)?;
         self.lookahead = h;
         Ok(())
     }
@@ -409,7 +377,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     }
 
     /// One tick: measured `(q, qd)` and the desired motion in, clipped torques (and what
-    /// led to them) out, into `out`. Allocates nothing (except for an error's message).
+    /// led to them) out, into `out`. Allocates nothing, not even to report an error.
     ///
     /// `qdd* = J# (a - J_dot qd) + N qdd_0`, `tau = RNEA(q, qd, qdd*)` (at the state
     /// [`Self::lookahead`] ahead), which equals the eq-2 form `H qdd* + C qd + G`
@@ -423,24 +391,18 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
     ) -> Result<(), ControlError> {
         let n = self.dof();
         if q.len() != n || qd.len() != n {
-            return Err(ControlError::Invalid(format!(
-                "state has {} positions and {} velocities for {n} joints",
-                q.len(),
-                qd.len()
-            )));
+            return Err(ControlError::State {
+                q: q.len(),
+                qd: qd.len(),
+                dof: n,
+            });
         }
         if !out.dof_ok(n) {
-            return Err(ControlError::Invalid(format!(
-                "the Tick buffers are not sized for {n} joints (make them with new_tick)"
-            )));
+            return Err(ControlError::TickBuffers { dof: n });
         }
-        check_finite("q", q)?;
-        check_finite("qd", qd)?;
-        if !des.is_finite() {
-            return Err(ControlError::NonFinite(
-                "desired pose, twist or acceleration".into(),
-            ));
-        }
+        ControlError::check_finite("q", q)?;
+        ControlError::check_finite("qd", qd)?;
+        des.check()?;
         let (pose, jdqd) = self.kd.kinematics(q, qd, &mut self.jac)?;
         let state = TaskState {
             pose,
@@ -486,7 +448,7 @@ impl<K: Kinodynamics> ResolvedAcceleration<K> {
                 &mut out.qdd,
             )
             .map_err(ControlError::Solve)?;
-        check_finite("commanded joint acceleration", &out.qdd)?;
+        ControlError::check_finite("commanded joint acceleration", &out.qdd)?;
         let h = self.lookahead;
         for i in 0..n {
             out.dynamics_q[i] = q[i] + h * qd[i] + 0.5 * h * h * out.qdd[i];

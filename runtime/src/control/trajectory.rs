@@ -26,9 +26,15 @@ impl Desired {
         }
     }
     pub fn is_finite(&self) -> bool {
-        self.pose.is_finite()
-            && self.twist.to_array().iter().all(|v| v.is_finite())
-            && self.accel.to_array().iter().all(|v| v.is_finite())
+        self.check().is_ok()
+    }
+
+    /// Every entry finite, or the first that is not, named (`desired pose[i]`, `desired
+    /// twist[i]`, `desired acceleration[i]`).
+    pub fn check(&self) -> Result<(), ControlError> {
+        ControlError::check_finite("desired pose", &self.pose.to_array())?;
+        ControlError::check_finite("desired twist", &self.twist.to_array())?;
+        ControlError::check_finite("desired acceleration", &self.accel.to_array())
     }
 }
 
@@ -61,29 +67,17 @@ impl ScrewTrajectory {
         angle: f64,
         duration: f64,
     ) -> Result<Self, ControlError> {
-        let all = [
-            point.x,
-            point.y,
-            point.z,
-            direction.x,
-            direction.y,
-            direction.z,
-            angle,
-            duration,
-        ];
-        if !all.iter().all(|v| v.is_finite()) || !start.is_finite() {
-            return Err(ControlError::NonFinite("trajectory parameters".into()));
-        }
+        ControlError::check_finite("trajectory line point", &[point.x, point.y, point.z])?;
+        ControlError::check_finite(
+            "trajectory line direction",
+            &[direction.x, direction.y, direction.z],
+        )?;
+        ControlError::check_finite("trajectory start pose", &start.to_array())?;
+        ControlError::check_finite("trajectory angle", &[angle])?;
+        ControlError::check_sign("motion time (s)", duration, true)?;
         let n = direction.norm();
         if n < 1e-12 {
-            return Err(ControlError::Invalid(
-                "the trajectory line has a zero direction".into(),
-            ));
-        }
-        if duration <= 0.0 {
-            return Err(ControlError::Invalid(format!(
-                "motion time {duration} s is not positive"
-            )));
+            return Err(ControlError::ZeroDirection);
         }
         let l = direction.scale(1.0 / n);
         Ok(Self {
