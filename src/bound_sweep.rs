@@ -3,8 +3,9 @@
 //! torque-bounded. Which of the two keeps the arm on its path when it cannot follow the
 //! command, and where bounding does not help.
 
-use crate::experiment::{self, Backend, BoundMode, ExperimentConfig, Setup, Summary};
-use udq_runtime::control::{Keep, TaskLaw};
+use crate::experiment::{self, Backend, BoundMode, ExperimentConfig, Gains, Setup, Summary};
+use crate::laws::{self, Law};
+use udq_runtime::control::Keep;
 
 /// The effort scales and motion times of the study (issue 20).
 pub const EFFORT_SCALES: [f64; 4] = [1.0, 0.6, 0.4, 0.25];
@@ -13,34 +14,10 @@ pub const DURATIONS: [f64; 4] = [20.0, 8.0, 4.0, 2.0];
 /// Hold after the turn (s), so that settling counts too.
 pub const HOLD: f64 = 2.0;
 
-/// One law of the study.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BoundLaw {
-    Coupled,
-    Decoupled,
-}
-
-impl BoundLaw {
-    pub const ALL: [BoundLaw; 2] = [BoundLaw::Coupled, BoundLaw::Decoupled];
-    pub fn key(self) -> &'static str {
-        match self {
-            BoundLaw::Coupled => "coupled",
-            BoundLaw::Decoupled => "decoupled",
-        }
-    }
-    /// The paper's gains of the law (the coupled law's and `decoupled_same`).
-    pub fn law(self, cfg: &ExperimentConfig) -> TaskLaw {
-        match self {
-            BoundLaw::Coupled => TaskLaw::Coupled {
-                kp: cfg.coupled.kp,
-                kv: cfg.coupled.kv,
-            },
-            BoundLaw::Decoupled => TaskLaw::Decoupled {
-                kp: cfg.decoupled_same.kp,
-                kv: cfg.decoupled_same.kv,
-            },
-        }
-    }
+/// The gains a law of the study runs with: its own in the experiment (the coupled law's
+/// and `decoupled_same`'s, the paper's).
+pub fn gains_of(law: &Law, cfg: &ExperimentConfig) -> Gains {
+    cfg.gains.of(law).unwrap_or(Gains { kp: 0.0, kv: 0.0 })
 }
 
 /// One run of the study: the condition, the controller, the statistics (or why it failed).
@@ -48,7 +25,8 @@ impl BoundLaw {
 pub struct BoundPoint {
     pub effort_scale: f64,
     pub duration: f64,
-    pub law: BoundLaw,
+    /// A law of [`crate::laws::LAWS`] marked `bound_sweep`, named by its form.
+    pub law: &'static Law,
     /// The bounded law's rule (`None` when clipping).
     pub keep: Option<Keep>,
     pub result: Result<Summary, String>,
@@ -120,12 +98,10 @@ pub fn bound_sweep(
     let modes: Vec<Option<Keep>> = std::iter::once(None)
         .chain(keeps.iter().copied().map(Some))
         .collect();
-    let jobs: Vec<(usize, BoundLaw, Option<Keep>)> = (0..setups.len())
+    let jobs: Vec<(usize, &'static Law, Option<Keep>)> = (0..setups.len())
         .flat_map(|i| {
             let modes = &modes;
-            BoundLaw::ALL
-                .into_iter()
-                .flat_map(move |l| modes.iter().map(move |&k| (i, l, k)))
+            laws::bound_swept().flat_map(move |l| modes.iter().map(move |&k| (i, l, k)))
         })
         .collect();
     let results =
@@ -139,7 +115,8 @@ pub fn bound_sweep(
                     (std::borrow::Cow::Owned(s), BoundMode::Bounded)
                 }
             };
-            experiment::run_bounded_to(&s, l.key(), l.law(&s.config), bound, path, None)
+            let g = gains_of(l, &s.config);
+            experiment::run_bounded_to(&s, l.form.key(), l.form.law(g.kp, g.kv), bound, path, None)
                 .map(|log| experiment::summarize(&log, 0.0))
         });
     Ok(jobs
@@ -178,7 +155,7 @@ pub fn table(points: &[BoundPoint]) -> String {
             "{:>6}{:>7}  {:<10}{:<20}",
             p.duration,
             p.effort_scale,
-            p.law.key(),
+            p.law.form.key(),
             p.mode()
         );
         match &p.result {
@@ -208,7 +185,7 @@ pub fn to_json(points: &[BoundPoint], scales: &[f64], durations: &[f64]) -> serd
             let mut o = serde_json::Map::new();
             o.insert("duration_s".into(), p.duration.into());
             o.insert("effort_scale".into(), p.effort_scale.into());
-            o.insert("law".into(), p.law.key().into());
+            o.insert("law".into(), p.law.form.key().into());
             o.insert("torque_bound".into(), p.bound().name().into());
             if let Some(k) = p.keep {
                 o.insert("keep".into(), k.name().into());

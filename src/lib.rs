@@ -9,6 +9,7 @@ pub mod calibrate;
 pub mod cases;
 pub mod crosscheck;
 pub mod experiment;
+pub mod laws;
 pub mod paper;
 pub mod plots;
 pub mod sweep;

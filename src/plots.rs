@@ -512,7 +512,7 @@ fn tidy(v: f64) -> String {
 /// labelled with its Kp; the legend sits in headroom kept free above the data.
 pub fn sweep_figure(
     file: &Path,
-    curves: &[(crate::sweep::SweepLaw, Vec<crate::sweep::SweepPoint>)],
+    curves: &[(&'static crate::laws::Law, Vec<crate::sweep::SweepPoint>)],
     zeta: f64,
 ) -> Result<(), String> {
     // per law: (name, [(position mm, orientation deg, Kp)])
@@ -529,7 +529,7 @@ pub fn sweep_figure(
                 })
                 .filter(|(x, y, _)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0)
                 .collect();
-            (l.key().to_string(), p)
+            (l.form.key().to_string(), p)
         })
         .collect();
     let all = pts.iter().flat_map(|(_, p)| p.iter());
@@ -612,7 +612,6 @@ pub fn bound_sweep_figure(
     points: &[crate::bound_sweep::BoundPoint],
     durations: &[f64],
 ) -> Result<(), String> {
-    use crate::bound_sweep::BoundLaw;
     let root = SVGBackend::new(file, (1100, 820)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let cols = 2;
@@ -664,13 +663,13 @@ pub fn bound_sweep_figure(
             .draw()
             .map_err(|e| e.to_string())?;
         let mut i = 0;
-        for law in BoundLaw::ALL {
+        for law in crate::laws::bound_swept() {
             for &mode in &modes {
                 let c = COLORS[i % COLORS.len()];
                 i += 1;
                 let mut pts: Vec<(f64, f64)> = points
                     .iter()
-                    .filter(|p| p.duration == d && p.law == law && p.keep == mode)
+                    .filter(|p| p.duration == d && p.law.key == law.key && p.keep == mode)
                     .filter(|p| p.stable())
                     .filter_map(|p| {
                         let s = p.result.as_ref().ok()?;
@@ -689,7 +688,7 @@ pub fn bound_sweep_figure(
                     .map_err(|e| e.to_string())?
                     .label(format!(
                         "{} {}",
-                        law.key(),
+                        law.form.key(),
                         crate::bound_sweep::mode_name(mode)
                     ))
                     .legend(move |(x, y)| {

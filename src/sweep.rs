@@ -1,50 +1,11 @@
 //! `udq sweep`: each law over a grid of stiffness Kp with the damping ratio held fixed
 //! (`Kv = 2 zeta sqrt(Kp)`), orientation RMSE against position RMSE: the trade-off curve
 //! of each law, so that one sees whether coupling wins at every stiffness or only at the
-//! paper's gains.
+//! paper's gains. Its curves are the forms of the laws of [`crate::laws::LAWS`] marked
+//! `sweep`, named by their forms (`coupled`, `decoupled`, `decoupled_matched`).
 
 use crate::experiment::{self, Backend, Setup, Summary};
-use udq_runtime::control::TaskLaw;
-
-/// One law of the sweep.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SweepLaw {
-    /// The coupled UDQ law (eq 35).
-    Coupled,
-    /// Eq 39 with the same gains for position and orientation, as in the paper.
-    Decoupled,
-    /// Eq 39 with the orientation gain doubled (`Kp_o = 2 Kp`): the coupled law's
-    /// small-error stiffness.
-    DecoupledMatched,
-}
-
-impl SweepLaw {
-    pub const ALL: [SweepLaw; 3] = [
-        SweepLaw::Coupled,
-        SweepLaw::Decoupled,
-        SweepLaw::DecoupledMatched,
-    ];
-    pub fn key(self) -> &'static str {
-        match self {
-            SweepLaw::Coupled => "coupled",
-            SweepLaw::Decoupled => "decoupled",
-            SweepLaw::DecoupledMatched => "decoupled_matched",
-        }
-    }
-    /// The law at stiffness `kp` and damping `kv`.
-    pub fn law(self, kp: f64, kv: f64) -> TaskLaw {
-        match self {
-            SweepLaw::Coupled => TaskLaw::Coupled { kp, kv },
-            SweepLaw::Decoupled => TaskLaw::Decoupled { kp, kv },
-            SweepLaw::DecoupledMatched => TaskLaw::DecoupledSeparate {
-                kp,
-                kv,
-                kp_orient: 2.0 * kp,
-                kv_orient: kv,
-            },
-        }
-    }
-}
+use crate::laws::{self, Law};
 
 /// The damping ratio of the paper's gains, `Kv / (2 sqrt(Kp))` at 190 / 6.
 pub fn paper_damping_ratio() -> f64 {
@@ -88,24 +49,23 @@ pub fn sweep(
     kps: &[f64],
     zeta: f64,
     path: Backend,
-) -> Result<Vec<(SweepLaw, Vec<SweepPoint>)>, String> {
+) -> Result<Vec<(&'static Law, Vec<SweepPoint>)>, String> {
     if !(zeta.is_finite() && zeta > 0.0) {
         return Err(format!(
             "the damping ratio must be a positive number, not {zeta}"
         ));
     }
-    let jobs: Vec<(SweepLaw, f64, f64)> = SweepLaw::ALL
-        .iter()
-        .flat_map(|&l| kps.iter().map(move |&kp| (l, kp, 2.0 * zeta * kp.sqrt())))
+    let jobs: Vec<(&Law, f64, f64)> = laws::swept()
+        .flat_map(|l| kps.iter().map(move |&kp| (l, kp, 2.0 * zeta * kp.sqrt())))
         .collect();
     let results = experiment::parallel_map(&jobs, experiment::cores(), "sweep", |&(l, kp, kv)| {
-        experiment::run(setup, l.key(), l.law(kp, kv), path)
+        experiment::run(setup, l.form.key(), l.form.law(kp, kv), path)
             .map(|log| experiment::summarize(&log, setup.config.transient))
     });
-    let mut out: Vec<(SweepLaw, Vec<SweepPoint>)> =
-        SweepLaw::ALL.iter().map(|&l| (l, Vec::new())).collect();
+    let mut out: Vec<(&'static Law, Vec<SweepPoint>)> =
+        laws::swept().map(|l| (l, Vec::new())).collect();
     for ((l, kp, kv), result) in jobs.into_iter().zip(results) {
-        if let Some((_, v)) = out.iter_mut().find(|(x, _)| *x == l) {
+        if let Some((_, v)) = out.iter_mut().find(|(x, _)| x.key == l.key) {
             v.push(SweepPoint { kp, kv, result });
         }
     }
@@ -113,10 +73,10 @@ pub fn sweep(
 }
 
 /// The sweep as a table: one row per stiffness, RMSE orient (rad) and pos (m) per law.
-pub fn table(curves: &[(SweepLaw, Vec<SweepPoint>)]) -> String {
+pub fn table(curves: &[(&'static Law, Vec<SweepPoint>)]) -> String {
     let mut s = format!("{:>9}{:>8}", "Kp", "Kv");
     for (l, _) in curves {
-        s.push_str(&format!("{:>30}", format!("{} orient/pos", l.key())));
+        s.push_str(&format!("{:>30}", format!("{} orient/pos", l.form.key())));
     }
     s.push('\n');
     let rows = curves.first().map_or(0, |(_, v)| v.len());
@@ -142,7 +102,7 @@ pub fn table(curves: &[(SweepLaw, Vec<SweepPoint>)]) -> String {
 
 /// The sweep as JSON: per law, a list of `{kp, kv, rmse_orient_rad, rmse_pos_m, ...}`
 /// (or `{kp, kv, error}`).
-pub fn to_json(curves: &[(SweepLaw, Vec<SweepPoint>)], zeta: f64) -> serde_json::Value {
+pub fn to_json(curves: &[(&'static Law, Vec<SweepPoint>)], zeta: f64) -> serde_json::Value {
     let mut m = serde_json::Map::new();
     m.insert("damping_ratio".into(), zeta.into());
     for (l, v) in curves {
@@ -157,7 +117,7 @@ pub fn to_json(curves: &[(SweepLaw, Vec<SweepPoint>)], zeta: f64) -> serde_json:
                 serde_json::Value::Object(o)
             })
             .collect();
-        m.insert(l.key().into(), pts.into());
+        m.insert(l.form.key().into(), pts.into());
     }
     serde_json::Value::Object(m)
 }

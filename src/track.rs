@@ -4,24 +4,88 @@
 use crate::experiment::{
     self, Backend, BoundMode, ExperimentConfig, Gains, RunLog, Setup, Summary,
 };
+use crate::laws::{self, Form, GainsFrom, LAWS};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use udq_runtime::control::TaskLaw;
 
-/// The cached result of `udq tune` for one robot.
+/// The cached result of `udq tune` for one robot: the gains and cost it found for each
+/// form it searches ([`crate::laws::tuned_forms`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TuneCache {
     pub robot: String,
     /// The cost that was minimised: `rmse_orient_rad + weight * rmse_pos_m`.
     pub weight: f64,
-    pub coupled: Gains,
-    pub coupled_cost: f64,
-    pub decoupled: Gains,
-    pub decoupled_cost: f64,
+    /// In the file, a table of gains per form (`[coupled]`) and its cost beside it
+    /// (`coupled_cost = ..`).
+    #[serde(flatten)]
+    pub tuned: TunedForms,
     /// How many simulations the search ran.
     pub evaluations: usize,
+}
+
+/// What `udq tune` found for one form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tuned {
+    pub form: Form,
+    pub gains: Gains,
+    pub cost: f64,
+}
+
+/// One [`Tuned`] per form the tuner searches, in the table's order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TunedForms(pub Vec<Tuned>);
+
+impl TuneCache {
+    /// What the search found for `form`, if it searched it.
+    pub fn get(&self, form: Form) -> Option<&Tuned> {
+        self.tuned.0.iter().find(|t| t.form == form)
+    }
+}
+
+impl Serialize for TunedForms {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(2 * self.0.len()))?;
+        for t in &self.0 {
+            m.serialize_entry(t.form.key(), &t.gains)?;
+            m.serialize_entry(&format!("{}_cost", t.form.key()), &t.cost)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for TunedForms {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        // every other key of the file comes here (flatten): each is a form's table or its
+        // cost, and each form needs both
+        let map = std::collections::BTreeMap::<String, toml::Value>::deserialize(d)?;
+        let mut out = Vec::new();
+        for form in laws::tuned_forms() {
+            let k = form.key();
+            let gains: Gains = map
+                .get(k)
+                .ok_or_else(|| D::Error::custom(format!("missing field `{k}`")))?
+                .clone()
+                .try_into()
+                .map_err(|e| D::Error::custom(format!("[{k}]: {e}")))?;
+            let ck = format!("{k}_cost");
+            let cost = map
+                .get(&ck)
+                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+                .ok_or_else(|| D::Error::custom(format!("missing number `{ck}`")))?;
+            out.push(Tuned { form, gains, cost });
+        }
+        let known = |key: &str| {
+            laws::tuned_forms().any(|f| key == f.key() || key == format!("{}_cost", f.key()))
+        };
+        if let Some(k) = map.keys().find(|k| !known(k)) {
+            return Err(D::Error::custom(format!("unknown field `{k}`")));
+        }
+        Ok(TunedForms(out))
+    }
 }
 
 /// Where `udq tune` writes and `udq track` looks for a robot's tuning cache by default:
@@ -72,7 +136,7 @@ pub fn find_tune_cache(
     Ok(None)
 }
 
-/// One column of the table.
+/// One column of the table: a law of [`LAWS`] with the gains it runs with.
 pub struct Column {
     /// Its name everywhere: the table's heading (with `*` for tuned gains), its key in
     /// `table.json`, its CSV log's file name and its line in the figures.
@@ -82,81 +146,24 @@ pub struct Column {
     pub bound: BoundMode,
 }
 
-/// The columns: the paper's three (`coupled`, `decoupled_same` with the coupled gains,
-/// `decoupled_opt` with the paper's tuned gains: the paper's Coupled, Decoup_same and
-/// Decoup_opt), then `decoupled_matched` (eq 39 with the orientation gain
-/// doubled, `Kp_o = 2 Kp`, whose small-error stiffness equals the coupled law's) and,
-/// when there is a tuning cache, each law with the gains `udq tune` found on this
-/// simulation.
+/// The columns: every law of [`LAWS`], in its order, with its gains (the experiment's, or
+/// the tuning cache's for a tuned law); the bounded laws when the experiment asks for them
+/// (`[control] torque_bound = "bounded"`), the tuned laws when there is a tuning cache.
 pub fn columns(cfg: &ExperimentConfig, tuned: Option<&TuneCache>) -> Vec<Column> {
-    let (c, same, opt) = (cfg.coupled, cfg.decoupled_same, cfg.decoupled_opt);
-    let mut cols = vec![
-        Column {
-            key: "coupled",
-            law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
-            bound: BoundMode::Clip,
-        },
-        Column {
-            key: "decoupled_same",
-            law: TaskLaw::Decoupled {
-                kp: same.kp,
-                kv: same.kv,
-            },
-            bound: BoundMode::Clip,
-        },
-        Column {
-            key: "decoupled_opt",
-            law: TaskLaw::Decoupled {
-                kp: opt.kp,
-                kv: opt.kv,
-            },
-            bound: BoundMode::Clip,
-        },
-        Column {
-            key: "decoupled_matched",
-            law: TaskLaw::DecoupledSeparate {
-                kp: c.kp,
-                kv: c.kv,
-                kp_orient: 2.0 * c.kp,
-                kv_orient: c.kv,
-            },
-            bound: BoundMode::Clip,
-        },
-    ];
-    if cfg.control.torque_bound == BoundMode::Bounded {
-        cols.push(Column {
-            key: "coupled_bounded",
-            law: TaskLaw::Coupled { kp: c.kp, kv: c.kv },
-            bound: BoundMode::Bounded,
-        });
-        cols.push(Column {
-            key: "decoupled_bounded",
-            law: TaskLaw::Decoupled {
-                kp: same.kp,
-                kv: same.kv,
-            },
-            bound: BoundMode::Bounded,
-        });
-    }
-    if let Some(t) = tuned {
-        cols.push(Column {
-            key: "coupled_tuned",
-            law: TaskLaw::Coupled {
-                kp: t.coupled.kp,
-                kv: t.coupled.kv,
-            },
-            bound: BoundMode::Clip,
-        });
-        cols.push(Column {
-            key: "decoupled_tuned",
-            law: TaskLaw::Decoupled {
-                kp: t.decoupled.kp,
-                kv: t.decoupled.kv,
-            },
-            bound: BoundMode::Clip,
-        });
-    }
-    cols
+    LAWS.iter()
+        .filter(|l| l.bound == BoundMode::Clip || cfg.control.torque_bound == BoundMode::Bounded)
+        .filter_map(|l| {
+            let g = match l.gains {
+                GainsFrom::Tuned(form) => tuned?.get(form)?.gains,
+                _ => cfg.gains.of(l)?,
+            };
+            Some(Column {
+                key: l.key,
+                law: l.form.law(g.kp, g.kv),
+                bound: l.bound,
+            })
+        })
+        .collect()
 }
 
 /// The hardware log of each column that the experiment's `[logs]` table names, read from
@@ -248,7 +255,7 @@ pub fn run_columns(
 impl Column {
     /// The table's heading: the key, with `*` when the gains are `udq tune`'s.
     pub fn title(&self) -> String {
-        if self.key.ends_with("_tuned") {
+        if laws::law(self.key).is_some_and(|l| matches!(l.gains, GainsFrom::Tuned(_))) {
             format!("{}*", self.key)
         } else {
             self.key.to_string()

@@ -7,7 +7,8 @@
 //! simulations run in parallel across the cores.
 
 use crate::experiment::{self, Backend, Gains, Setup, Summary};
-use crate::track::TuneCache;
+use crate::laws::{self, Form};
+use crate::track::{TuneCache, Tuned, TunedForms};
 use udq_runtime::control::TaskLaw;
 
 /// The search box: Kp in [25, 800] (1/s^2), Kv in [2, 40] (1/s).
@@ -41,7 +42,7 @@ fn evaluate(
 /// Searches the gains of one law; returns (gains, cost, evaluations).
 pub fn search(
     setup: &Setup,
-    make: fn(f64, f64) -> TaskLaw,
+    form: Form,
     weight: f64,
     path: Backend,
     threads: usize,
@@ -62,7 +63,7 @@ pub fn search(
         .powf(1.0 / 9.0)
         .max((40.0f64 / 2.0).powf(1.0 / 7.0));
     for pass in 0..3usize {
-        let laws: Vec<TaskLaw> = grid.iter().map(|&(kp, kv)| make(kp, kv)).collect();
+        let laws: Vec<TaskLaw> = grid.iter().map(|&(kp, kv)| form.law(kp, kv)).collect();
         let costs = evaluate(setup, &laws, weight, path, threads);
         evals += laws.len();
         for (&(kp, kv), c) in grid.iter().zip(costs) {
@@ -108,34 +109,24 @@ pub fn search(
     ))
 }
 
-/// Tunes both laws.
+/// Tunes every form the law table marks `tune` ([`laws::tuned_forms`]), in its order.
 pub fn tune(
     setup: &Setup,
     weight: f64,
     path: Backend,
     threads: usize,
 ) -> Result<TuneCache, String> {
-    let (coupled, cc, e1) = search(
-        setup,
-        |kp, kv| TaskLaw::Coupled { kp, kv },
-        weight,
-        path,
-        threads,
-    )?;
-    let (decoupled, dc, e2) = search(
-        setup,
-        |kp, kv| TaskLaw::Decoupled { kp, kv },
-        weight,
-        path,
-        threads,
-    )?;
+    let mut tuned = Vec::new();
+    let mut evaluations = 0;
+    for form in laws::tuned_forms() {
+        let (gains, cost, e) = search(setup, form, weight, path, threads)?;
+        tuned.push(Tuned { form, gains, cost });
+        evaluations += e;
+    }
     Ok(TuneCache {
         robot: setup.robot.clone(),
         weight,
-        coupled,
-        coupled_cost: cc,
-        decoupled,
-        decoupled_cost: dc,
-        evaluations: e1 + e2,
+        tuned: TunedForms(tuned),
+        evaluations,
     })
 }

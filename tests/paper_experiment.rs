@@ -27,9 +27,15 @@ fn pose(p: [f64; 3], q: [f64; 4]) -> UnitDualQuat<f64> {
 fn baxter_runs_the_bundled_paper_experiment_by_default() {
     let c = paper();
     assert_eq!(c.robot.as_deref(), Some("baxter_right"));
-    assert_eq!(c.coupled, Gains { kp: 190.0, kv: 6.0 });
-    assert_eq!(c.decoupled_same, Gains { kp: 190.0, kv: 6.0 });
-    assert_eq!(c.decoupled_opt, Gains { kp: 270.0, kv: 7.5 });
+    assert_eq!(c.gains.get("coupled"), Some(Gains { kp: 190.0, kv: 6.0 }));
+    assert_eq!(
+        c.gains.get("decoupled_same"),
+        Some(Gains { kp: 190.0, kv: 6.0 })
+    );
+    assert_eq!(
+        c.gains.get("decoupled_opt"),
+        Some(Gains { kp: 270.0, kv: 7.5 })
+    );
     assert_eq!(c.control_rate, 200.0);
     assert_eq!(c.transient, 2.0);
     assert_eq!(c.trajectory.duration, Some(20.0));

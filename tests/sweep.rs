@@ -6,7 +6,7 @@
 mod common;
 
 use udq::experiment::{self, Backend};
-use udq::sweep::{self, SweepLaw};
+use udq::sweep;
 
 #[test]
 fn at_matched_stiffness_the_laws_track_alike_and_eq_39_at_equal_gains_is_twice_off() {
@@ -19,8 +19,8 @@ fn at_matched_stiffness_the_laws_track_alike_and_eq_39_at_equal_gains_is_twice_o
     let zeta = sweep::paper_damping_ratio();
     assert!((zeta - 0.2176).abs() < 1e-4);
     let curves = sweep::sweep(&s, &kps, zeta, Backend::Generated).unwrap();
-    let keys: Vec<SweepLaw> = curves.iter().map(|(l, _)| *l).collect();
-    assert_eq!(keys, SweepLaw::ALL);
+    let keys: Vec<&str> = curves.iter().map(|(l, _)| l.form.key()).collect();
+    assert_eq!(keys, ["coupled", "decoupled", "decoupled_matched"]);
     let orient = |law: usize, k: usize| {
         let p = &curves[law].1[k];
         assert!(p.stable(), "{:?} at Kp {}", curves[law].0, p.kp);

@@ -30,7 +30,7 @@ pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
     let zeta = a.zeta.unwrap_or_else(udq::sweep::paper_damping_ratio);
     eprintln!(
         "udq sweep: {} laws x {} stiffnesses, damping ratio {zeta:.4}, t >= {} s ...",
-        udq::sweep::SweepLaw::ALL.len(),
+        udq::laws::swept().count(),
         kps.len(),
         setup.config.transient
     );

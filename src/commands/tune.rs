@@ -35,10 +35,19 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
     );
     let started = std::time::Instant::now();
     let cache = udq::tune::tune(&setup, a.weight, t.dynamics, threads)?;
+    for t in &cache.tuned.0 {
+        println!(
+            "{:<11}Kp {:>7} Kv {:>6}  cost {:.5}",
+            format!("{}:", t.form.key()),
+            t.gains.kp,
+            t.gains.kv,
+            t.cost
+        );
+    }
     println!(
-        "coupled:   Kp {:>7} Kv {:>6}  cost {:.5}\ndecoupled: Kp {:>7} Kv {:>6}  cost {:.5}\n({} simulations in {:.0} s)",
-        cache.coupled.kp, cache.coupled.kv, cache.coupled_cost, cache.decoupled.kp, cache.decoupled.kv,
-        cache.decoupled_cost, cache.evaluations, started.elapsed().as_secs_f64()
+        "({} simulations in {:.0} s)",
+        cache.evaluations,
+        started.elapsed().as_secs_f64()
     );
     let path = t
         .cache

@@ -2,6 +2,7 @@
 //! experiments.
 
 use super::*;
+pub use crate::laws::GainTables;
 
 /// Proportional and derivative gains (scalar times identity).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -164,8 +165,11 @@ impl ControlConfig {
 }
 
 /// Everything an experiment run depends on; loadable from TOML (`--config`).
+///
+/// (Unknown keys are refused by [`GainTables`], which the keys that are not settings reach:
+/// serde's `deny_unknown_fields` does not combine with `flatten`.)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default)]
 pub struct ExperimentConfig {
     /// The robot the experiment is written for, if it is for one (a bundled experiment
     /// is picked by it; running it on another robot is an error).
@@ -178,10 +182,12 @@ pub struct ExperimentConfig {
     pub sim_rate: f64,
     /// Statistics are taken over `t >= transient` (s), default 2.
     pub transient: f64,
-    pub coupled: Gains,
-    pub decoupled_same: Gains,
-    /// The paper's tuned gains of the decoupled law (`decoupled_opt`, the paper's Decoup_opt), default 270 / 7.5.
-    pub decoupled_opt: Gains,
+    /// The gains of the laws of [`crate::laws::LAWS`] that take theirs from the file:
+    /// tables named after them (`[coupled]`, `[decoupled_same]`, `[decoupled_opt]`), at
+    /// the table's defaults when left out (the paper's 190 / 6, and 270 / 7.5 for
+    /// `decoupled_opt`, the paper's Decoup_opt).
+    #[serde(flatten)]
+    pub gains: GainTables,
     pub plant: PlantConfig,
     pub redundancy: RedundancyConfig,
     /// Evaluate the torque at the state predicted half a control period ahead
@@ -202,9 +208,7 @@ impl Default for ExperimentConfig {
             control_rate: 200.0,
             sim_rate: 1000.0,
             transient: 2.0,
-            coupled: Gains { kp: 190.0, kv: 6.0 },
-            decoupled_same: Gains { kp: 190.0, kv: 6.0 },
-            decoupled_opt: Gains { kp: 270.0, kv: 7.5 },
+            gains: GainTables::default(),
             plant: PlantConfig::default(),
             redundancy: RedundancyConfig::default(),
             hold_compensation: true,

@@ -130,11 +130,7 @@ pub struct LimitBounds {
 impl LimitBounds {
     pub fn check(&self) -> Result<(), ControlError> {
         ControlError::check_sign("limit bounds period", self.period, true)?;
-        ControlError::check_sign(
-            "limit bounds max_deceleration",
-            self.max_deceleration,
-            true,
-        )
+        ControlError::check_sign("limit bounds max_deceleration", self.max_deceleration, true)
     }
 
     /// The acceleration interval of one joint (see the type's docs).
