@@ -302,6 +302,10 @@ mod tests {
                 }
                 GainsFrom::Config(g) => assert!(g.kp > 0.0 && g.kv > 0.0),
             }
+            // the bound sweep runs a law with its experiment gains, so it needs some
+            if l.bound_sweep {
+                assert!(!matches!(l.gains, GainsFrom::Tuned(_)), "{}", l.key);
+            }
         }
         // one searched law per form, and every swept form once: their names are the forms'
         let mut forms: Vec<_> = tuned_forms().collect();
