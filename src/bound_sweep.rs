@@ -5,6 +5,7 @@
 
 use crate::experiment::{self, Backend, BoundMode, ExperimentConfig, Gains, Setup, Summary};
 use crate::laws::{self, Law};
+use anyhow::Result;
 use udq_runtime::control::Keep;
 
 /// The effort scales and motion times of the study (issue 20).
@@ -87,7 +88,7 @@ pub fn bound_sweep(
     durations: &[f64],
     keeps: &[Keep],
     path: Backend,
-) -> Result<Vec<BoundPoint>, String> {
+) -> Result<Vec<BoundPoint>> {
     let mut setups: Vec<(f64, f64, Setup)> = vec![];
     for &d in durations {
         for &e in scales {
@@ -127,7 +128,7 @@ pub fn bound_sweep(
             duration: setups[i].1,
             law,
             keep,
-            result: r,
+            result: r.map_err(|e| format!("{e:#}")),
         })
         .collect())
 }

@@ -2,6 +2,7 @@
 //! ([`FUNCTIONS`]), the largest difference relative to the size of the result.
 
 use crate::cases::CaseInput;
+use anyhow::{anyhow, Context, Result};
 use udq_runtime::sim::{random_configuration, Rng};
 use udq_runtime::{Function, Kinodynamics, FUNCTIONS};
 
@@ -42,14 +43,14 @@ pub fn cross_check(
     b: &mut dyn Kinodynamics,
     states: usize,
     seed: u64,
-) -> Result<CrossCheck, String> {
+) -> Result<CrossCheck> {
     let n = a.dof();
     if b.dof() != n {
-        return Err(format!("the two chains have {} and {} joints", n, b.dof()));
+        return Err(anyhow!("the two chains have {} and {} joints", n, b.dof()));
     }
     for i in 0..n {
         if a.joint_name(i) != b.joint_name(i) {
-            return Err(format!(
+            return Err(anyhow!(
                 "joint {i} is '{}' in one and '{}' in the other",
                 a.joint_name(i),
                 b.joint_name(i)
@@ -68,11 +69,11 @@ pub fn cross_check(
         };
         for (f, w) in FUNCTIONS.iter().zip(&mut worst) {
             let inputs: Vec<&[f64]> = f.inputs.iter().map(|&k| state.get(k)).collect();
-            let eval = |kd: &mut dyn Kinodynamics| -> Result<Vec<f64>, String> {
+            let eval = |kd: &mut dyn Kinodynamics| -> Result<Vec<f64>> {
                 let mut out = buffers(f);
                 let mut refs: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
                 kd.eval(f.id, &inputs, &mut refs)
-                    .map_err(|e| format!("{}: {e}", f.name))?;
+                    .with_context(|| f.name.to_string())?;
                 Ok(out.concat())
             };
             let (ra, rb) = (eval(a)?, eval(b)?);

@@ -223,7 +223,7 @@ impl GainTables {
     }
 
     /// Sets the gains of `key`, a law whose gains the file sets.
-    pub fn set(&mut self, key: &str, gains: Gains) -> Result<(), String> {
+    pub(crate) fn set(&mut self, key: &str, gains: Gains) -> Result<(), String> {
         match self.0.iter_mut().find(|(k, _)| *k == key) {
             Some(e) => {
                 e.1 = gains;

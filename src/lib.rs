@@ -24,7 +24,7 @@ pub use udq_runtime as runtime;
 /// constant model compiled into its module (no file is read).
 pub fn generated_robot(
     name: &str,
-) -> Result<(&'static udq_generated::RobotInfo, udq_runtime::ChainModel), String> {
-    let info = udq_generated::info(name).map_err(|e| e.to_string())?;
+) -> anyhow::Result<(&'static udq_generated::RobotInfo, udq_runtime::ChainModel)> {
+    let info = udq_generated::info(name)?;
     Ok((info, (info.model)()))
 }

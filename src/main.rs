@@ -1,5 +1,6 @@
 //! The `udq` command line.
 
+use anyhow::anyhow;
 mod commands;
 
 use clap::{Parser, Subcommand};
@@ -79,7 +80,9 @@ fn main() -> ExitCode {
             Some(dir) => experiment_config(a)
                 .and_then(|cfg| udq::paper::table_from_logs(&cfg, dir))
                 .map(|t| print!("{t}")),
-            None => Err("udq paper-table needs --logs DIR (the authors' hardware logs)".into()),
+            None => Err(anyhow!(
+                "udq paper-table needs --logs DIR (the authors' hardware logs)"
+            )),
         },
         None => {
             // the main job: `udq track` with its defaults (Baxter's right arm)
@@ -90,7 +93,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("udq: error: {e}");
+            eprintln!("udq: error: {e:#}");
             ExitCode::FAILURE
         }
     }

@@ -5,6 +5,7 @@
 //! desired trajectory with the logged one.
 
 use crate::experiment::{rmse_std, Setup};
+use anyhow::{anyhow, Context, Result};
 use std::path::Path;
 use udq_runtime::algebra::{Quat, UnitDualQuat, Vec3};
 use udq_runtime::control::tracking_errors;
@@ -87,25 +88,25 @@ const VELOCITY_COLUMNS: [&str; 12] = [
 /// Reads one log (CSV with a header, read by the `csv` crate: quoted fields, blank lines
 /// and rows that end with a comma are fine). The pose columns are required; the velocity
 /// columns are read when all of them are there.
-pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
+pub fn parse_log(text: &str) -> Result<HardwareLog> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let header: Vec<String> = reader
         .headers()
-        .map_err(|e| format!("the log's header: {e}"))?
+        .context("the log's header")?
         .iter()
         .map(str::to_string)
         .collect();
     if header.iter().all(String::is_empty) {
-        return Err("empty log".into());
+        return Err(anyhow!("empty log"));
     }
     let col = |name: &str| {
         header
             .iter()
             .position(|h| *h == name)
-            .ok_or_else(|| format!("the log has no column '{name}'"))
+            .ok_or_else(|| anyhow!("the log has no column '{name}'"))
     };
     let pose: Vec<usize> = POSE_COLUMNS
         .iter()
@@ -114,13 +115,13 @@ pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
     let vel: Option<Vec<usize>> = VELOCITY_COLUMNS.iter().map(|n| col(n).ok()).collect();
     let mut samples = Vec::new();
     for record in reader.records() {
-        let f = record.map_err(|e| format!("the log: {e}"))?;
+        let f = record.context("the log")?;
         let line = f.position().map_or(0, |p| p.line());
         let num = |i: usize| {
             f.get(i)
                 .and_then(|s| s.parse::<f64>().ok())
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("row {line}: column '{}' is not a finite number", header[i]))
+                .ok_or_else(|| anyhow!("row {line}: column '{}' is not a finite number", header[i]))
         };
         let v: Vec<f64> = pose.iter().map(|&i| num(i)).collect::<Result<_, _>>()?;
         let w: Vec<f64> = match &vel {
@@ -141,7 +142,7 @@ pub fn parse_log(text: &str) -> Result<HardwareLog, String> {
         });
     }
     if samples.is_empty() {
-        return Err("the log has no samples".into());
+        return Err(anyhow!("the log has no samples"));
     }
     Ok(HardwareLog { samples })
 }
@@ -158,7 +159,7 @@ pub struct LogStats {
 
 impl HardwareLog {
     /// Table 1's statistics over `t >= transient`.
-    pub fn stats(&self, transient: f64) -> Result<LogStats, String> {
+    pub fn stats(&self, transient: f64) -> Result<LogStats> {
         let (ep, eo): (Vec<f64>, Vec<f64>) = self
             .samples
             .iter()
@@ -166,7 +167,7 @@ impl HardwareLog {
             .map(LogSample::errors)
             .unzip();
         if ep.is_empty() {
-            return Err(format!("no samples with time >= {transient} s"));
+            return Err(anyhow!("no samples with time >= {transient} s"));
         }
         let (ro, so) = rmse_std(&eo);
         let (rp, sp) = rmse_std(&ep);
@@ -181,23 +182,20 @@ impl HardwareLog {
 }
 
 /// Reads one log and takes Table 1's statistics over `t >= transient`.
-pub fn log_stats(text: &str, transient: f64) -> Result<LogStats, String> {
+pub fn log_stats(text: &str, transient: f64) -> Result<LogStats> {
     parse_log(text)?.stats(transient)
 }
 
 /// Reads a log file.
-pub fn read_log(path: &Path) -> Result<HardwareLog, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    parse_log(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub fn read_log(path: &Path) -> Result<HardwareLog> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_log(&text).with_context(|| format!("{}", path.display()))
 }
 
 /// Table 1 from the hardware logs the experiment's `[logs]` table names, read from `dir`:
 /// one row per logged column, over `t >= transient`.
-pub fn table_from_logs(
-    cfg: &crate::experiment::ExperimentConfig,
-    dir: &Path,
-) -> Result<String, String> {
+pub fn table_from_logs(cfg: &crate::experiment::ExperimentConfig, dir: &Path) -> Result<String> {
     let cols = crate::track::columns(cfg, None);
     let logs = crate::track::read_column_logs(cfg, &cols, dir)?;
     let mut out = format!(
@@ -208,7 +206,7 @@ pub fn table_from_logs(
         let Some(log) = log else { continue };
         let s = log
             .stats(cfg.transient)
-            .map_err(|e| format!("{}: {e}", c.key))?;
+            .with_context(|| c.key.to_string())?;
         out.push_str(&format!(
             "{:<16} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
             c.key, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
@@ -296,16 +294,19 @@ mod tests {
             row(0.005).replace("0.25", "nan")
         );
         let e = parse_log(&text).unwrap_err();
-        assert_eq!(e, "row 3: column 'y_desired' is not a finite number");
+        assert_eq!(
+            e.to_string(),
+            "row 3: column 'y_desired' is not a finite number"
+        );
         let text = format!(
             "{}\n{}\n",
             header().replace("qz_desired", "qz_des"),
             row(0.0)
         );
         assert_eq!(
-            parse_log(&text).unwrap_err(),
+            parse_log(&text).unwrap_err().to_string(),
             "the log has no column 'qz_desired'"
         );
-        assert_eq!(parse_log("").unwrap_err(), "empty log");
+        assert_eq!(parse_log("").unwrap_err().to_string(), "empty log");
     }
 }

@@ -7,6 +7,7 @@
 
 use crate::experiment::{RunLog, Setup};
 use crate::paper::HardwareLog;
+use anyhow::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -49,7 +50,7 @@ fn panel(
     xlabel: &str,
     ylabel: &str,
     curves: &[Curve],
-) -> Result<(), String> {
+) -> Result<()> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -80,8 +81,7 @@ fn panel(
         .margin(8)
         .x_label_area_size(32)
         .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, lo..hi)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(x0..x1, lo..hi)?;
     chart
         .configure_mesh()
         .x_desc(xlabel)
@@ -93,13 +93,11 @@ fn panel(
                 format!("{v:.1e}")
             }
         })
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     for c in curves {
         let style = c.style;
         chart
-            .draw_series(LineSeries::new(c.points.iter().copied(), style))
-            .map_err(|e| e.to_string())?
+            .draw_series(LineSeries::new(c.points.iter().copied(), style))?
             .label(c.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], style));
     }
@@ -150,9 +148,9 @@ fn norm_figure(
     sim: [fn(&crate::experiment::Row) -> f64; 2],
     hard: [fn(&crate::paper::LogSample) -> f64; 2],
     transient: f64,
-) -> Result<(), String> {
+) -> Result<()> {
     let root = svg(file, (1400, 720));
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let grid = root.split_evenly((2, 2));
     for k in 0..2 {
         let mut curves = Vec::new();
@@ -192,7 +190,7 @@ fn norm_figure(
             &window,
         )?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present()?)
 }
 
 /// Writes `trajectory.svg`, `pose_error.svg`, `error_norms.svg`, `velocity_error.svg`,
@@ -204,13 +202,13 @@ pub fn figures(
     logs: &[RunLog],
     hw: &[Option<HardwareLog>],
     joints: &[String],
-) -> Result<(), String> {
+) -> Result<()> {
     trajectory_figure(&out.join("trajectory.svg"), setup, logs)?;
     let rows = logs.len().max(1);
     {
         let file = out.join("pose_error.svg");
         let root = svg(&file, (1100, 300 * rows as u32));
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let grid = root.split_evenly((rows, 2));
         let names = ["x", "y", "z"];
         for (i, l) in logs.iter().enumerate() {
@@ -239,7 +237,7 @@ pub fn figures(
                 &ori,
             )?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     norm_figure(
         &out.join("error_norms.svg"),
@@ -277,7 +275,7 @@ pub fn figures(
     {
         let file = out.join("joint_torques.svg");
         let root = svg(&file, (1100, 300 * rows as u32));
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let grid = root.split_evenly((rows, 1));
         for (i, l) in logs.iter().enumerate() {
             let curves: Vec<Curve> = joints
@@ -293,7 +291,7 @@ pub fn figures(
                 &curves,
             )?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     torque_std_figure(
         &out.join("torque_std.svg"),
@@ -320,7 +318,7 @@ fn torque_std_figure(
     logs: &[RunLog],
     joints: &[String],
     transient: f64,
-) -> Result<(), String> {
+) -> Result<()> {
     let n = joints.len();
     let m = logs.len().max(1);
     let stds: Vec<Vec<f64>> = logs
@@ -329,7 +327,7 @@ fn torque_std_figure(
         .collect();
     let top = stds.iter().flatten().copied().fold(0.0, f64::max).max(1e-9);
     let root = svg(file, (1100, 500));
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!("standard deviation of each joint torque, t >= {transient} s"),
@@ -338,8 +336,7 @@ fn torque_std_figure(
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..n as f64, 0.0..1.45 * top)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(0.0..n as f64, 0.0..1.45 * top)?;
     let names = joints.to_vec();
     chart
         .configure_mesh()
@@ -354,8 +351,7 @@ fn torque_std_figure(
             }
         })
         .y_desc("N m")
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let w = 0.8 / m as f64;
     for (i, (l, s)) in logs.iter().zip(&stds).enumerate() {
         let c = COLORS[i % COLORS.len()];
@@ -363,19 +359,18 @@ fn torque_std_figure(
             .draw_series(s.iter().enumerate().map(|(j, &v)| {
                 let x = j as f64 + 0.1 + w * i as f64;
                 Rectangle::new([(x, 0.0), (x + w, v)], c.filled())
-            }))
-            .map_err(|e| e.to_string())?
+            }))?
             .label(l.name.clone())
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present()?)
 }
 
 /// `trajectory.svg` (the paper's Fig 1): the desired and actual paths in the x-y plane of
 /// the base frame (mm), the line (a point, when it is vertical), and the end effector's y
 /// axis at a few instants of the desired motion.
-fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), String> {
+fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<()> {
     let tr = &setup.trajectory;
     // a turn repeated back and forth draws the same path each period
     let total = if tr.back_and_forth {
@@ -414,7 +409,7 @@ fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), 
     let span = (x1 - x0).max(y1 - y0).max(1.0) * 1.25;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let root = svg(file, (800, 800));
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "the trajectory in the x-y plane of the base frame",
@@ -426,18 +421,15 @@ fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), 
         .build_cartesian_2d(
             (cx - 0.5 * span)..(cx + 0.5 * span),
             (cy - 0.5 * span)..(cy + 0.6 * span),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
     chart
         .configure_mesh()
         .x_desc("x (mm)")
         .y_desc("y (mm)")
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     let black = BLACK.stroke_width(2);
     chart
-        .draw_series(LineSeries::new(desired.iter().copied(), black))
-        .map_err(|e| e.to_string())?
+        .draw_series(LineSeries::new(desired.iter().copied(), black))?
         .label("desired")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], black));
     for (i, l) in logs.iter().enumerate() {
@@ -451,16 +443,14 @@ fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), 
                         .collect(),
                 ),
                 st,
-            ))
-            .map_err(|e| e.to_string())?
+            ))?
             .label(l.name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], st));
     }
     // the line, and the y axis of the desired pose at five instants, drawn as far as the line
     let red = RGBColor(200, 0, 0);
     chart
-        .draw_series([Cross::new(center, 6, red.stroke_width(2))])
-        .map_err(|e| e.to_string())?
+        .draw_series([Cross::new(center, 6, red.stroke_width(2))])?
         .label("the line (vertical)")
         .legend(move |(x, y)| Cross::new((x + 8, y), 5, red.stroke_width(2)));
     let grey = RGBColor(110, 110, 110).stroke_width(1);
@@ -470,15 +460,11 @@ fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), 
         let y = d.pose.rotation_matrix().col(1);
         let to_line = ((c.x - p.x).powi(2) + (c.y - p.y).powi(2)).sqrt();
         let end = (1e3 * (p.x + to_line * y.x), 1e3 * (p.y + to_line * y.y));
-        chart
-            .draw_series([PathElement::new(vec![(1e3 * p.x, 1e3 * p.y), end], grey)])
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series([Circle::new((1e3 * p.x, 1e3 * p.y), 3, BLACK.filled())])
-            .map_err(|e| e.to_string())?;
+        chart.draw_series([PathElement::new(vec![(1e3 * p.x, 1e3 * p.y), end], grey)])?;
+        chart.draw_series([Circle::new((1e3 * p.x, 1e3 * p.y), 3, BLACK.filled())])?;
     }
     legend(&mut chart, SeriesLabelPosition::LowerRight)?;
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present()?)
 }
 
 /// The legend of a chart, on a white box, where `pos` says (kept free of data by the
@@ -486,7 +472,7 @@ fn trajectory_figure(file: &Path, setup: &Setup, logs: &[RunLog]) -> Result<(), 
 fn legend<'a, X, Y>(
     chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
     pos: SeriesLabelPosition,
-) -> Result<(), String>
+) -> Result<()>
 where
     X: Ranged,
     Y: Ranged,
@@ -496,8 +482,8 @@ where
         .position(pos)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())
+        .draw()?;
+    Ok(())
 }
 
 /// A tick label: up to three decimals, trailing zeros dropped.
@@ -514,7 +500,7 @@ pub fn sweep_figure(
     file: &Path,
     curves: &[(&'static crate::laws::Law, Vec<crate::sweep::SweepPoint>)],
     zeta: f64,
-) -> Result<(), String> {
+) -> Result<()> {
     // per law: (name, [(position mm, orientation deg, Kp)])
     type Curve = (String, Vec<(f64, f64, f64)>);
     let pts: Vec<Curve> = curves
@@ -544,7 +530,7 @@ pub fn sweep_figure(
         (y0, y1) = (0.1, 10.0);
     }
     let root = SVGBackend::new(file, (900, 650)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!("trade-off of each law over Kp, damping ratio {zeta:.3} (t >= transient)"),
@@ -556,8 +542,7 @@ pub fn sweep_figure(
         .build_cartesian_2d(
             ((0.8 * x0).min(1.0)..1.25 * x1).log_scale(),
             (0.8 * y0..2.5 * y1).log_scale(),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
     chart
         .configure_mesh()
         .x_desc("RMSE position (mm)")
@@ -566,8 +551,7 @@ pub fn sweep_figure(
         .y_labels(20)
         .x_label_formatter(&|v| tidy(*v))
         .y_label_formatter(&|v| tidy(*v))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     for (i, (name, p)) in pts.iter().enumerate() {
         let c = COLORS[i % COLORS.len()];
         // the first curve wide and pale, so that a curve drawn over it stays visible
@@ -577,30 +561,25 @@ pub fn sweep_figure(
             c.stroke_width(2)
         };
         chart
-            .draw_series(LineSeries::new(p.iter().map(|&(x, y, _)| (x, y)), style))
-            .map_err(|e| e.to_string())?
+            .draw_series(LineSeries::new(p.iter().map(|&(x, y, _)| (x, y)), style))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2)));
-        chart
-            .draw_series(
-                p.iter()
-                    .map(|&(x, y, _)| Circle::new((x, y), 3, c.filled())),
-            )
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(
+            p.iter()
+                .map(|&(x, y, _)| Circle::new((x, y), 3, c.filled())),
+        )?;
         if i == 0 {
-            chart
-                .draw_series(p.iter().map(|&(x, y, kp)| {
-                    Text::new(
-                        format!("Kp {kp:.0}"),
-                        (x, y),
-                        ("sans-serif", 11).into_font(),
-                    )
-                }))
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(p.iter().map(|&(x, y, kp)| {
+                Text::new(
+                    format!("Kp {kp:.0}"),
+                    (x, y),
+                    ("sans-serif", 11).into_font(),
+                )
+            }))?;
         }
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(())
 }
 
@@ -611,9 +590,9 @@ pub fn bound_sweep_figure(
     file: &Path,
     points: &[crate::bound_sweep::BoundPoint],
     durations: &[f64],
-) -> Result<(), String> {
+) -> Result<()> {
     let root = SVGBackend::new(file, (1100, 820)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE)?;
     let cols = 2;
     let rows = durations.len().div_ceil(cols).max(1);
     let areas = root.split_evenly((rows, cols));
@@ -652,16 +631,14 @@ pub fn bound_sweep_figure(
             .margin(10)
             .x_label_area_size(35)
             .y_label_area_size(55)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-            .map_err(|e| e.to_string())?;
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
         chart
             .configure_mesh()
             .x_desc("effort limit scale")
             .y_desc("RMSE orientation (deg)")
             .x_label_formatter(&|v| tidy(*v))
             .y_label_formatter(&|v| tidy(*v))
-            .draw()
-            .map_err(|e| e.to_string())?;
+            .draw()?;
         let mut i = 0;
         for law in crate::laws::bound_swept() {
             for &mode in &modes {
@@ -684,8 +661,7 @@ pub fn bound_sweep_figure(
                     c.mix(0.6).stroke_width(1)
                 };
                 chart
-                    .draw_series(LineSeries::new(pts.iter().copied(), style))
-                    .map_err(|e| e.to_string())?
+                    .draw_series(LineSeries::new(pts.iter().copied(), style))?
                     .label(format!(
                         "{} {}",
                         law.form.key(),
@@ -694,13 +670,11 @@ pub fn bound_sweep_figure(
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
                     });
-                chart
-                    .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, c.filled())))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, c.filled())))?;
             }
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
-    root.present().map_err(|e| e.to_string())?;
+    root.present()?;
     Ok(())
 }

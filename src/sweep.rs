@@ -6,6 +6,7 @@
 
 use crate::experiment::{self, Backend, Setup, Summary};
 use crate::laws::{self, Law};
+use anyhow::{anyhow, Result};
 
 /// The damping ratio of the paper's gains, `Kv / (2 sqrt(Kp))` at 190 / 6.
 pub fn paper_damping_ratio() -> f64 {
@@ -13,9 +14,9 @@ pub fn paper_damping_ratio() -> f64 {
 }
 
 /// `n` stiffnesses log-spaced over `[lo, hi]`.
-pub fn log_grid(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, String> {
+pub fn log_grid(lo: f64, hi: f64, n: usize) -> Result<Vec<f64>> {
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo && n >= 2) {
-        return Err(format!(
+        return Err(anyhow!(
             "the Kp range must be 0 < lo < hi with at least 2 points, not [{lo}, {hi}] x {n}"
         ));
     }
@@ -49,9 +50,9 @@ pub fn sweep(
     kps: &[f64],
     zeta: f64,
     path: Backend,
-) -> Result<Vec<(&'static Law, Vec<SweepPoint>)>, String> {
+) -> Result<Vec<(&'static Law, Vec<SweepPoint>)>> {
     if !(zeta.is_finite() && zeta > 0.0) {
-        return Err(format!(
+        return Err(anyhow!(
             "the damping ratio must be a positive number, not {zeta}"
         ));
     }
@@ -66,7 +67,11 @@ pub fn sweep(
         laws::swept().map(|l| (l, Vec::new())).collect();
     for ((l, kp, kv), result) in jobs.into_iter().zip(results) {
         if let Some((_, v)) = out.iter_mut().find(|(x, _)| x.key == l.key) {
-            v.push(SweepPoint { kp, kv, result });
+            v.push(SweepPoint {
+                kp,
+                kv,
+                result: result.map_err(|e| format!("{e:#}")),
+            });
         }
     }
     Ok(out)

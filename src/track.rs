@@ -5,6 +5,7 @@ use crate::experiment::{
     self, Backend, BoundMode, ExperimentConfig, Gains, RunLog, Setup, Summary,
 };
 use crate::laws::{self, Form, GainsFrom, LAWS};
+use anyhow::{anyhow, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -98,16 +99,16 @@ pub fn tune_cache_path(robot: &str) -> PathBuf {
 /// there is no cache file; each names its robot.
 pub const BUNDLED_TUNE_CACHES: &[&str] = &[include_str!("../tuning/baxter_right.toml")];
 
-fn parse_tune_cache(text: &str, origin: &str) -> Result<TuneCache, String> {
-    toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
+fn parse_tune_cache(text: &str, origin: &str) -> Result<TuneCache> {
+    toml::from_str(text).with_context(|| origin.to_string())
 }
 
 /// The cache at `path`, if there is a file.
-pub fn load_tune_cache(path: &Path) -> Result<Option<TuneCache>, String> {
+pub fn load_tune_cache(path: &Path) -> Result<Option<TuneCache>> {
     match std::fs::read_to_string(path) {
         Ok(t) => parse_tune_cache(&t, &path.display().to_string()).map(Some),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+        Err(e) => Err(anyhow!("cannot read {}: {e}", path.display())),
     }
 }
 
@@ -120,10 +121,7 @@ pub enum CacheSource {
 
 /// The cache at `path`, or else the bundled one for `robot`: `None` when there is
 /// neither.
-pub fn find_tune_cache(
-    path: &Path,
-    robot: &str,
-) -> Result<Option<(TuneCache, CacheSource)>, String> {
+pub fn find_tune_cache(path: &Path, robot: &str) -> Result<Option<(TuneCache, CacheSource)>> {
     if let Some(c) = load_tune_cache(path)? {
         return Ok(Some((c, CacheSource::File(path.to_path_buf()))));
     }
@@ -173,12 +171,14 @@ pub fn read_column_logs(
     cfg: &ExperimentConfig,
     cols: &[Column],
     dir: &Path,
-) -> Result<Vec<Option<crate::paper::HardwareLog>>, String> {
+) -> Result<Vec<Option<crate::paper::HardwareLog>>> {
     if cfg.logs.is_empty() {
-        return Err("--logs: the experiment names no logs (its [logs] table)".into());
+        return Err(anyhow!(
+            "--logs: the experiment names no logs (its [logs] table)"
+        ));
     }
     if let Some(k) = cfg.logs.keys().find(|k| !cols.iter().any(|c| c.key == *k)) {
-        return Err(format!(
+        return Err(anyhow!(
             "[logs] names a column '{k}' that the table does not have"
         ));
     }
@@ -236,7 +236,7 @@ pub fn run_columns(
     cols: &[Column],
     path: Backend,
     csv_dir: Option<&Path>,
-) -> Result<Vec<RunLog>, String> {
+) -> Result<Vec<RunLog>> {
     let started = Instant::now();
     let results = experiment::parallel_map(cols, experiment::cores(), "simulating", |c| {
         let csv = csv_dir.map(|d| d.join(format!("{}.csv", c.key)));

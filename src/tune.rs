@@ -9,6 +9,7 @@
 use crate::experiment::{self, Backend, Gains, Setup, Summary};
 use crate::laws::{self, Form};
 use crate::track::{TuneCache, Tuned, TunedForms};
+use anyhow::{bail, Context, Result};
 use udq_runtime::control::TaskLaw;
 
 /// The search box: Kp in [25, 800] (1/s^2), Kv in [2, 40] (1/s).
@@ -46,7 +47,7 @@ pub fn search(
     weight: f64,
     path: Backend,
     threads: usize,
-) -> Result<(Gains, f64, usize), String> {
+) -> Result<(Gains, f64, usize)> {
     let kps: Vec<f64> = (0..10)
         .map(|i| 25.0 * (800.0f64 / 25.0).powf(i as f64 / 9.0))
         .collect();
@@ -74,9 +75,7 @@ pub fn search(
             }
         }
         let Some((kp, kv, c)) = best else {
-            return Err(
-                "no gains in the search range give a stable run within the torque limits".into(),
-            );
+            bail!("no gains in the search range give a stable run within the torque limits");
         };
         eprintln!(
             "  round {}: {evals} runs so far, best Kp {kp:.1} Kv {kv:.2} cost {c:.5}",
@@ -97,7 +96,7 @@ pub fn search(
             .collect();
         grid.dedup();
     }
-    let (kp, kv, c) = best.ok_or("no stable gains")?;
+    let (kp, kv, c) = best.context("no stable gains")?;
     let round = |x: f64| (x * 100.0).round() / 100.0;
     Ok((
         Gains {
@@ -110,12 +109,7 @@ pub fn search(
 }
 
 /// Tunes every form the law table marks `tune` ([`laws::tuned_forms`]), in its order.
-pub fn tune(
-    setup: &Setup,
-    weight: f64,
-    path: Backend,
-    threads: usize,
-) -> Result<TuneCache, String> {
+pub fn tune(setup: &Setup, weight: f64, path: Backend, threads: usize) -> Result<TuneCache> {
     let mut tuned = Vec::new();
     let mut evaluations = 0;
     for form in laws::tuned_forms() {

@@ -408,6 +408,7 @@ fn paper_table_follows_the_recipe() {
     assert!((s.rmse_orient_rad - 0.1).abs() < 1e-12 && s.std_orient_rad < 1e-12);
     assert!(udq::paper::log_stats("time,x\n0,1\n", 0.0)
         .unwrap_err()
+        .to_string()
         .contains("no column 'x_current'"));
 }
 

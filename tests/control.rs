@@ -741,6 +741,7 @@ fn joint_limit_avoidance_keeps_the_arm_inside_a_limit_the_task_would_cross() {
     bad.config.redundancy.limit_margin = -0.1;
     assert!(experiment::run(&bad, "bad", law, Backend::Generic)
         .unwrap_err()
+        .to_string()
         .contains("limit_margin"));
 }
 

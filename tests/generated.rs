@@ -39,6 +39,7 @@ fn the_cross_check_sees_a_one_part_per_billion_change() {
     let mut right = udq::generated::robot("baxter_right").unwrap();
     assert!(cross_check(right.as_mut(), &mut left, 1, 1)
         .unwrap_err()
+        .to_string()
         .contains("right_s0"));
 }
 

@@ -73,7 +73,7 @@ fn the_experiment_file_sets_the_gains_the_table_names() {
         ("[decoupled_matched]\nkp = 1\nkv = 1\n", "decoupled_matched"),
         ("contol_rate = 100\n", "contol_rate"),
     ] {
-        let e = parse_config(text, "exp.toml").unwrap_err();
+        let e = format!("{:#}", parse_config(text, "exp.toml").unwrap_err());
         assert!(
             e.contains(&format!("unknown field `{key}`"))
                 && e.contains("`coupled`, `decoupled_same`, `decoupled_opt`"),
@@ -81,7 +81,10 @@ fn the_experiment_file_sets_the_gains_the_table_names() {
         );
     }
     // a malformed table names itself
-    let e = parse_config("[coupled]\nkp = 1\n", "exp.toml").unwrap_err();
+    let e = format!(
+        "{:#}",
+        parse_config("[coupled]\nkp = 1\n", "exp.toml").unwrap_err()
+    );
     assert!(e.contains("[coupled]") && e.contains("kv"), "{e}");
 }
 

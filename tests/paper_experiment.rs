@@ -159,7 +159,9 @@ fn the_desired_trajectory_is_the_logs() {
 
 #[test]
 fn an_experiment_names_its_robot_and_no_robot_is_special_in_code() {
-    let e = experiment::setup("ur5", common::model("ur5"), paper()).unwrap_err();
+    let e = experiment::setup("ur5", common::model("ur5"), paper())
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("written for robot 'baxter_right', not 'ur5'"),
         "{e}"
@@ -187,17 +189,23 @@ fn an_experiment_names_its_robot_and_no_robot_is_special_in_code() {
     // both a start rotation and a start quaternion, or half a robot start pose, are refused
     let mut c = paper();
     c.trajectory.start_rotation = Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let e = experiment::setup("baxter_right", common::model("baxter_right"), c).unwrap_err();
+    let e = experiment::setup("baxter_right", common::model("baxter_right"), c)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not both"), "{e}");
     let mut c = paper();
     c.trajectory.robot_start_quaternion = None;
-    let e = experiment::setup("baxter_right", common::model("baxter_right"), c).unwrap_err();
+    let e = experiment::setup("baxter_right", common::model("baxter_right"), c)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("robot_start_position and robot_start_quaternion"),
         "{e}"
     );
     let mut c = paper();
     c.trajectory.start_quaternion = Some([0.5, 0.5, 0.5, 0.6]);
-    let e = experiment::setup("baxter_right", common::model("baxter_right"), c).unwrap_err();
+    let e = experiment::setup("baxter_right", common::model("baxter_right"), c)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("unit quaternion"), "{e}");
 }

@@ -21,7 +21,8 @@ pub fn track_json(
     ideal: bool,
     dynamics: &str,
 ) -> PyResult<String> {
-    let error = |m: String| raise(py, "Error", m, &[]);
+    // the whole chain of context ("reading exp.toml: cannot read ...: No such file")
+    let error = |e: anyhow::Error| raise(py, "Error", format!("{e:#}"), &[]);
     let path = match Backend::from_name(dynamics) {
         Some(b) => b,
         None => {
@@ -72,5 +73,5 @@ pub fn track_json(
         "transient": setup.config.transient,
         "columns": columns,
     });
-    serde_json::to_string(&out).map_err(|e| error(e.to_string()))
+    serde_json::to_string(&out).map_err(|e| error(e.into()))
 }

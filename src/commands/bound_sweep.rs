@@ -2,6 +2,7 @@
 
 use super::track::{experiment_config, TrackArgs};
 use super::write_json;
+use anyhow::{Context, Result};
 use clap::Args;
 use std::path::Path;
 
@@ -26,7 +27,7 @@ pub(crate) fn parse_keep(s: &str) -> Result<udq::runtime::control::Keep, String>
         .ok_or_else(|| format!("rule '{s}': expected nearest, direction or feedforward"))
 }
 
-pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
+pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<()> {
     let t = &a.track;
     let cfg = experiment_config(t)?;
     let (_, model) = udq::generated_robot(&t.robot)?;
@@ -51,7 +52,7 @@ pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("bound-sweep-{}", t.robot)));
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_json(
         &udq::bound_sweep::to_json(&points, &a.scales, &a.durations),
         &out.join("bound_sweep.json"),
@@ -61,7 +62,7 @@ pub(crate) fn run_bound_sweep(a: &BoundSweepArgs) -> Result<(), String> {
         println!("wrote bound_sweep.json to {}", out.display());
     } else {
         udq::plots::bound_sweep_figure(&out.join("bound_sweep.svg"), &points, &a.durations)
-            .map_err(|e| format!("figure: {e}"))?;
+            .context("figure")?;
         println!(
             "wrote bound_sweep.json and bound_sweep.svg to {}",
             out.display()

@@ -1,6 +1,7 @@
 //! `udq calibrate`: fit the plant to one hardware log and predict the other columns.
 
 use super::track::{experiment_setup, TrackArgs};
+use anyhow::{anyhow, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -19,11 +20,13 @@ pub(crate) struct CalibrateArgs {
     pub(crate) write: PathBuf,
 }
 
-pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
+pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<()> {
     use udq::calibrate;
     let t = &a.track;
     let Some(dir) = &t.logs else {
-        return Err("udq calibrate needs --logs DIR (the hardware logs to fit)".into());
+        return Err(anyhow!(
+            "udq calibrate needs --logs DIR (the hardware logs to fit)"
+        ));
     };
     let setup = experiment_setup(t)?;
     let cols = udq::track::columns(&setup.config, None);
@@ -33,7 +36,7 @@ pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
         .filter_map(|(c, l)| l.map(|l| (c, l)))
         .collect();
     let Some((fit_col, fit_log)) = logged.iter().find(|(c, _)| c.key == a.fit) else {
-        return Err(format!(
+        return Err(anyhow!(
             "--fit {}: the experiment has no log for that column",
             a.fit
         ));
@@ -90,13 +93,13 @@ pub(crate) fn run_calibrate(a: &CalibrateArgs) -> Result<(), String> {
         a.fit,
         fit_col.key,
         evals,
-        toml::to_string(&fitted).map_err(|e| format!("the fitted plant as TOML: {e}"))?
+        toml::to_string(&fitted).context("the fitted plant as TOML")?
     );
     if let Some(d) = a.write.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
     std::fs::write(&a.write, text)
-        .map_err(|e| format!("cannot write {}: {e}", a.write.display()))?;
+        .with_context(|| format!("cannot write {}", a.write.display()))?;
     println!("wrote the fitted plant to {}", a.write.display());
     Ok(())
 }

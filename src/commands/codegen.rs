@@ -1,6 +1,7 @@
 //! `udq codegen`: the robot-specific module for any URDF chain, outside the build.
 
 use super::parse_vec3;
+use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -29,7 +30,7 @@ pub(crate) struct CodegenArgs {
     pub(crate) gravity: Option<[f64; 3]>,
 }
 
-pub(crate) fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
+pub(crate) fn run_codegen(a: &CodegenArgs) -> Result<()> {
     let name = a.name.clone().unwrap_or_else(|| {
         a.urdf
             .file_stem()
@@ -40,7 +41,7 @@ pub(crate) fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
             })
             .unwrap_or_else(|| "robot".into())
     });
-    let cwd = std::env::current_dir().map_err(|e| format!("the current directory: {e}"))?;
+    let cwd = std::env::current_dir().context("the current directory")?;
     let mut b = udq::codegen::configure()
         .base_dir(cwd)
         .robot(name, &a.urdf, &a.base, &a.tip)
@@ -52,11 +53,11 @@ pub(crate) fn run_codegen(a: &CodegenArgs) -> Result<(), String> {
     if let Some(g) = a.gravity {
         b = b.gravity(g);
     }
-    let g = b.generate().map_err(|e| e.to_string())?;
+    let g = b.generate()?;
     let code = &g[0].code;
     match &a.out {
         Some(p) => {
-            std::fs::write(p, code).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+            std::fs::write(p, code).with_context(|| format!("cannot write {}", p.display()))?;
             eprintln!("wrote {} ({} lines)", p.display(), code.lines().count());
             Ok(())
         }

@@ -1,5 +1,6 @@
 //! `udq crosscheck`: a robot's generated code against the generic path on random states.
 
+use anyhow::{anyhow, Result};
 use clap::Args;
 use udq::runtime::{ChainModel, GenericChain};
 
@@ -26,7 +27,7 @@ pub(crate) fn report_cross_check(
     what: &str,
     tolerance: f64,
     within: &str,
-) -> Result<(), String> {
+) -> Result<()> {
     println!(
         "{what}, {} random states, max relative difference:",
         r.states
@@ -35,7 +36,7 @@ pub(crate) fn report_cross_check(
         println!("  {f:<13} {d:.2e}");
     }
     if r.max() > tolerance {
-        return Err(format!(
+        return Err(anyhow!(
             "{what}: largest difference {:.2e} exceeds {tolerance:e}",
             r.max()
         ));
@@ -44,7 +45,7 @@ pub(crate) fn report_cross_check(
     Ok(())
 }
 
-pub(crate) fn run_crosscheck(a: &CrosscheckArgs) -> Result<(), String> {
+pub(crate) fn run_crosscheck(a: &CrosscheckArgs) -> Result<()> {
     let (info, model) = udq::generated_robot(&a.robot)?;
     let mut generated = (info.make)();
     let mut generic = GenericChain::new(model);

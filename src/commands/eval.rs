@@ -1,6 +1,7 @@
 //! `udq eval` and `udq verify`: the functions of the table at the cases of a JSON file.
 
 use super::{file_name, parse_backend, parse_vec3};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use udq::cases;
@@ -51,16 +52,16 @@ pub(crate) struct EvalArgs {
 /// The chain named on the command line: (robot name, URDF file name, model, evaluator).
 pub(crate) type Chain = (String, String, ChainModel, Box<dyn Kinodynamics>);
 
-pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
+pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain> {
     if let Some(urdf) = &a.urdf {
         let (base, tip) = (
             a.base.as_deref().unwrap_or(""),
             a.tip.as_deref().unwrap_or(""),
         );
-        let mut model = chain_from_urdf_file(urdf, base, tip)
-            .map_err(|e| format!("{}: {e}", urdf.display()))?;
+        let mut model =
+            chain_from_urdf_file(urdf, base, tip).with_context(|| format!("{}", urdf.display()))?;
         if let Some(g) = a.gravity {
-            model = model.with_gravity(g).map_err(|e| e.to_string())?;
+            model = model.with_gravity(g)?;
         }
         let file = file_name(urdf);
         let name = Path::new(&file)
@@ -71,19 +72,17 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
         return Ok((name, file, model, kd));
     }
     let Some(robot) = &a.robot else {
-        return Err(
-            "name the chain with --urdf FILE --base LINK --tip LINK, or --robot NAME".into(),
-        );
+        bail!("name the chain with --urdf FILE --base LINK --tip LINK, or --robot NAME");
     };
     let (info, mut model) = udq::generated_robot(robot)?;
     if let Some(g) = a.gravity.filter(|&g| g != model.gravity()) {
         if a.dynamics == Backend::Generated {
-            return Err(format!(
+            return Err(anyhow!(
                 "--gravity {g:?}: robot '{robot}' was generated with gravity {:?}, built into its code; use --dynamics generic, or generate it with that gravity (the builder's .gravity(..), the manifest's gravity)",
                 model.gravity()
             ));
         }
-        model = model.with_gravity(g).map_err(|e| e.to_string())?;
+        model = model.with_gravity(g)?;
     }
     let kd: Box<dyn Kinodynamics> = match a.dynamics {
         Backend::Generated => (info.make)(),
@@ -93,9 +92,7 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain, String> {
 }
 
 /// The functions `--functions` names (every function of the format without it).
-pub(crate) fn eval_functions(
-    names: &[String],
-) -> Result<Vec<&'static udq::runtime::Function>, String> {
+pub(crate) fn eval_functions(names: &[String]) -> Result<Vec<&'static udq::runtime::Function>> {
     let all = cases::format_functions();
     if names.is_empty() {
         return Ok(all);
@@ -105,7 +102,7 @@ pub(crate) fn eval_functions(
         .map(|name| {
             all.iter().copied().find(|f| f.name == name).ok_or_else(|| {
                 let known: Vec<&str> = all.iter().map(|f| f.name).collect();
-                format!(
+                anyhow!(
                     "--functions: no function '{name}' (functions: {})",
                     known.join(", ")
                 )
@@ -128,14 +125,14 @@ impl RobotFn for EvalCases<'_> {
     }
 }
 
-pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
+pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<()> {
     let started = std::time::Instant::now();
     let (name, file, model, kd) = load_chain(a)?;
     let functions = eval_functions(&a.functions)?;
     let text = std::fs::read_to_string(&a.cases)
-        .map_err(|e| format!("cannot read cases file {}: {e}", a.cases.display()))?;
+        .with_context(|| format!("cannot read cases file {}", a.cases.display()))?;
     let (doc, inputs) = cases::parse_cases_for(&text, model.dof(), &cases::inputs_of(&functions))
-        .map_err(|e| format!("{}: {e}", a.cases.display()))?;
+        .with_context(|| format!("{}", a.cases.display()))?;
     let robot = doc["robot"].as_str().map(str::to_owned).unwrap_or(name);
     // a cases file that states its gravity (the reference files do) was made for it
     if let Some(g) = doc["gravity"].as_array() {
@@ -147,7 +144,7 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
                 model.gravity()
             );
             if verify {
-                return Err(msg);
+                bail!(msg);
             }
             eprintln!("udq eval: warning: {msg}");
         }
@@ -161,8 +158,7 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
                 functions: &functions,
                 opts,
             },
-        )
-        .map_err(|e| e.to_string())?,
+        )?,
         _ => cases::evaluate_batch(
             &mut GenericChain::new(model.clone()),
             &inputs,
@@ -191,7 +187,7 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
     if verify {
         let diffs = cases::compare(&out, &doc);
         if diffs.is_empty() {
-            return Err(format!(
+            return Err(anyhow!(
                 "{} holds no reference values to compare with",
                 a.cases.display()
             ));
@@ -209,15 +205,15 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
         }
         let tol = 1e-9;
         if worst > tol {
-            return Err(format!("largest difference {worst:.3e} exceeds {tol:e}"));
+            return Err(anyhow!("largest difference {worst:.3e} exceeds {tol:e}"));
         }
         println!("all within {tol:e}");
         return failures_to_result(&failures);
     }
-    let s = serde_json::to_string_pretty(&out).map_err(|e| format!("the output as JSON: {e}"))?;
+    let s = serde_json::to_string_pretty(&out).context("the output as JSON")?;
     match &a.out {
         Some(p) => {
-            std::fs::write(p, s + "\n").map_err(|e| format!("cannot write {}: {e}", p.display()))?
+            std::fs::write(p, s + "\n").with_context(|| format!("cannot write {}", p.display()))?
         }
         None => println!("{s}"),
     }
@@ -226,11 +222,11 @@ pub(crate) fn run_eval(a: &EvalArgs, verify: bool) -> Result<(), String> {
 
 /// Every key that could be computed is written, each function that could not be has been
 /// reported on stderr, and then the exit status is non-zero.
-pub(crate) fn failures_to_result(failures: &[String]) -> Result<(), String> {
+pub(crate) fn failures_to_result(failures: &[String]) -> Result<()> {
     if failures.is_empty() {
         return Ok(());
     }
-    Err(format!(
+    Err(anyhow!(
         "{} function(s) could not be evaluated; every other key was written",
         failures.len()
     ))

@@ -11,6 +11,7 @@ pub(crate) mod sweep;
 pub(crate) mod track;
 pub(crate) mod tune;
 
+use anyhow::{Context, Result};
 use std::path::Path;
 use udq::runtime::Backend;
 
@@ -39,11 +40,11 @@ pub(crate) fn write_json(
     value: &serde_json::Value,
     file: &Path,
     also: Option<&Path>,
-) -> Result<(), String> {
+) -> Result<()> {
     let text =
-        serde_json::to_string_pretty(value).map_err(|e| format!("{}: {e}", file.display()))? + "\n";
+        serde_json::to_string_pretty(value).with_context(|| format!("{}", file.display()))? + "\n";
     for f in std::iter::once(file).chain(also) {
-        std::fs::write(f, &text).map_err(|e| format!("cannot write {}: {e}", f.display()))?;
+        std::fs::write(f, &text).with_context(|| format!("cannot write {}", f.display()))?;
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `udq robots`: the robots with generated code, and the batch lanes of this CPU.
 
-pub(crate) fn run_robots() -> Result<(), String> {
+use anyhow::Result;
+pub(crate) fn run_robots() -> Result<()> {
     let robots = udq::generated::ROBOTS;
     if robots.is_empty() {
         println!("no generated robots (the manifest the build read lists none)");

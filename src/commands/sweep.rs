@@ -2,6 +2,7 @@
 
 use super::track::{experiment_setup, TrackArgs};
 use super::write_json;
+use anyhow::{Context, Result};
 use clap::Args;
 use std::path::Path;
 
@@ -23,7 +24,7 @@ pub(crate) struct SweepArgs {
     pub(crate) zeta: Option<f64>,
 }
 
-pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
+pub(crate) fn run_sweep(a: &SweepArgs) -> Result<()> {
     let t = &a.track;
     let setup = experiment_setup(t)?;
     let kps = udq::sweep::log_grid(a.kp_min, a.kp_max, a.points)?;
@@ -40,15 +41,14 @@ pub(crate) fn run_sweep(a: &SweepArgs) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("sweep-{}", t.robot)));
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_json(
         &udq::sweep::to_json(&curves, zeta),
         &out.join("sweep.json"),
         t.json.as_deref(),
     )?;
     if !t.no_plots {
-        udq::plots::sweep_figure(&out.join("sweep.svg"), &curves, zeta)
-            .map_err(|e| format!("figure: {e}"))?;
+        udq::plots::sweep_figure(&out.join("sweep.svg"), &curves, zeta).context("figure")?;
     }
     println!("wrote sweep.json and sweep.svg to {}", out.display());
     Ok(())

@@ -2,6 +2,7 @@
 //! `paper-table` share): the paper's experiment in simulation.
 
 use super::{parse_backend, write_json};
+use anyhow::{anyhow, Context, Result};
 use clap::{Args, FromArgMatches};
 use std::path::{Path, PathBuf};
 use udq::runtime::Backend;
@@ -91,7 +92,7 @@ pub(crate) struct TrackArgs {
     pub(crate) torque_bound: Option<udq::experiment::BoundMode>,
 }
 
-pub(crate) fn parse_bound(s: &str) -> Result<udq::experiment::BoundMode, String> {
+pub(crate) fn parse_bound(s: &str) -> Result<udq::experiment::BoundMode> {
     udq::experiment::BoundMode::parse(s)
 }
 
@@ -103,17 +104,15 @@ impl TrackArgs {
     }
 }
 
-pub(crate) fn experiment_config(
-    a: &TrackArgs,
-) -> Result<udq::experiment::ExperimentConfig, String> {
+pub(crate) fn experiment_config(a: &TrackArgs) -> Result<udq::experiment::ExperimentConfig> {
     let mut cfg = match &a.config {
         Some(p) => udq::experiment::read_config(p)?,
         None => udq::experiment::default_config_for(&a.robot)?,
     };
     if let Some(p) = &a.plant {
         let t =
-            std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-        cfg.plant = toml::from_str(&t).map_err(|e| format!("{}: {e}", p.display()))?;
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        cfg.plant = toml::from_str(&t).with_context(|| format!("{}", p.display()))?;
     }
     if a.ideal {
         cfg.plant = udq::runtime::sim::PlantConfig::ideal();
@@ -150,7 +149,7 @@ pub(crate) fn experiment_config(
     }
     if let Some(o) = &a.start_offset {
         let &[dx, dy, dz] = o.as_slice() else {
-            return Err(format!(
+            return Err(anyhow!(
                 "--start-offset takes three numbers, dx,dy,dz (m), got {} ({})",
                 o.len(),
                 o.iter()
@@ -169,12 +168,14 @@ pub(crate) fn experiment_config(
 
 /// The robot's experiment as the flags and config say, set up (start configuration
 /// solved, rates checked).
-pub(crate) fn experiment_setup(a: &TrackArgs) -> Result<udq::experiment::Setup, String> {
+pub(crate) fn experiment_setup(a: &TrackArgs) -> Result<udq::experiment::Setup> {
     let (_, model) = udq::generated_robot(&a.robot)?;
-    udq::experiment::setup(&a.robot, model, experiment_config(a)?)
+    let cfg = experiment_config(a)?;
+    udq::experiment::setup(&a.robot, model, cfg)
+        .with_context(|| format!("setting up the experiment on {}", a.robot))
 }
 
-pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
+pub(crate) fn run_track(a: &TrackArgs) -> Result<()> {
     use udq::track;
     let cache_path = a
         .cache
@@ -207,7 +208,7 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
             .find(|k| !cols.iter().any(|c| c.key == k.as_str()))
         {
             let known: Vec<&str> = cols.iter().map(|c| c.key).collect();
-            return Err(format!(
+            return Err(anyhow!(
                 "--columns: no column '{k}' (this run has {})",
                 known.join(", ")
             ));
@@ -246,7 +247,7 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("track-{}", a.robot)));
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let logs = track::run_columns(&setup, &cols, a.dynamics, Some(&out))?;
     let sums: Vec<_> = logs.iter().map(|l| l.summary()).collect();
     for (l, s) in logs.iter().zip(&sums) {
@@ -305,7 +306,7 @@ pub(crate) fn run_track(a: &TrackArgs) -> Result<(), String> {
     )?;
     if !a.no_plots {
         udq::plots::figures(&out, &setup, &logs, &hw, &names)
-            .map_err(|e| format!("figures: {e}"))?;
+            .with_context(|| format!("drawing the figures in {}", out.display()))?;
     }
     println!(
         "wrote {} to {}",

@@ -1,6 +1,7 @@
 //! `udq tune`: search the gains of both laws for the experiment and cache the optimum.
 
 use super::track::{experiment_setup, TrackArgs};
+use anyhow::{anyhow, Context, Result};
 use clap::Args;
 
 #[derive(Args)]
@@ -15,7 +16,7 @@ pub(crate) struct TuneArgs {
     pub(crate) threads: Option<usize>,
 }
 
-pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
+pub(crate) fn run_tune(a: &TuneArgs) -> Result<()> {
     let t = &a.track;
     let setup = experiment_setup(t)?;
     let threads = a.threads.unwrap_or_else(|| {
@@ -24,7 +25,7 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
             .unwrap_or(1)
     });
     if !(a.weight.is_finite() && a.weight >= 0.0) {
-        return Err(format!(
+        return Err(anyhow!(
             "--weight must be a non-negative number, not {}",
             a.weight
         ));
@@ -54,8 +55,7 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| udq::track::tune_cache_path(&t.robot));
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let text = format!(
         "# Written by `udq tune` (plant: {}); the tuned columns of `udq track` read it.\n{}",
@@ -64,9 +64,9 @@ pub(crate) fn run_tune(a: &TuneArgs) -> Result<(), String> {
         } else {
             "default perturbed"
         },
-        toml::to_string(&cache).map_err(|e| format!("the tuning cache as TOML: {e}"))?
+        toml::to_string(&cache).context("the tuning cache as TOML")?
     );
-    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
     println!("cached in {}", path.display());
     Ok(())
 }

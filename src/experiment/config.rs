@@ -3,6 +3,7 @@
 
 use super::*;
 pub use crate::laws::GainTables;
+use anyhow::{anyhow, Context, Result};
 
 /// Proportional and derivative gains (scalar times identity).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -94,11 +95,11 @@ impl BoundMode {
             BoundMode::Bounded => "bounded",
         }
     }
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self> {
         match s {
             "clip" => Ok(BoundMode::Clip),
             "bounded" => Ok(BoundMode::Bounded),
-            _ => Err(format!("torque bound '{s}': expected clip or bounded")),
+            _ => Err(anyhow!("torque bound '{s}': expected clip or bounded")),
         }
     }
 }
@@ -151,13 +152,13 @@ impl ControlConfig {
     }
 
     /// A positive, finite effort scale and deceleration.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<()> {
         for (what, v) in [
             ("effort_scale", self.effort_scale),
             ("max_deceleration", self.max_deceleration),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("[control] {what} = {v} must be positive"));
+                return Err(anyhow!("[control] {what} = {v} must be positive"));
             }
         }
         Ok(())
@@ -225,21 +226,21 @@ pub const BUNDLED_EXPERIMENTS: &[(&str, &str)] = &[(
 )];
 
 /// Parses an experiment configuration (TOML); `origin` names it in errors.
-pub fn parse_config(text: &str, origin: &str) -> Result<ExperimentConfig, String> {
-    toml::from_str(text).map_err(|e| format!("{origin}: {e}"))
+pub fn parse_config(text: &str, origin: &str) -> Result<ExperimentConfig> {
+    toml::from_str(text).with_context(|| origin.to_string())
 }
 
 /// Reads and parses the experiment file `path` (`udq track --config`, `udq.track` from
 /// Python); errors name the file.
-pub fn read_config(path: &std::path::Path) -> Result<ExperimentConfig, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+pub fn read_config(path: &std::path::Path) -> Result<ExperimentConfig> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     parse_config(&text, &path.display().to_string())
 }
 
 /// The bundled experiment written for `robot`, if there is one: what `udq track` runs
 /// without `--config`.
-pub fn bundled_for(robot: &str) -> Result<Option<ExperimentConfig>, String> {
+pub fn bundled_for(robot: &str) -> Result<Option<ExperimentConfig>> {
     for (name, text) in BUNDLED_EXPERIMENTS {
         let cfg = parse_config(text, &format!("bundled experiment {name}"))?;
         if cfg.robot.as_deref() == Some(robot) {
@@ -251,6 +252,6 @@ pub fn bundled_for(robot: &str) -> Result<Option<ExperimentConfig>, String> {
 
 /// The bundled experiment for `robot`, else the default configuration (a trajectory
 /// derived from the arm's workspace).
-pub fn default_config_for(robot: &str) -> Result<ExperimentConfig, String> {
+pub fn default_config_for(robot: &str) -> Result<ExperimentConfig> {
     Ok(bundled_for(robot)?.unwrap_or_default())
 }

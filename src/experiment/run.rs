@@ -1,6 +1,7 @@
 //! The closed-loop simulation of one controller (and the pool that runs several).
 
 use super::*;
+use anyhow::{Context, Result};
 
 /// `f` over `items` on `threads` worker threads (rayon's work stealing), results in
 /// `items` order, with a progress bar for `what` on a terminal (indicatif; nothing when
@@ -51,7 +52,7 @@ pub fn cores() -> usize {
 /// Simulates one controller on the setup, on the chosen path. The controller is
 /// statically dispatched on either path (the generated robot through
 /// [`udq_generated::with_robot`]).
-pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Backend) -> Result<RunLog, String> {
+pub fn run(setup: &Setup, name: &str, law: TaskLaw, path: Backend) -> Result<RunLog> {
     run_to(setup, name, law, path, None)
 }
 
@@ -63,7 +64,7 @@ pub fn run_to(
     law: TaskLaw,
     path: Backend,
     csv: Option<&std::path::Path>,
-) -> Result<RunLog, String> {
+) -> Result<RunLog> {
     run_bounded_to(setup, name, law, BoundMode::Clip, path, csv)
 }
 
@@ -76,7 +77,7 @@ pub fn run_bounded_to(
     bound: BoundMode,
     path: Backend,
     csv: Option<&std::path::Path>,
-) -> Result<RunLog, String> {
+) -> Result<RunLog> {
     let spec = RunSpec {
         name,
         law,
@@ -88,12 +89,12 @@ pub fn run_bounded_to(
         Backend::Generated => {
             struct Run<'a>(&'a Setup, RunSpec<'a>);
             impl udq_generated::RobotFn for Run<'_> {
-                type Output = Result<RunLog, String>;
+                type Output = Result<RunLog>;
                 fn call<K: Kinodynamics + Clone + Send + 'static>(self, robot: K) -> Self::Output {
                     run_with(self.0, self.1, robot)
                 }
             }
-            udq_generated::with_robot(&setup.robot, Run(setup, spec)).map_err(|e| e.to_string())?
+            udq_generated::with_robot(&setup.robot, Run(setup, spec))?
         }
     }
 }
@@ -125,11 +126,7 @@ pub fn sigma_min_of(jac: &[f64]) -> f64 {
 }
 
 /// Simulates one controller on the setup with the given kinematics / dynamics.
-pub fn run_with<K: Kinodynamics>(
-    setup: &Setup,
-    spec: RunSpec<'_>,
-    kd: K,
-) -> Result<RunLog, String> {
+pub fn run_with<K: Kinodynamics>(setup: &Setup, spec: RunSpec<'_>, kd: K) -> Result<RunLog> {
     use std::io::Write;
     let RunSpec {
         name,
@@ -150,18 +147,15 @@ pub fn run_with<K: Kinodynamics>(
         limit_kp: r.limit_kp,
         limit_margin: r.limit_margin,
     };
-    let mut ctrl = ResolvedAcceleration::new(kd, law, redundancy).map_err(|e| e.to_string())?;
+    let mut ctrl = ResolvedAcceleration::new(kd, law, redundancy)?;
     if cfg.hold_compensation {
-        ctrl.set_lookahead(0.5 / cfg.control_rate)
-            .map_err(|e| e.to_string())?;
+        ctrl.set_lookahead(0.5 / cfg.control_rate)?;
     }
     ctrl.set_gravity_compensated(cfg.plant.gravity_compensation);
-    ctrl.scale_effort_limits(cfg.control.effort_scale)
-        .map_err(|e| e.to_string())?;
+    ctrl.scale_effort_limits(cfg.control.effort_scale)?;
     // the plant accepts the same scaled limits
     let effort = ctrl.effort_limits().to_vec();
-    ctrl.set_torque_bound(cfg.control.torque_bound(bound, cfg.control_rate))
-        .map_err(|e| e.to_string())?;
+    ctrl.set_torque_bound(cfg.control.torque_bound(bound, cfg.control_rate))?;
     let mut plant = Plant::new(&setup.model, cfg.plant.clone(), &setup.q_start);
     let dt = 1.0 / cfg.control_rate;
     let substeps = (cfg.sim_rate / cfg.control_rate).round() as usize;
@@ -171,9 +165,7 @@ pub fn run_with<K: Kinodynamics>(
     // torques in flight are a ring of `delay_ticks` buffers
     let mut hold = vec![0.0; n];
     if !cfg.plant.gravity_compensation {
-        ctrl.kinodynamics()
-            .gravity(&setup.q_start, &mut hold)
-            .map_err(|e| e.to_string())?;
+        ctrl.kinodynamics().gravity(&setup.q_start, &mut hold)?;
     }
     let mut queue: VecDeque<Vec<f64>> = (0..cfg.plant.delay_ticks).map(|_| hold.clone()).collect();
     let mut tick = ctrl.new_tick();
@@ -185,10 +177,10 @@ pub fn run_with<K: Kinodynamics>(
     let mut csv = match csv {
         Some(p) => {
             let f = std::fs::File::create(p)
-                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+                .with_context(|| format!("cannot create {}", p.display()))?;
             let mut w = std::io::BufWriter::new(f);
             w.write_all(csv_header(&joint_names).as_bytes())
-                .map_err(|e| format!("{}: {e}", p.display()))?;
+                .with_context(|| format!("{}", p.display()))?;
             Some((w, p))
         }
         None => None,
@@ -207,7 +199,7 @@ pub fn run_with<K: Kinodynamics>(
         let des = setup.trajectory.sample(t);
         let t0 = Instant::now();
         ctrl.tick(&qm, &qdm, &des, &mut tick)
-            .map_err(|e| format!("{name}: controller failed at tick {k} (t = {t:.3} s): {e}"))?;
+            .with_context(|| format!("{name}: controller failed at tick {k} (t = {t:.3} s)"))?;
         let tick_ns = t0.elapsed().as_nanos() as u64;
         let sigma_min = if tick.sigma_min_exact {
             tick.sigma_min
@@ -216,7 +208,7 @@ pub fn run_with<K: Kinodynamics>(
         };
         let truth = ctrl
             .task_state(&plant.q, &plant.qd)
-            .map_err(|e| format!("{name}: tick {k}: {e}"))?;
+            .with_context(|| format!("{name}: tick {k}"))?;
         let r = row(
             t,
             &des,
@@ -230,7 +222,7 @@ pub fn run_with<K: Kinodynamics>(
         );
         stats.push(&r);
         if let Some((w, p)) = &mut csv {
-            write_csv_line(w, &r).map_err(|e| format!("{}: {e}", p.display()))?;
+            write_csv_line(w, &r).with_context(|| format!("{}", p.display()))?;
         }
         if k % stride == 0 {
             rows.push(r);
@@ -250,7 +242,7 @@ pub fn run_with<K: Kinodynamics>(
         }
         plant
             .step(&applied, dt, substeps, k, t)
-            .map_err(|e| format!("{name}: {e}"))?;
+            .with_context(|| name.to_string())?;
         if let Some(i) = (0..n).find(|&i| plant.q[i] < limits[i].0 || plant.q[i] > limits[i].1) {
             limit_violations += 1;
             if first_limit_violation.is_none() {
@@ -260,7 +252,7 @@ pub fn run_with<K: Kinodynamics>(
         }
     }
     if let Some((mut w, p)) = csv {
-        w.flush().map_err(|e| format!("{}: {e}", p.display()))?;
+        w.flush().with_context(|| format!("{}", p.display()))?;
     }
     Ok(RunLog {
         name: name.to_string(),

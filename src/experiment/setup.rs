@@ -2,6 +2,7 @@
 //! start configuration by inverse kinematics.
 
 use super::*;
+use anyhow::{anyhow, bail, Context, Result};
 
 /// A fully resolved experiment for one robot.
 #[derive(Clone, Debug)]
@@ -32,7 +33,7 @@ fn smallest_singular_value(kd: &mut dyn Kinodynamics, q: &[f64]) -> f64 {
 /// (largest smallest singular value of the Jacobian) whose tip is above the base and from
 /// which the quarter turn stays reachable; the line is vertical, 0.2 m from the tip along
 /// the tip axis that is most horizontal (so that axis points at the line).
-pub fn derived_defaults(model: &ChainModel) -> Result<TrajectoryConfig, String> {
+pub fn derived_defaults(model: &ChainModel) -> Result<TrajectoryConfig> {
     let mut kd = GenericChain::new(model.clone());
     let n = model.dof();
     let mut rng = Rng::new(7);
@@ -104,10 +105,10 @@ pub fn derived_defaults(model: &ChainModel) -> Result<TrajectoryConfig, String> 
             return Ok(cfg);
         }
     }
-    Err("no well-conditioned start pose with a reachable quarter turn found; give the trajectory in a config file".into())
+    Err(anyhow!("no well-conditioned start pose with a reachable quarter turn found; give the trajectory in a config file"))
 }
 
-fn rotation_from_matrix(what: &str, m: [[f64; 3]; 3]) -> Result<Quat<f64>, String> {
+fn rotation_from_matrix(what: &str, m: [[f64; 3]; 3]) -> Result<Quat<f64>> {
     let rot = Quat::from_rotation_matrix(&Mat3 { m });
     // the matrix must be a rotation
     let back = rot.to_rotation_matrix();
@@ -116,7 +117,7 @@ fn rotation_from_matrix(what: &str, m: [[f64; 3]; 3]) -> Result<Quat<f64>, Strin
         .map(|(i, j)| (back.m[i][j] - m[i][j]).abs())
         .fold(0.0, f64::max);
     if dev.is_nan() || dev >= 1e-6 {
-        return Err(format!(
+        return Err(anyhow!(
             "{what} is not a rotation matrix (off by {dev:.1e})"
         ));
     }
@@ -125,10 +126,10 @@ fn rotation_from_matrix(what: &str, m: [[f64; 3]; 3]) -> Result<Quat<f64>, Strin
 
 /// A unit quaternion `(w, x, y, z)` given to 6 digits or so: its norm must be 1 within
 /// 1e-4 (then it is normalised).
-fn rotation_from_quaternion(what: &str, q: [f64; 4]) -> Result<Quat<f64>, String> {
+fn rotation_from_quaternion(what: &str, q: [f64; 4]) -> Result<Quat<f64>> {
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !norm.is_finite() || (norm - 1.0).abs() > 1e-4 {
-        return Err(format!(
+        return Err(anyhow!(
             "{what} must be a unit quaternion (w, x, y, z); its norm is {norm}"
         ));
     }
@@ -140,41 +141,41 @@ fn rotation_from_quaternion(what: &str, q: [f64; 4]) -> Result<Quat<f64>, String
     ))
 }
 
-fn trajectory_from(cfg: &TrajectoryConfig) -> Result<ScrewTrajectory, String> {
+fn trajectory_from(cfg: &TrajectoryConfig) -> Result<ScrewTrajectory> {
     let (Some(lp), Some(ld), Some(sp)) = (cfg.line_point, cfg.line_direction, cfg.start_position)
     else {
-        return Err(
+        bail!(
             "the trajectory needs line_point, line_direction, start_position and start_rotation (or start_quaternion)"
-                .into(),
         );
     };
     let rot = match (cfg.start_rotation, cfg.start_quaternion) {
         (Some(_), Some(_)) => {
-            return Err("give start_rotation or start_quaternion, not both".into());
+            return Err(anyhow!("give start_rotation or start_quaternion, not both"));
         }
         (Some(sr), None) => rotation_from_matrix("start_rotation", sr)?,
         (None, Some(q)) => rotation_from_quaternion("start_quaternion", q)?,
         (None, None) => {
-            return Err("the trajectory needs start_rotation or start_quaternion".into());
+            return Err(anyhow!(
+                "the trajectory needs start_rotation or start_quaternion"
+            ));
         }
     };
     let start = UnitDualQuat::from_rotation_translation(rot, Vec3::from_f64(sp));
-    ScrewTrajectory::new(
+    Ok(ScrewTrajectory::new(
         Vec3::from_f64(lp),
         Vec3::from_f64(ld),
         start,
         cfg.angle.unwrap_or(std::f64::consts::FRAC_PI_2),
         cfg.duration.unwrap_or(18.0),
-    )
-    .map_err(|e| e.to_string())
+    )?)
 }
 
 /// Fills the missing trajectory fields with the robot's defaults, solves the start
 /// configuration, and checks the rates.
-pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result<Setup, String> {
+pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result<Setup> {
     if let Some(r) = &config.robot {
         if r != robot {
-            return Err(format!(
+            return Err(anyhow!(
                 "the experiment is written for robot '{r}', not '{robot}'"
             ));
         }
@@ -215,20 +216,21 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
         ("sim_rate", config.sim_rate),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(format!("{what} must be a positive number, not {v}"));
+            return Err(anyhow!("{what} must be a positive number, not {v}"));
         }
     }
     let ratio = config.sim_rate / config.control_rate;
     if (ratio - ratio.round()).abs() > 1e-9 || ratio < 1.0 {
-        return Err(format!(
+        return Err(anyhow!(
             "sim_rate ({}) must be a whole multiple of control_rate ({})",
-            config.sim_rate, config.control_rate
+            config.sim_rate,
+            config.control_rate
         ));
     }
     let mut trajectory = trajectory_from(&merged)?;
     let hold = merged.hold.unwrap_or(2.0);
     if !(hold.is_finite() && hold >= 0.0) {
-        return Err(format!("hold must be a non-negative number, not {hold}"));
+        return Err(anyhow!("hold must be a non-negative number, not {hold}"));
     }
     let run_time = match merged.run_time {
         None => trajectory.duration + hold,
@@ -238,18 +240,18 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
             }
             r
         }
-        Some(r) => return Err(format!("run_time must be a positive number, not {r}")),
+        Some(r) => return Err(anyhow!("run_time must be a positive number, not {r}")),
     };
     let n = model.dof();
     let seed = merged.seed.clone().unwrap_or_else(|| vec![0.0; n]);
     if seed.len() != n {
-        return Err(format!(
+        return Err(anyhow!(
             "the IK seed has {} entries for {n} joints",
             seed.len()
         ));
     }
     let mut kd = GenericChain::new(model.clone());
-    let q_on = solve_ik(&mut kd, &trajectory.start, &seed, 1e-12).map_err(|e| e.to_string())?;
+    let q_on = solve_ik(&mut kd, &trajectory.start, &seed, 1e-12)?;
     let robot_start = match (merged.robot_start_position, merged.robot_start_quaternion) {
         (Some(p), Some(q)) => Some(UnitDualQuat::from_rotation_translation(
             rotation_from_quaternion("robot_start_quaternion", q)?,
@@ -257,25 +259,21 @@ pub fn setup(robot: &str, model: ChainModel, config: ExperimentConfig) -> Result
         )),
         (None, None) => None,
         _ => {
-            return Err(
-                "give both robot_start_position and robot_start_quaternion, or neither".into(),
-            )
+            bail!("give both robot_start_position and robot_start_quaternion, or neither")
         }
     };
     let q_start = match (robot_start, merged.start_offset) {
         (Some(_), Some(off)) if off.iter().any(|v| *v != 0.0) => {
-            return Err("give robot_start_* or start_offset, not both".into());
+            return Err(anyhow!("give robot_start_* or start_offset, not both"));
         }
-        (Some(x), _) => {
-            solve_ik(&mut kd, &x, &q_on, 1e-12).map_err(|e| format!("robot start pose: {e}"))?
-        }
+        (Some(x), _) => solve_ik(&mut kd, &x, &q_on, 1e-12).context("robot start pose")?,
         (None, Some(off)) if off.iter().any(|v| *v != 0.0) => {
             let x0 = trajectory.start;
             let moved = UnitDualQuat::from_rotation_translation(
                 x0.rotation(),
                 x0.translation() + Vec3::from_f64(off),
             );
-            solve_ik(&mut kd, &moved, &q_on, 1e-12).map_err(|e| format!("start offset: {e}"))?
+            solve_ik(&mut kd, &moved, &q_on, 1e-12).context("start offset")?
         }
         (None, _) => q_on.clone(),
     };
