@@ -6,28 +6,31 @@ use crate::algebra::{RigidInertia, Sym3};
 use crate::generic::GenericChain;
 use crate::interface::{EvalError, Kinodynamics};
 use crate::model::ChainModel;
+use rand_xoshiro::rand_core::{Rng as _, SeedableRng};
+use rand_xoshiro::SplitMix64;
 
-/// A small deterministic generator (splitmix64 with Box-Muller), so runs are reproducible
-/// from a seed.
+/// A small deterministic generator, so runs are reproducible from a seed: splitmix64
+/// (rust-random's `rand_xoshiro::SplitMix64`, seeded with the seed as its state), uniform
+/// numbers from its top 53 bits, normal ones by Box-Muller.
+///
+/// (`rand_distr`'s normal sampler is a ziggurat: another stream of noise for the same
+/// seed, and so other figures in every table that a perturbed plant makes. Box-Muller
+/// over the same bits keeps them.)
 #[derive(Clone, Debug)]
 pub struct Rng {
-    state: u64,
+    bits: SplitMix64,
     spare: Option<f64>,
 }
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
         Self {
-            state: seed,
+            bits: SplitMix64::seed_from_u64(seed),
             spare: None,
         }
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
+        self.bits.next_u64()
     }
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
@@ -319,5 +322,38 @@ impl Plant {
             return Err(SimError::NonFinite { tick, time });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod rng_tests {
+    use super::Rng;
+
+    #[test]
+    fn the_generator_is_splitmix64() {
+        // the published splitmix64 outputs for the seed 1234567 (Vigna's splitmix64.c)
+        let mut r = Rng::new(1234567);
+        let v: Vec<u64> = (0..5).map(|_| r.next_u64()).collect();
+        assert_eq!(
+            v,
+            [
+                6457827717110365317,
+                3203168211198807973,
+                9817491932198370423,
+                4593380528125082431,
+                16408922859458223821
+            ]
+        );
+        // uniform in [0, 1) from the top 53 bits, normal with mean 0 and variance 1
+        let mut r = Rng::new(7);
+        let u: Vec<f64> = (0..20000).map(|_| r.uniform()).collect();
+        assert!(u.iter().all(|x| (0.0..1.0).contains(x)));
+        let n: Vec<f64> = (0..20000).map(|_| r.normal()).collect();
+        let mean = n.iter().sum::<f64>() / n.len() as f64;
+        let var = n.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n.len() as f64;
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.03,
+            "{mean} {var}"
+        );
     }
 }
