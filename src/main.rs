@@ -78,7 +78,7 @@ fn main() -> ExitCode {
         Some(Command::Calibrate(a)) => run_calibrate(a),
         Some(Command::PaperTable(a)) => match &a.logs {
             Some(dir) => experiment_config(a)
-                .and_then(|cfg| udq::paper::table_from_logs(&cfg, dir))
+                .and_then(|cfg| udq::track::table_from_logs(&cfg, dir))
                 .map(|t| print!("{t}")),
             None => Err(anyhow!(
                 "udq paper-table needs --logs DIR (the authors' hardware logs)"

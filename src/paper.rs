@@ -193,28 +193,6 @@ pub fn read_log(path: &Path) -> Result<HardwareLog> {
     parse_log(&text).with_context(|| format!("{}", path.display()))
 }
 
-/// Table 1 from the hardware logs the experiment's `[logs]` table names, read from `dir`:
-/// one row per logged column, over `t >= transient`.
-pub fn table_from_logs(cfg: &crate::experiment::ExperimentConfig, dir: &Path) -> Result<String> {
-    let cols = crate::track::columns(cfg, None);
-    let logs = crate::track::read_column_logs(cfg, &cols, dir)?;
-    let mut out = format!(
-        "{:<16} {:>8} {:>12} {:>12} {:>12} {:>12}\n",
-        "", "samples", "RMSE orient", "StD orient", "RMSE pos", "StD pos"
-    );
-    for (c, log) in cols.iter().zip(&logs) {
-        let Some(log) = log else { continue };
-        let s = log
-            .stats(cfg.transient)
-            .with_context(|| c.key.to_string())?;
-        out.push_str(&format!(
-            "{:<16} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
-            c.key, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
-        ));
-    }
-    Ok(out)
-}
-
 /// How far the experiment's desired trajectory is from a log's desired pose: the largest
 /// position (m) and orientation (rad) difference over every logged sample, and the time
 /// of the largest orientation difference.

@@ -192,6 +192,28 @@ pub fn read_column_logs(
         .collect()
 }
 
+/// Table 1 from the hardware logs the experiment's `[logs]` table names, read from `dir`:
+/// one row per logged column, over `t >= transient`.
+pub fn table_from_logs(cfg: &ExperimentConfig, dir: &Path) -> Result<String> {
+    let cols = columns(cfg, None);
+    let logs = read_column_logs(cfg, &cols, dir)?;
+    let mut out = format!(
+        "{:<16} {:>8} {:>12} {:>12} {:>12} {:>12}\n",
+        "", "samples", "RMSE orient", "StD orient", "RMSE pos", "StD pos"
+    );
+    for (c, log) in cols.iter().zip(&logs) {
+        let Some(log) = log else { continue };
+        let s = log
+            .stats(cfg.transient)
+            .with_context(|| c.key.to_string())?;
+        out.push_str(&format!(
+            "{:<16} {:>8} {:>12.4} {:>12.4} {:>12.4} {:>12.4}\n",
+            c.key, s.samples, s.rmse_orient_rad, s.std_orient_rad, s.rmse_pos_m, s.std_pos_m
+        ));
+    }
+    Ok(out)
+}
+
 /// One column of the JSON table: its gains (`kp`, `kv`, and `kp_orient` / `kv_orient`
 /// where the orientation gains differ) beside the statistics.
 pub fn column_json(
