@@ -3,8 +3,44 @@
 //! `udq bound-sweep`'s laws, `udq tune`'s searches, the tuning cache's entries and the
 //! experiment file's gain tables are all read from [`LAWS`]: a new law is one entry.
 
-use crate::experiment::{BoundMode, Gains};
+use anyhow::{anyhow, Result};
+use serde::{Deserialize, Serialize};
 use udq_runtime::control::TaskLaw;
+
+/// Proportional and derivative gains (scalar times identity).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gains {
+    pub kp: f64,
+    pub kv: f64,
+}
+
+/// How a run keeps its torques within the effort limits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BoundMode {
+    /// The unbounded command, clipped per joint (the paper's way).
+    #[default]
+    Clip,
+    /// The torque-bounded law (`udq_runtime::control::bounded`).
+    Bounded,
+}
+
+impl BoundMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundMode::Clip => "clip",
+            BoundMode::Bounded => "bounded",
+        }
+    }
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "clip" => Ok(BoundMode::Clip),
+            "bounded" => Ok(BoundMode::Bounded),
+            _ => Err(anyhow!("torque bound '{s}': expected clip or bounded")),
+        }
+    }
+}
 
 /// How a pair of gains `(Kp, Kv)` makes a runtime law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

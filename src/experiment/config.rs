@@ -2,16 +2,8 @@
 //! experiments.
 
 use super::*;
-pub use crate::laws::GainTables;
+pub use crate::laws::{BoundMode, GainTables, Gains};
 use anyhow::{anyhow, Context, Result};
-
-/// Proportional and derivative gains (scalar times identity).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Gains {
-    pub kp: f64,
-    pub kv: f64,
-}
 
 /// Where the end effector starts and which line it turns about. Missing fields take the
 /// robot's defaults ([`default_config_for`]).
@@ -73,33 +65,6 @@ impl Default for RedundancyConfig {
             null_kd: r.null_kd,
             limit_kp: r.limit_kp,
             limit_margin: r.limit_margin,
-        }
-    }
-}
-
-/// How a run keeps its torques within the effort limits.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BoundMode {
-    /// The unbounded command, clipped per joint (the paper's way).
-    #[default]
-    Clip,
-    /// The torque-bounded law (`udq_runtime::control::bounded`).
-    Bounded,
-}
-
-impl BoundMode {
-    pub fn name(self) -> &'static str {
-        match self {
-            BoundMode::Clip => "clip",
-            BoundMode::Bounded => "bounded",
-        }
-    }
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "clip" => Ok(BoundMode::Clip),
-            "bounded" => Ok(BoundMode::Bounded),
-            _ => Err(anyhow!("torque bound '{s}': expected clip or bounded")),
         }
     }
 }
