@@ -546,7 +546,8 @@ fn an_oversized_file_is_refused_unread() {
 fn fuzz_regression_reserved_namespace_prefix() {
     let e = err(r#"<r xmlns:xmlns="t"/>"#, "base", "tool");
     assert!(
-        matches!(&e, ModelError::Parse(m) if m.contains("reserved namespace prefix 'xmlns'")),
+        matches!(&e, ModelError::ReservedNamespace { name, .. } if name == "xmlns:xmlns")
+            && e.to_string().contains("reserved namespace prefix 'xmlns'"),
         "{e}"
     );
     for text in [

@@ -12,8 +12,16 @@ pub enum ModelError {
         #[source]
         source: std::io::Error,
     },
+    /// The URDF reader (urdf-rs) refused the file: its error is the source.
     #[error("malformed URDF: {0}")]
-    Parse(String),
+    Parse(#[source] urdf_rs::UrdfError),
+    /// The XML library behind urdf-rs panicked (caught): its panic message.
+    #[error("malformed URDF: the XML parser failed ({message})")]
+    ParserPanicked { message: String },
+    /// An attribute that declares the reserved namespace prefix `xmlns` (the XML parser
+    /// panics on it, so the pre-scan refuses it).
+    #[error("malformed URDF: line {line}: attribute '{name}' declares the reserved namespace prefix 'xmlns'")]
+    ReservedNamespace { line: usize, name: String },
     #[error("the URDF passes the limit of {limit} {what} (at line {line}); real robot descriptions stay far below it (UrdfOptions::xml raises it)")]
     XmlLimit {
         what: &'static str,

@@ -101,14 +101,14 @@ pub fn chain_from_urdf_str_with(
     // pre-scan now refuses; should it panic on another, that is a malformed file, not a
     // crash of the caller (a build script, say). (Under the fuzzer a panic still aborts.)
     let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|p| {
-        let what = p
+        let message = p
             .downcast_ref::<&str>()
             .map(|s| s.to_string())
             .or_else(|| p.downcast_ref::<String>().cloned())
             .unwrap_or_default();
-        ModelError::Parse(format!("the XML parser failed ({what})"))
+        ModelError::ParserPanicked { message }
     })?;
-    let robot = parsed.map_err(|e| ModelError::Parse(e.to_string()))?;
+    let robot = parsed.map_err(ModelError::Parse)?;
     chain_from_robot_with(&robot, base, tip, opts)
 }
 

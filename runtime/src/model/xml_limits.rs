@@ -133,9 +133,10 @@ pub fn check(text: &str, lim: &XmlLimits) -> Result<(), ModelError> {
                         // reserved prefix `xmlns` (fuzzing found it): refuse it here
                         let name = text[attr_start..j].trim();
                         if name == "xmlns:xmlns" {
-                            return Err(ModelError::Parse(format!(
-                                "line {line}: attribute '{name}' declares the reserved namespace prefix 'xmlns'"
-                            )));
+                            return Err(ModelError::ReservedNamespace {
+                                line,
+                                name: name.to_string(),
+                            });
                         }
                         attrs += 1;
                         if attrs > lim.max_attributes {
