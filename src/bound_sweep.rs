@@ -128,7 +128,7 @@ pub fn bound_sweep(
             duration: setups[i].1,
             law,
             keep,
-            result: r.map_err(|e| format!("{e:#}")),
+            result: r.map_err(|e| crate::error_chain(&e)),
         })
         .collect())
 }

@@ -93,7 +93,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("udq: error: {e:#}");
+            eprintln!("udq: error: {}", udq::error_chain(&e));
             ExitCode::FAILURE
         }
     }

@@ -70,7 +70,7 @@ pub fn sweep(
             v.push(SweepPoint {
                 kp,
                 kv,
-                result: result.map_err(|e| format!("{e:#}")),
+                result: result.map_err(|e| crate::error_chain(&e)),
             });
         }
     }

@@ -22,7 +22,7 @@ pub fn track_json(
     dynamics: &str,
 ) -> PyResult<String> {
     // the whole chain of context ("reading exp.toml: cannot read ...: No such file")
-    let error = |e: anyhow::Error| raise(py, "Error", format!("{e:#}"), &[]);
+    let error = |e: anyhow::Error| raise(py, "Error", udq::error_chain(&e), &[]);
     let path = match Backend::from_name(dynamics) {
         Some(b) => b,
         None => {

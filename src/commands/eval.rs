@@ -6,9 +6,10 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 use udq::cases;
 use udq::runtime::batch::BatchOptions;
+use udq::runtime::model::{chain_from_urdf_file, ModelError};
 use udq::runtime::registry::RobotFn;
 use udq::runtime::Backend;
-use udq::runtime::{model::chain_from_urdf_file, ChainModel, GenericChain, Kinodynamics};
+use udq::runtime::{ChainModel, GenericChain, Kinodynamics};
 
 #[derive(Args)]
 pub(crate) struct EvalArgs {
@@ -58,8 +59,11 @@ pub(crate) fn load_chain(a: &EvalArgs) -> Result<Chain> {
             a.base.as_deref().unwrap_or(""),
             a.tip.as_deref().unwrap_or(""),
         );
-        let mut model =
-            chain_from_urdf_file(urdf, base, tip).with_context(|| format!("{}", urdf.display()))?;
+        // a file that cannot be read is named by the error itself; any other gets the path
+        let mut model = chain_from_urdf_file(urdf, base, tip).map_err(|e| match e {
+            ModelError::Io { .. } => anyhow::Error::new(e),
+            e => anyhow::Error::new(e).context(urdf.display().to_string()),
+        })?;
         if let Some(g) = a.gravity {
             model = model.with_gravity(g)?;
         }
