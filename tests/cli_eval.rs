@@ -107,6 +107,31 @@ fn errors_go_to_stderr_with_nonzero_exit() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("no generated code for robot 'kuka'"));
+
+    // a URDF that cannot be read: one line, naming the file and the cause once each
+    let o = udq()
+        .args([
+            "eval",
+            "--urdf",
+            "/no/such/robot.urdf",
+            "--base",
+            "a",
+            "--tip",
+            "b",
+        ])
+        .arg("--cases")
+        .arg(repo.join("tests/data/baxter_right.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("udq: error: cannot read URDF file /no/such/robot.urdf: "),
+        "{err}"
+    );
+    assert_eq!(err.matches("/no/such/robot.urdf").count(), 1, "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
 }
 
 fn case_text(q: &str) -> String {
