@@ -204,7 +204,10 @@ pub struct DampedLeastSquares {
     /// Keep the last call's undamped factor of `J J^T` (n >= 6) for
     /// [`Self::gram_factor`].
     keep_factor: bool,
-    factor: Option<GramFactor>,
+    /// Where a kept factor is made (in place: the solve factors into it, no copy), and
+    /// whether it holds the last solve's.
+    factor: GramFactor,
+    factor_ok: bool,
 }
 
 /// The undamped `L D L^T` factor of `J J^T` (`L` unit lower triangular: its strict lower
@@ -275,7 +278,8 @@ impl DampedLeastSquares {
             lambda_max,
             warm,
             keep_factor: false,
-            factor: None,
+            factor: Cholesky::EMPTY,
+            factor_ok: false,
         }
     }
 
@@ -284,20 +288,20 @@ impl DampedLeastSquares {
     pub fn set_keep_factor(&mut self, on: bool) {
         self.keep_factor = on;
         if !on {
-            self.factor = None;
+            self.factor_ok = false;
         }
     }
 
     /// The last solve's undamped factor of `J J^T`, when [`Self::set_keep_factor`] asked
     /// for it, `n >= 6`, and `J J^T` had one.
     pub(crate) fn gram_factor(&self) -> Option<&GramFactor> {
-        self.factor.as_ref()
+        self.factor_ok.then_some(&self.factor)
     }
 
     /// `out = J^+ b = J^T (J J^T)^-1 b`, the undamped pseudo-inverse, on the kept factor of
     /// the last solve (of this `jac`): false, and `out` untouched, when there is none.
     pub fn pseudo_inverse_on_factor(&self, jac: &[f64], b: &[f64; 6], out: &mut [f64]) -> bool {
-        let Some(c) = &self.factor else {
+        let Some(c) = self.gram_factor() else {
             return false;
         };
         apply(c, None, jac.as_chunks::<6>().0, b, None, out);
@@ -456,19 +460,23 @@ impl DampedLeastSquares {
         qdd_0: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<DlsInfo, DlsError> {
+        self.factor_ok = false;
         let (a, trace) = gram::<M>(cols);
         if !trace.is_finite() {
             return Err(DlsError::NonFinite);
         }
-        let mut c = Cholesky::<M>::EMPTY;
+        // A kept factor (M == 6, the only M whose type is the kept one's) is made where it
+        // is kept, not copied there afterwards (a copy of 336 bytes per tick); otherwise
+        // on the stack.
+        let mut local = Cholesky::<M>::EMPTY;
+        let kept = match self.keep_factor {
+            true => (&mut self.factor as &mut dyn core::any::Any).downcast_mut::<Cholesky<M>>(),
+            false => None,
+        };
+        let keeping = kept.is_some();
+        let c: &mut Cholesky<M> = kept.unwrap_or(&mut local);
         let factored = c.factor(&a, 0.0);
-        if M == 6 && self.keep_factor {
-            // M == 6 here: the same arrays, as the 6 x 6 factor
-            self.factor = factored.then_some(Cholesky {
-                l: c.l,
-                inv_d: c.inv_d,
-            });
-        }
+        self.factor_ok = keeping && factored;
         let lb = if factored {
             1.0 / c.trace_of_inverse()
         } else {
@@ -476,7 +484,7 @@ impl DampedLeastSquares {
         };
         let b = &rhs();
         if factored && lb >= self.epsilon * self.epsilon {
-            apply(&c, None, cols, b, qdd_0, out);
+            apply(c, None, cols, b, qdd_0, out);
             return Ok(DlsInfo {
                 sigma_min: lb.sqrt(),
                 sigma_min_exact: false,
@@ -484,8 +492,12 @@ impl DampedLeastSquares {
                 iterations: 0,
             });
         }
-        let chol = factored.then_some(&c);
-        self.solve_near_singular::<M>(&a, trace, chol, cols, b, qdd_0, out)
+        // (near singular, rare: the factor is copied so that the solve can borrow self)
+        let copy = factored.then_some(Cholesky::<M> {
+            l: c.l,
+            inv_d: c.inv_d,
+        });
+        self.solve_near_singular::<M>(&a, trace, copy.as_ref(), cols, b, qdd_0, out)
     }
 
     /// [`Self::solve_m`] once the bound has not excluded damping: the smallest singular
