@@ -23,6 +23,28 @@ fn every_generated_robot_matches_the_generic_path() {
     }
 }
 
+/// Generated code fuses its products wherever the CPU can: a native build compiles its
+/// `mul_add`s to FMA instructions, and a build without FMA calls kernels compiled for
+/// AVX2 + FMA where the CPU has them (`lanes::fma_kernels`). Either way it differs from
+/// the unfused generic path by roundings (within 1e-12, above); only where it cannot fuse
+/// is it the generic path bit for bit.
+#[test]
+fn generated_single_calls_fuse_where_the_cpu_can() {
+    let fuses = cfg!(target_feature = "fma") || udq::runtime::lanes::fma_kernels();
+    let info = udq::generated::info("baxter_right").unwrap();
+    let mut generated = (info.make)();
+    let mut generic = GenericChain::new(common::model("baxter_right"));
+    let r = cross_check(generated.as_mut(), &mut generic, 50, 7).unwrap();
+    for f in ["rnea", "aba", "rnea_derivatives", "kinematics"] {
+        let d = r.worst.iter().find(|(k, _)| *k == f).unwrap().1;
+        assert_eq!(
+            d > 0.0,
+            fuses,
+            "{f}: worst relative difference {d:e}, fuses = {fuses}"
+        );
+    }
+}
+
 #[test]
 fn the_cross_check_sees_a_one_part_per_billion_change() {
     let info = udq::generated::info("ur5").unwrap();

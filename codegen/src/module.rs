@@ -147,6 +147,16 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
             #(let #ins = #rt::input_array::<#nl>(#in_names, #ins)?;)*
             #(let #outs = #rt::output_array::<#out_lens>(#out_names, #outs)?;)*
             #massless
+            #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+            {
+                if #rt::lanes::fma_kernels() {
+                    // SAFETY: fma_kernels() is true only where the CPU has AVX2 and FMA
+                    unsafe { scalar_fma::#fname(#(#ins,)* #(#outs),*) }
+                } else {
+                    #fname(#(#ins,)* #(#outs),*)
+                }
+            }
+            #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
             #fname(#(#ins,)* #(#outs),*);
             #check
         }
@@ -229,6 +239,83 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
         }
     });
     quote!(#(#modules)*)
+}
+
+/// The single-call kernels of a build without FMA (x86-64 only): every traced function
+/// once more, on the scalar `V` whose `mul_add` is one fused multiply-add, compiled for
+/// AVX2 + FMA, and called by `eval` where [`fma_kernels`](udq_runtime::lanes::fma_kernels)
+/// says the CPU has them. So a default build (no `target-cpu` flag) gets the fused code
+/// that a native build compiles by itself; a native build has no such module.
+fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenStream {
+    const FEATURES: &str = "avx2,fma";
+    let nl = proc_macro2::Literal::usize_unsuffixed(n);
+    let kernels = traced.iter().map(|t| {
+        let fname = format_ident!("{}", t.name);
+        let f = FUNCTIONS
+            .iter()
+            .find(|f| f.name == t.name)
+            .expect("traced from the table");
+        let ins: Vec<Ident> = f
+            .inputs
+            .iter()
+            .map(|k| format_ident!("{}", k.name()))
+            .collect();
+        let outs: Vec<Ident> = f
+            .outputs
+            .iter()
+            .map(|o| format_ident!("{}", o.name))
+            .collect();
+        let lens: Vec<proc_macro2::Literal> = f
+            .outputs
+            .iter()
+            .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
+            .collect();
+        let args: Vec<Ident> = ins.iter().chain(&outs).cloned().collect();
+        let call = emit::call_tokens(
+            t,
+            n,
+            rt,
+            &quote!(V),
+            &args,
+            |a, b, o| quote!(neg_product_n::<#a>(#b, #o)),
+        );
+        let doc = format!(
+            "[`{}`](super::{}) compiled for `{FEATURES}`.",
+            t.name, t.name
+        );
+        quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            #[target_feature(enable = #FEATURES)]
+            pub(super) fn #fname(#(#ins: &[f64; #nl],)* #(#outs: &mut [f64; #lens]),*) {
+                #(let #ins = V::cast(#ins);)*
+                #(let #outs = V::cast_mut(#outs);)*
+                #call
+            }
+        }
+    });
+    let doc = format!(
+        "Single-call kernels for `{FEATURES}`, in a build without FMA: `eval` calls them where \
+         the CPU has these features (`lanes::fma_kernels`)."
+    );
+    quote! {
+        #[doc = #doc]
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+        #[allow(clippy::all, unused_variables, non_snake_case, dead_code)]
+        mod scalar_fma {
+            use super::*;
+            #rt::__lane_type!(fma1);
+            /// `out = -a b` (n x n, row-major), the epilogue's product, compiled for
+            /// these features: one copy shared by the kernels, out of line like the
+            /// plain code's `dense::neg_product_n`.
+            #[inline(never)]
+            #[target_feature(enable = #FEATURES)]
+            fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
+                #rt::algebra::dense::neg_product::<V>(N, a, b, out)
+            }
+            #(#kernels)*
+        }
+    }
 }
 
 /// The `eval_rows` of the generated `Kinodynamics` impl: the lane kernels of the widest
@@ -521,6 +608,7 @@ pub fn generate_module_with(
         .collect();
     let imp = trait_impl(n, rt);
     let kernels = lane_kernels(&traced, n, rt);
+    let fma_kernels = scalar_fma_kernels(&traced, n, rt);
     let file = quote! {
         /// The robot's name in the manifest.
         pub const NAME: &str = #name;
@@ -553,6 +641,7 @@ pub fn generate_module_with(
         #snap_items
         #(#fns)*
         #imp
+        #fma_kernels
         #kernels
     };
     let parsed: syn::File = syn::parse2(file).map_err(|source| CodegenError::Unparsable {

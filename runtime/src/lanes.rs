@@ -16,6 +16,12 @@
 //! features at run time. A default build (no `target-cpu` flag) gets them too; without
 //! them (or off x86-64) the batch path runs the scalar code state by state.
 //!
+//! The same macro defines a one-lane `V` (`__lane_type!(fma1)`: one `f64` whose `mul_add`
+//! is one fused multiply-add): a build without FMA compiles every generated function once
+//! more on it, for AVX2 + FMA, and the single calls run those kernels where
+//! [`fma_kernels`] says the CPU has them, so a default build's single calls fuse the
+//! products that a `target-cpu=native` build fuses by itself.
+//!
 //! Accuracy: addition, multiplication, division and `sqrt` are IEEE-754 in every lane, as
 //! for `f64`. `mul_add` is one fused multiply-add per lane, so lane results equal those
 //! of `f64` code that fuses the same products (generated code compiled with FMA, e.g.
@@ -53,6 +59,93 @@ macro_rules! __lane_type {
             _mm512_castpd_si512, _mm512_castsi512_pd, _mm512_set1_epi64, _mm512_and_si512,
             _mm512_andnot_si512, _mm512_or_si512, _mm512_xor_si512, _mm512_add_epi64,
             _mm512_sub_epi64, _mm512_slli_epi64);
+    };
+    (fma1 $(, $vis:vis)?) => {
+        /// One `f64` whose `mul_add` is one fused multiply-add instruction: the scalar of
+        /// the single-call kernels a default build compiles for AVX2 + FMA (see
+        /// `udq_runtime::lanes::fma_kernels`). Every other operation is `f64`'s own.
+        #[derive(Clone, Copy, Debug)]
+        #[repr(transparent)]
+        $($vis)? struct V(f64);
+
+        impl V {
+            /// An array of `f64` as one of `V` (the same bytes: `V` is transparent).
+            #[inline(always)]
+            fn cast<const N: usize>(x: &[f64; N]) -> &[V; N] {
+                // SAFETY: `V` is `repr(transparent)` over `f64`
+                unsafe { &*(x as *const [f64; N] as *const [V; N]) }
+            }
+            #[inline(always)]
+            fn cast_mut<const N: usize>(x: &mut [f64; N]) -> &mut [V; N] {
+                // SAFETY: as in `cast`
+                unsafe { &mut *(x as *mut [f64; N] as *mut [V; N]) }
+            }
+        }
+        impl core::ops::Add for V {
+            type Output = V;
+            #[inline(always)]
+            fn add(self, b: V) -> V { V(self.0 + b.0) }
+        }
+        impl core::ops::Sub for V {
+            type Output = V;
+            #[inline(always)]
+            fn sub(self, b: V) -> V { V(self.0 - b.0) }
+        }
+        impl core::ops::Mul for V {
+            type Output = V;
+            #[inline(always)]
+            fn mul(self, b: V) -> V { V(self.0 * b.0) }
+        }
+        impl core::ops::Div for V {
+            type Output = V;
+            #[inline(always)]
+            fn div(self, b: V) -> V { V(self.0 / b.0) }
+        }
+        impl core::ops::Neg for V {
+            type Output = V;
+            #[inline(always)]
+            fn neg(self) -> V { V(-self.0) }
+        }
+        impl core::ops::AddAssign for V {
+            #[inline(always)]
+            fn add_assign(&mut self, b: V) { self.0 += b.0; }
+        }
+        impl core::ops::SubAssign for V {
+            #[inline(always)]
+            fn sub_assign(&mut self, b: V) { self.0 -= b.0; }
+        }
+        impl core::ops::MulAssign for V {
+            #[inline(always)]
+            fn mul_assign(&mut self, b: V) { self.0 *= b.0; }
+        }
+        #[allow(unused_unsafe)]
+        impl $crate::Scalar for V {
+            #[inline(always)]
+            fn from_f64(c: f64) -> V { V(c) }
+            #[inline(always)]
+            fn sin(self) -> V { V(<f64 as $crate::Scalar>::sin(self.0)) }
+            #[inline(always)]
+            fn cos(self) -> V { V(<f64 as $crate::Scalar>::cos(self.0)) }
+            #[inline(always)]
+            fn sqrt(self) -> V { V(<f64 as $crate::Scalar>::sqrt(self.0)) }
+            #[inline(always)]
+            fn sin_cos(self) -> (V, V) {
+                let (s, c) = <f64 as $crate::Scalar>::sin_cos(self.0);
+                (V(s), V(c))
+            }
+            #[inline(always)]
+            fn sin_cos_array<const N: usize>(x: [V; N]) -> ([V; N], [V; N]) {
+                let (s, c) = <f64 as $crate::Scalar>::sin_cos_array(x.map(|v| v.0));
+                (s.map(V), c.map(V))
+            }
+            #[inline(always)]
+            fn mul_add(self, b: V, c: V) -> V {
+                use $crate::lanes::arch::*;
+                // SAFETY: `V` exists only inside `#[target_feature]` kernels with FMA,
+                // called where the CPU has it
+                V(unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(self.0), _mm_set_sd(b.0), _mm_set_sd(c.0))) })
+            }
+        }
     };
     (@def [$($vis:tt)*] $lanes:literal, $reg:ident, $set1:ident, $add:ident, $sub:ident, $mul:ident,
         $div:ident, $sqrt:ident, $fma:ident, $load:ident, $store:ident,
@@ -298,6 +391,33 @@ impl Isa {
             "scalar" => Some(Isa::Scalar),
             _ => None,
         }
+    }
+}
+
+/// Whether a generated robot's single calls run its kernels compiled for AVX2 + FMA:
+/// true in a build without FMA (no `target-cpu` flag) on an x86-64 CPU that has both
+/// (detected once, then cached), unless `UDQ_ISA=scalar` asks for the plain code. A build
+/// with FMA has no such kernels: its plain code already fuses.
+#[inline]
+pub fn fma_kernels() -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64", not(target_feature = "fma")))]
+    {
+        use core::sync::atomic::{AtomicU8, Ordering};
+        static CACHE: AtomicU8 = AtomicU8::new(0);
+        match CACHE.load(Ordering::Relaxed) {
+            1 => true,
+            2 => false,
+            _ => {
+                let on = Isa::Avx2.available()
+                    && std::env::var("UDQ_ISA").ok().as_deref() != Some("scalar");
+                CACHE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
+                on
+            }
+        }
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64", not(target_feature = "fma"))))]
+    {
+        false
     }
 }
 

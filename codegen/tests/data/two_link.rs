@@ -2020,6 +2020,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 };
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let o0 = udq_runtime::output_array::<8>("pose", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::fk(q, o0) }
+                    } else {
+                        fk(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 fk(q, o0);
             }
             udq_runtime::FunctionId::Jacobian => {
@@ -2028,6 +2037,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 };
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let o0 = udq_runtime::output_array::<12>("jacobian", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::jacobian(q, o0) }
+                    } else {
+                        jacobian(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 jacobian(q, o0);
             }
             udq_runtime::FunctionId::JacobianDot => {
@@ -2037,6 +2055,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let o0 = udq_runtime::output_array::<12>("jacobian_dot", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::jacobian_dot(q, qd, o0) }
+                    } else {
+                        jacobian_dot(q, qd, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 jacobian_dot(q, qd, o0);
             }
             udq_runtime::FunctionId::JacobianTip => {
@@ -2045,6 +2072,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 };
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let o0 = udq_runtime::output_array::<12>("jacobian_tip", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::jacobian_tip(q, o0) }
+                    } else {
+                        jacobian_tip(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 jacobian_tip(q, o0);
             }
             udq_runtime::FunctionId::JacobianTipDot => {
@@ -2054,6 +2090,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let o0 = udq_runtime::output_array::<12>("jacobian_tip_dot", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::jacobian_tip_dot(q, qd, o0) }
+                    } else {
+                        jacobian_tip_dot(q, qd, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 jacobian_tip_dot(q, qd, o0);
             }
             udq_runtime::FunctionId::JdotQd => {
@@ -2063,6 +2108,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let o0 = udq_runtime::output_array::<6>("jdot_qd", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::jdot_qd(q, qd, o0) }
+                    } else {
+                        jdot_qd(q, qd, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 jdot_qd(q, qd, o0);
             }
             udq_runtime::FunctionId::Kinematics => {
@@ -2074,6 +2128,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let o0 = udq_runtime::output_array::<8>("pose", o0)?;
                 let o1 = udq_runtime::output_array::<12>("jacobian", o1)?;
                 let o2 = udq_runtime::output_array::<6>("jdot_qd", o2)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::kinematics(q, qd, o0, o1, o2) }
+                    } else {
+                        kinematics(q, qd, o0, o1, o2)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 kinematics(q, qd, o0, o1, o2);
             }
             udq_runtime::FunctionId::Rnea => {
@@ -2084,6 +2147,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
                 let o0 = udq_runtime::output_array::<2>("tau", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::rnea(q, qd, qdd, o0) }
+                    } else {
+                        rnea(q, qd, qdd, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 rnea(q, qd, qdd, o0);
             }
             udq_runtime::FunctionId::MassMatrix => {
@@ -2092,6 +2164,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 };
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let o0 = udq_runtime::output_array::<4>("mass_matrix", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::mass_matrix(q, o0) }
+                    } else {
+                        mass_matrix(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 mass_matrix(q, o0);
             }
             udq_runtime::FunctionId::Nonlinear => {
@@ -2101,6 +2182,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let qd = udq_runtime::input_array::<2>("qd", qd)?;
                 let o0 = udq_runtime::output_array::<2>("h", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::nonlinear(q, qd, o0) }
+                    } else {
+                        nonlinear(q, qd, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 nonlinear(q, qd, o0);
             }
             udq_runtime::FunctionId::Gravity => {
@@ -2109,6 +2199,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 };
                 let q = udq_runtime::input_array::<2>("q", q)?;
                 let o0 = udq_runtime::output_array::<2>("g", o0)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::gravity(q, o0) }
+                    } else {
+                        gravity(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 gravity(q, o0);
             }
             udq_runtime::FunctionId::Aba => {
@@ -2126,6 +2225,15 @@ impl udq_runtime::Kinodynamics for Robot {
                         dof: DOF,
                     });
                 }
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::aba(q, qd, tau, o0) }
+                    } else {
+                        aba(q, qd, tau, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 aba(q, qd, tau, o0);
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
@@ -2142,6 +2250,15 @@ impl udq_runtime::Kinodynamics for Robot {
                 let qdd = udq_runtime::input_array::<2>("qdd", qdd)?;
                 let o0 = udq_runtime::output_array::<4>("dtau_dq", o0)?;
                 let o1 = udq_runtime::output_array::<4>("dtau_dqd", o1)?;
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::rnea_derivatives(q, qd, qdd, o0, o1) }
+                    } else {
+                        rnea_derivatives(q, qd, qdd, o0, o1)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 rnea_derivatives(q, qd, qdd, o0, o1);
             }
             udq_runtime::FunctionId::AbaDerivatives => {
@@ -2161,6 +2278,15 @@ impl udq_runtime::Kinodynamics for Robot {
                         dof: DOF,
                     });
                 }
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::aba_derivatives(q, qd, tau, o0, o1, o2) }
+                    } else {
+                        aba_derivatives(q, qd, tau, o0, o1, o2)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 aba_derivatives(q, qd, tau, o0, o1, o2);
                 if !(o0.iter().all(|v| v.is_finite()) && o1.iter().all(|v| v.is_finite())
                     && o2.iter().all(|v| v.is_finite()))
@@ -2183,6 +2309,15 @@ impl udq_runtime::Kinodynamics for Robot {
                         dof: DOF,
                     });
                 }
+                #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+                {
+                    if udq_runtime::lanes::fma_kernels() {
+                        unsafe { scalar_fma::mass_matrix_inverse(q, o0) }
+                    } else {
+                        mass_matrix_inverse(q, o0)
+                    }
+                }
+                #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 mass_matrix_inverse(q, o0);
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
@@ -2192,6 +2327,190 @@ impl udq_runtime::Kinodynamics for Robot {
             }
         }
         Ok(())
+    }
+}
+///Single-call kernels for `avx2,fma`, in a build without FMA: `eval` calls them where the CPU has these features (`lanes::fma_kernels`).
+#[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
+#[allow(clippy::all, unused_variables, non_snake_case, dead_code)]
+mod scalar_fma {
+    use super::*;
+    udq_runtime::__lane_type!(fma1);
+    /// `out = -a b` (n x n, row-major), the epilogue's product, compiled for
+    /// these features: one copy shared by the kernels, out of line like the
+    /// plain code's `dense::neg_product_n`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
+        udq_runtime::algebra::dense::neg_product::<V>(N, a, b, out)
+    }
+    ///[`fk`](super::fk) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn fk(q: &[f64; 2], pose: &mut [f64; 8]) {
+        let q = V::cast(q);
+        let pose = V::cast_mut(pose);
+        fk_traced::<V>(q, pose);
+    }
+    ///[`jacobian`](super::jacobian) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn jacobian(q: &[f64; 2], jacobian: &mut [f64; 12]) {
+        let q = V::cast(q);
+        let jacobian = V::cast_mut(jacobian);
+        jacobian_traced::<V>(q, jacobian);
+    }
+    ///[`jacobian_dot`](super::jacobian_dot) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn jacobian_dot(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        jacobian_dot: &mut [f64; 12],
+    ) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let jacobian_dot = V::cast_mut(jacobian_dot);
+        jacobian_dot_traced::<V>(q, qd, jacobian_dot);
+    }
+    ///[`jacobian_tip`](super::jacobian_tip) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn jacobian_tip(q: &[f64; 2], jacobian_tip: &mut [f64; 12]) {
+        let q = V::cast(q);
+        let jacobian_tip = V::cast_mut(jacobian_tip);
+        jacobian_tip_traced::<V>(q, jacobian_tip);
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn jacobian_tip_dot(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        jacobian_tip_dot: &mut [f64; 12],
+    ) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let jacobian_tip_dot = V::cast_mut(jacobian_tip_dot);
+        jacobian_tip_dot_traced::<V>(q, qd, jacobian_tip_dot);
+    }
+    ///[`jdot_qd`](super::jdot_qd) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn jdot_qd(q: &[f64; 2], qd: &[f64; 2], jdot_qd: &mut [f64; 6]) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let jdot_qd = V::cast_mut(jdot_qd);
+        jdot_qd_traced::<V>(q, qd, jdot_qd);
+    }
+    ///[`kinematics`](super::kinematics) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn kinematics(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        pose: &mut [f64; 8],
+        jacobian: &mut [f64; 12],
+        jdot_qd: &mut [f64; 6],
+    ) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let pose = V::cast_mut(pose);
+        let jacobian = V::cast_mut(jacobian);
+        let jdot_qd = V::cast_mut(jdot_qd);
+        kinematics_traced::<V>(q, qd, pose, jacobian, jdot_qd);
+    }
+    ///[`rnea`](super::rnea) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn rnea(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2], tau: &mut [f64; 2]) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let qdd = V::cast(qdd);
+        let tau = V::cast_mut(tau);
+        rnea_traced::<V>(q, qd, qdd, tau);
+    }
+    ///[`mass_matrix`](super::mass_matrix) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn mass_matrix(q: &[f64; 2], mass_matrix: &mut [f64; 4]) {
+        let q = V::cast(q);
+        let mass_matrix = V::cast_mut(mass_matrix);
+        mass_matrix_traced::<V>(q, mass_matrix);
+    }
+    ///[`nonlinear`](super::nonlinear) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn nonlinear(q: &[f64; 2], qd: &[f64; 2], h: &mut [f64; 2]) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let h = V::cast_mut(h);
+        nonlinear_traced::<V>(q, qd, h);
+    }
+    ///[`gravity`](super::gravity) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn gravity(q: &[f64; 2], g: &mut [f64; 2]) {
+        let q = V::cast(q);
+        let g = V::cast_mut(g);
+        gravity_traced::<V>(q, g);
+    }
+    ///[`aba`](super::aba) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn aba(q: &[f64; 2], qd: &[f64; 2], tau: &[f64; 2], qdd: &mut [f64; 2]) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let tau = V::cast(tau);
+        let qdd = V::cast_mut(qdd);
+        aba_traced::<V>(q, qd, tau, qdd);
+    }
+    ///[`rnea_derivatives`](super::rnea_derivatives) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn rnea_derivatives(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        qdd: &[f64; 2],
+        dtau_dq: &mut [f64; 4],
+        dtau_dqd: &mut [f64; 4],
+    ) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let qdd = V::cast(qdd);
+        let dtau_dq = V::cast_mut(dtau_dq);
+        let dtau_dqd = V::cast_mut(dtau_dqd);
+        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq, dtau_dqd);
+    }
+    ///[`aba_derivatives`](super::aba_derivatives) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn aba_derivatives(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        tau: &[f64; 2],
+        dqdd_dq: &mut [f64; 4],
+        dqdd_dqd: &mut [f64; 4],
+        minv: &mut [f64; 4],
+    ) {
+        let q = V::cast(q);
+        let qd = V::cast(qd);
+        let tau = V::cast(tau);
+        let dqdd_dq = V::cast_mut(dqdd_dq);
+        let dqdd_dqd = V::cast_mut(dqdd_dqd);
+        let minv = V::cast_mut(minv);
+        let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
+        let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv);
+        neg_product_n::<2>(&*minv, &term0, dqdd_dq);
+        neg_product_n::<2>(&*minv, &term1, dqdd_dqd);
+    }
+    ///[`mass_matrix_inverse`](super::mass_matrix_inverse) compiled for `avx2,fma`.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn mass_matrix_inverse(q: &[f64; 2], minv: &mut [f64; 4]) {
+        let q = V::cast(q);
+        let minv = V::cast_mut(minv);
+        mass_matrix_inverse_traced::<V>(q, minv);
     }
 }
 ///Lane kernels for `avx2,fma`: 4 states per call. Callers must check that the CPU has these features (`Isa::available`).
