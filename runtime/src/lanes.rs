@@ -135,15 +135,21 @@ macro_rules! __lane_type {
             }
             #[inline(always)]
             fn sin_cos_array<const N: usize>(x: [V; N]) -> ([V; N], [V; N]) {
-                let (s, c) = <f64 as $crate::Scalar>::sin_cos_array(x.map(|v| v.0));
-                (s.map(V), c.map(V))
+                let mut a = [0.0; N];
+                for (a, v) in a.iter_mut().zip(&x) {
+                    *a = v.0;
+                }
+                let (s, c) = <f64 as $crate::Scalar>::sin_cos_array(a);
+                let (mut vs, mut vc) = (x, x);
+                for ((vs, vc), (s, c)) in vs.iter_mut().zip(&mut vc).zip(s.iter().zip(&c)) {
+                    *vs = V(*s);
+                    *vc = V(*c);
+                }
+                (vs, vc)
             }
             #[inline(always)]
             fn mul_add(self, b: V, c: V) -> V {
-                use $crate::lanes::arch::*;
-                // SAFETY: `V` exists only inside `#[target_feature]` kernels with FMA,
-                // called where the CPU has it
-                V(unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(self.0), _mm_set_sd(b.0), _mm_set_sd(c.0))) })
+                V($crate::lanes::fused_mul_add(self.0, b.0, c.0))
             }
         }
     };
@@ -391,6 +397,24 @@ impl Isa {
             "scalar" => Some(Isa::Scalar),
             _ => None,
         }
+    }
+}
+
+/// `a b + c` with one rounding where the caller is compiled with FMA (the scalar of the
+/// single-call kernels, `__lane_type!(fma1)`): `f64::mul_add`, one instruction there and
+/// a small intrinsic for LLVM to compile (the SSE intrinsics' insert/extract form made a
+/// default release build of the generated crate 3.5x slower). Without `std` there are no
+/// such kernels to call ([`fma_kernels`] is false), and this is the unfused `a * b + c`.
+#[doc(hidden)]
+#[inline(always)]
+pub fn fused_mul_add(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        a * b + c
     }
 }
 
