@@ -88,6 +88,7 @@ pub struct Builder {
     gravity: Option<[f64; 3]>,
     registry: bool,
     rerun: bool,
+    fma_kernels: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -111,6 +112,7 @@ pub fn configure() -> Builder {
         gravity: None,
         registry: false,
         rerun: true,
+        fma_kernels: true,
     }
 }
 
@@ -185,6 +187,17 @@ impl Builder {
     /// on a robot chosen by name). Include it once, at a crate's top level.
     pub fn registry(mut self, on: bool) -> Self {
         self.registry = on;
+        self
+    }
+
+    /// Also compile every function for AVX2 + FMA in a build without FMA (default on):
+    /// a default build (no `target-cpu` flag) then calls those kernels where the CPU has
+    /// the features, so its single calls fuse their products as a native build does
+    /// (1.2-1.5x faster on baxter_right, docs/generator.md). They cost build time (a
+    /// release build of the workspace's four arms: 204 s against 168 s without, on 2
+    /// cores); off, the module has only the plain scalar code and the lane kernels.
+    pub fn fma_kernels(mut self, on: bool) -> Self {
+        self.fma_kernels = on;
         self
     }
 
@@ -264,6 +277,7 @@ impl Builder {
     pub fn generate(&self) -> Result<Vec<CompiledRobot>, BuildError> {
         let opts = ModuleOptions {
             runtime_crate: self.runtime_crate.clone(),
+            fma_kernels: self.fma_kernels,
         };
         let mut out = Vec::new();
         for e in self.entries()? {

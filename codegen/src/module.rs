@@ -32,12 +32,17 @@ pub struct ModuleOptions {
     /// The path by which generated code names the runtime crate (`udq_runtime` by
     /// default; e.g. `::udq::runtime` for a crate that depends on `udq` alone).
     pub runtime_crate: String,
+    /// Whether a build without FMA also gets every function compiled for AVX2 + FMA
+    /// (module `scalar_fma`), called by `eval` where the CPU has them (default true;
+    /// [`Builder::fma_kernels`](crate::Builder::fma_kernels)).
+    pub fma_kernels: bool,
 }
 
 impl Default for ModuleOptions {
     fn default() -> Self {
         Self {
             runtime_crate: "udq_runtime".into(),
+            fma_kernels: true,
         }
     }
 }
@@ -105,7 +110,7 @@ fn kind_tokens(k: JointKind, rt: &TokenStream) -> TokenStream {
 
 /// One arm of the generated `eval`: the arguments of table entry `f` checked and given
 /// fixed sizes, then its generated function called.
-fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
+fn eval_arm(f: &Function, n: usize, rt: &TokenStream, fma: bool) -> TokenStream {
     let variant = format_ident!("{}", format!("{:?}", f.id));
     let fname = format_ident!("{}", f.name);
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
@@ -139,14 +144,8 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
             }
         }
     });
-    quote! {
-        #rt::FunctionId::#variant => {
-            let (&[#(#ins),*], [#(#outs),*]) = (inputs, outputs) else {
-                return Err(f.spec().arity_error(arity.0, arity.1));
-            };
-            #(let #ins = #rt::input_array::<#nl>(#in_names, #ins)?;)*
-            #(let #outs = #rt::output_array::<#out_lens>(#out_names, #outs)?;)*
-            #massless
+    let call = if fma {
+        quote! {
             #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
             {
                 if #rt::lanes::fma_kernels() {
@@ -158,6 +157,19 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream) -> TokenStream {
             }
             #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
             #fname(#(#ins,)* #(#outs),*);
+        }
+    } else {
+        quote!(#fname(#(#ins,)* #(#outs),*);)
+    };
+    quote! {
+        #rt::FunctionId::#variant => {
+            let (&[#(#ins),*], [#(#outs),*]) = (inputs, outputs) else {
+                return Err(f.spec().arity_error(arity.0, arity.1));
+            };
+            #(let #ins = #rt::input_array::<#nl>(#in_names, #ins)?;)*
+            #(let #outs = #rt::output_array::<#out_lens>(#out_names, #outs)?;)*
+            #massless
+            #call
             #check
         }
     }
@@ -353,9 +365,9 @@ fn eval_rows_tokens(rt: &TokenStream) -> TokenStream {
     }
 }
 
-fn trait_impl(n: usize, rt: &TokenStream) -> TokenStream {
+fn trait_impl(n: usize, rt: &TokenStream, fma: bool) -> TokenStream {
     let rows = eval_rows_tokens(rt);
-    let arms: Vec<TokenStream> = FUNCTIONS.iter().map(|f| eval_arm(f, n, rt)).collect();
+    let arms: Vec<TokenStream> = FUNCTIONS.iter().map(|f| eval_arm(f, n, rt, fma)).collect();
     quote! {
         /// This chain's generated code behind the common interface.
         #[derive(Clone, Copy, Debug, Default)]
@@ -606,9 +618,9 @@ pub fn generate_module_with(
         .iter()
         .map(|&g| emit::f64_value_tokens(g))
         .collect();
-    let imp = trait_impl(n, rt);
+    let imp = trait_impl(n, rt, opts.fma_kernels);
     let kernels = lane_kernels(&traced, n, rt);
-    let fma_kernels = scalar_fma_kernels(&traced, n, rt);
+    let fma_kernels = opts.fma_kernels.then(|| scalar_fma_kernels(&traced, n, rt));
     let file = quote! {
         /// The robot's name in the manifest.
         pub const NAME: &str = #name;

@@ -359,3 +359,26 @@ fn a_snapped_robot_counts_its_unsnapped_operations_as_the_emitter_does() {
     };
     assert!(aba_d(&plain).adds >= 2 * 6 * 6 * 6 && aba_d(&snapped).negs >= 2 * 6 * 6);
 }
+
+/// `fma_kernels(false)` leaves out the AVX2 + FMA copies and their dispatch, and nothing
+/// else: the module is the default one minus those lines.
+#[test]
+fn fma_kernels_off_leaves_out_the_kernels_and_their_dispatch() {
+    let make = |on: bool| {
+        udq_codegen::configure()
+            .base_dir(data())
+            .robot("two_link", "two_link.urdf", "base", "tool")
+            .emit_rerun_if_changed(false)
+            .fma_kernels(on)
+            .generate()
+            .unwrap()
+            .remove(0)
+            .code
+    };
+    let (on, off) = (make(true), make(false));
+    assert!(on.contains("mod scalar_fma") && on.contains("lanes::fma_kernels()"));
+    assert!(!off.contains("scalar_fma") && !off.contains("fma_kernels"));
+    assert!(off.contains("fn rnea_derivatives") && off.contains("mod lanes_avx2"));
+    assert!(off.len() < on.len());
+    syn::parse_file(&off).expect("the module without the kernels parses");
+}
