@@ -53,9 +53,15 @@ fn the_cross_check_sees_a_one_part_per_billion_change() {
     model.params.joints[2].inertia.mass *= 1.0 + 1e-9;
     let mut generic = GenericChain::new(model);
     let r = cross_check(generated.as_mut(), &mut generic, 20, 1).unwrap();
-    let get = |f: &str| r.worst.iter().find(|(k, _)| *k == f).unwrap().1;
-    assert!(get("rnea") > 1e-11, "{r:?}");
-    assert_eq!(get("fk"), 0.0, "kinematics do not depend on masses");
+    let mut unchanged = GenericChain::new(common::model("ur5"));
+    let base = cross_check(generated.as_mut(), &mut unchanged, 20, 1).unwrap();
+    let get =
+        |r: &udq::crosscheck::CrossCheck, f: &str| r.worst.iter().find(|(k, _)| *k == f).unwrap().1;
+    assert!(get(&r, "rnea") > 1e-11, "{r:?}");
+    assert!(get(&base, "rnea") < 1e-13, "{base:?}");
+    // kinematics do not depend on masses: the same differences as against the unchanged
+    // model (roundings where the generated code fuses, none where it does not)
+    assert_eq!(get(&r, "fk"), get(&base, "fk"), "{r:?}");
     // and a chain with other joints is refused
     let mut left = GenericChain::new(common::model("baxter_left"));
     let mut right = udq::generated::robot("baxter_right").unwrap();
