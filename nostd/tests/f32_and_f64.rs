@@ -81,12 +81,18 @@ fn f64_agrees_with_the_generic_path() {
         assert!(rel(&mine[8].1, &t) < 1e-12);
         let x = generic.fk(&q).unwrap().to_array();
         assert!(rel(&mine[0].1, &x) < 1e-14);
-        // and the Kinodynamics impl of the no_std module is the same code
+        // and the Kinodynamics impl of the no_std module is the same code, bit for bit
+        // unless it runs the AVX2 + FMA copy (a build without FMA on a CPU with it),
+        // which differs by roundings
         let mut r = ur5::Robot;
         r.mass_matrix(&q, &mut [0.0; 36]).unwrap();
         let mut m = [0.0; 36];
         r.mass_matrix(&q, &mut m).unwrap();
-        assert_eq!(m.to_vec(), mine[5].1);
+        if udq_runtime::lanes::fma_kernels() {
+            assert!(rel(&m, &mine[5].1) < 1e-13);
+        } else {
+            assert_eq!(m.to_vec(), mine[5].1);
+        }
     }
 }
 
