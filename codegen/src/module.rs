@@ -144,22 +144,23 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream, fma: bool) -> TokenStream 
             }
         }
     });
+    let args = quote!(#(#ins,)* #(#outs),*);
     let call = if fma {
         quote! {
             #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
             {
                 if #rt::lanes::fma_kernels() {
                     // SAFETY: fma_kernels() is true only where the CPU has AVX2 and FMA
-                    unsafe { scalar_fma::#fname(#(#ins,)* #(#outs),*) }
+                    unsafe { scalar_fma::#fname(#args) }
                 } else {
-                    #fname(#(#ins,)* #(#outs),*)
+                    #fname(#args)
                 }
             }
             #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-            #fname(#(#ins,)* #(#outs),*);
+            #fname(#args);
         }
     } else {
-        quote!(#fname(#(#ins,)* #(#outs),*);)
+        quote!(#fname(#args);)
     };
     quote! {
         #rt::FunctionId::#variant => {

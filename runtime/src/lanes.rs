@@ -419,24 +419,18 @@ pub fn fused_mul_add(a: f64, b: f64, c: f64) -> f64 {
 }
 
 /// Whether a generated robot's single calls run its kernels compiled for AVX2 + FMA:
-/// true in a build without FMA (no `target-cpu` flag) on an x86-64 CPU that has both
-/// (detected once, then cached), unless `UDQ_ISA=scalar` asks for the plain code. A build
-/// with FMA has no such kernels: its plain code already fuses.
+/// true in a build without FMA (no `target-cpu` flag) where [`Isa::current`] (detected
+/// once, cached) has lanes, so not on a CPU without AVX2 + FMA nor under
+/// `UDQ_ISA=scalar`. A build with FMA has no such kernels: its plain code already fuses.
 #[inline]
 pub fn fma_kernels() -> bool {
     #[cfg(all(feature = "std", target_arch = "x86_64", not(target_feature = "fma")))]
     {
-        use core::sync::atomic::{AtomicU8, Ordering};
-        static CACHE: AtomicU8 = AtomicU8::new(0);
-        match CACHE.load(Ordering::Relaxed) {
-            1 => true,
-            2 => false,
-            _ => {
-                let on = Isa::Avx2.available()
-                    && std::env::var("UDQ_ISA").ok().as_deref() != Some("scalar");
-                CACHE.store(if on { 1 } else { 2 }, Ordering::Relaxed);
-                on
-            }
+        match Isa::current() {
+            Isa::Scalar => false,
+            Isa::Avx2 => true,
+            // the kernels are compiled for AVX2, which AVX-512F does not imply
+            Isa::Avx512 => Isa::Avx2.available(),
         }
     }
     #[cfg(not(all(feature = "std", target_arch = "x86_64", not(target_feature = "fma"))))]
