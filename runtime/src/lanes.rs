@@ -263,7 +263,11 @@ macro_rules! __lane_type {
             #[inline(always)]
             fn sin_cos_array<const N: usize>(x: [V; N]) -> ([V; N], [V; N]) {
                 let (mut s, mut c) = (x, x);
-                if !x.iter().all(|v| $crate::scalar::sin_cos_in_range(&v.to_array())) {
+                // every lane of every entry compared, without a branch per lane
+                let in_range = x
+                    .iter()
+                    .fold(true, |ok, v| ok & $crate::scalar::sin_cos_in_range(&v.to_array()));
+                if !in_range {
                     // lane by lane: libm for the lanes out of range, the kernel for the rest
                     for i in 0..N {
                         let (si, ci) = $crate::scalar::sin_cos_f64_array(x[i].to_array());

@@ -257,11 +257,14 @@ fn sin_cos_kernel(x: f64) -> (f64, f64) {
     )
 }
 
-/// Whether every entry is within the fast `sin_cos` kernel's range (and finite).
+/// Whether every entry is within the fast `sin_cos` kernel's range (and finite). Without
+/// an early exit: the compares of all entries are one vector compare and no branch per
+/// entry (the lane kernels check every lane of every joint angle).
 #[doc(hidden)]
 #[inline(always)]
 pub fn sin_cos_in_range(x: &[f64]) -> bool {
-    x.iter().all(|&v| abs64(v) < SIN_COS_RANGE)
+    x.iter()
+        .fold(true, |ok, &v| ok & (abs64(v) < SIN_COS_RANGE))
 }
 
 macro_rules! impl_float {
