@@ -195,7 +195,9 @@ impl Builder {
     /// the features, so its single calls fuse their products as a native build does
     /// (1.2-1.5x faster on baxter_right, docs/generator.md). They cost build time (a
     /// release build of the workspace's four arms: 204 s against 168 s without, on 2
-    /// cores); off, the module has only the plain scalar code and the lane kernels.
+    /// cores, measured before the `f64` instances moved out of `eval`; docs/speed.md has
+    /// the present figures); off, the module has only the plain scalar code and the lane
+    /// kernels.
     pub fn fma_kernels(mut self, on: bool) -> Self {
         self.fma_kernels = on;
         self

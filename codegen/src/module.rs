@@ -153,14 +153,14 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream, fma: bool) -> TokenStream 
                     // SAFETY: fma_kernels() is true only where the CPU has AVX2 and FMA
                     unsafe { scalar_fma::#fname(#args) }
                 } else {
-                    #fname(#args)
+                    plain::#fname(#args)
                 }
             }
             #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-            #fname(#args);
+            plain::#fname(#args);
         }
     } else {
-        quote!(#fname(#args);)
+        quote!(plain::#fname(#args);)
     };
     quote! {
         #rt::FunctionId::#variant => {
@@ -252,6 +252,52 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
         }
     });
     quote!(#(#modules)*)
+}
+
+/// The `f64` instances of the generated functions that `eval` calls, each out of line
+/// (`#[inline(never)]`, compiled once, in the generated crate). Called directly, the
+/// `#[inline]` generic functions would all be inlined into `eval`: one function of
+/// several hundred KB of machine code, which LLVM's passes take far longer to compile
+/// than the functions apart, and which every crate that inlines `eval` compiles again.
+fn plain_instances(traced: &[trace::Traced], n: usize) -> TokenStream {
+    let nl = proc_macro2::Literal::usize_unsuffixed(n);
+    let fns = traced.iter().map(|t| {
+        let fname = format_ident!("{}", t.name);
+        let f = FUNCTIONS
+            .iter()
+            .find(|f| f.name == t.name)
+            .expect("traced from the table");
+        let ins: Vec<Ident> = f
+            .inputs
+            .iter()
+            .map(|k| format_ident!("{}", k.name()))
+            .collect();
+        let outs: Vec<Ident> = f
+            .outputs
+            .iter()
+            .map(|o| format_ident!("{}", o.name))
+            .collect();
+        let lens: Vec<proc_macro2::Literal> = f
+            .outputs
+            .iter()
+            .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
+            .collect();
+        let doc = format!("[`{}`](super::{}) on `f64`.", t.name, t.name);
+        quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            pub(super) fn #fname(#(#ins: &[f64; #nl],)* #(#outs: &mut [f64; #lens]),*) {
+                super::#fname::<f64>(#(#ins,)* #(#outs),*)
+            }
+        }
+    });
+    quote! {
+        /// The `f64` instances `eval` calls, out of line.
+        #[allow(clippy::all)]
+        mod plain {
+            #(#fns)*
+        }
+    }
 }
 
 /// The single-call kernels of a build without FMA (x86-64 only): every traced function
@@ -622,6 +668,7 @@ pub fn generate_module_with(
     let imp = trait_impl(n, rt, opts.fma_kernels);
     let kernels = lane_kernels(&traced, n, rt);
     let fma_kernels = opts.fma_kernels.then(|| scalar_fma_kernels(&traced, n, rt));
+    let plain = plain_instances(&traced, n);
     let file = quote! {
         /// The robot's name in the manifest.
         pub const NAME: &str = #name;
@@ -654,6 +701,7 @@ pub fn generate_module_with(
         #snap_items
         #(#fns)*
         #imp
+        #plain
         #fma_kernels
         #kernels
     };

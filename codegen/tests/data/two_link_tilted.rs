@@ -2080,11 +2080,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::fk(q, o0) }
                     } else {
-                        fk(q, o0)
+                        plain::fk(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                fk(q, o0);
+                plain::fk(q, o0);
             }
             udq_runtime::FunctionId::Jacobian => {
                 let (&[q], [o0]) = (inputs, outputs) else {
@@ -2097,11 +2097,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::jacobian(q, o0) }
                     } else {
-                        jacobian(q, o0)
+                        plain::jacobian(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                jacobian(q, o0);
+                plain::jacobian(q, o0);
             }
             udq_runtime::FunctionId::JacobianDot => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
@@ -2115,11 +2115,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::jacobian_dot(q, qd, o0) }
                     } else {
-                        jacobian_dot(q, qd, o0)
+                        plain::jacobian_dot(q, qd, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                jacobian_dot(q, qd, o0);
+                plain::jacobian_dot(q, qd, o0);
             }
             udq_runtime::FunctionId::JacobianTip => {
                 let (&[q], [o0]) = (inputs, outputs) else {
@@ -2132,11 +2132,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::jacobian_tip(q, o0) }
                     } else {
-                        jacobian_tip(q, o0)
+                        plain::jacobian_tip(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                jacobian_tip(q, o0);
+                plain::jacobian_tip(q, o0);
             }
             udq_runtime::FunctionId::JacobianTipDot => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
@@ -2150,11 +2150,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::jacobian_tip_dot(q, qd, o0) }
                     } else {
-                        jacobian_tip_dot(q, qd, o0)
+                        plain::jacobian_tip_dot(q, qd, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                jacobian_tip_dot(q, qd, o0);
+                plain::jacobian_tip_dot(q, qd, o0);
             }
             udq_runtime::FunctionId::JdotQd => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
@@ -2168,11 +2168,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::jdot_qd(q, qd, o0) }
                     } else {
-                        jdot_qd(q, qd, o0)
+                        plain::jdot_qd(q, qd, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                jdot_qd(q, qd, o0);
+                plain::jdot_qd(q, qd, o0);
             }
             udq_runtime::FunctionId::Kinematics => {
                 let (&[q, qd], [o0, o1, o2]) = (inputs, outputs) else {
@@ -2188,11 +2188,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::kinematics(q, qd, o0, o1, o2) }
                     } else {
-                        kinematics(q, qd, o0, o1, o2)
+                        plain::kinematics(q, qd, o0, o1, o2)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                kinematics(q, qd, o0, o1, o2);
+                plain::kinematics(q, qd, o0, o1, o2);
             }
             udq_runtime::FunctionId::Rnea => {
                 let (&[q, qd, qdd], [o0]) = (inputs, outputs) else {
@@ -2207,11 +2207,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::rnea(q, qd, qdd, o0) }
                     } else {
-                        rnea(q, qd, qdd, o0)
+                        plain::rnea(q, qd, qdd, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                rnea(q, qd, qdd, o0);
+                plain::rnea(q, qd, qdd, o0);
             }
             udq_runtime::FunctionId::MassMatrix => {
                 let (&[q], [o0]) = (inputs, outputs) else {
@@ -2224,11 +2224,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::mass_matrix(q, o0) }
                     } else {
-                        mass_matrix(q, o0)
+                        plain::mass_matrix(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                mass_matrix(q, o0);
+                plain::mass_matrix(q, o0);
             }
             udq_runtime::FunctionId::Nonlinear => {
                 let (&[q, qd], [o0]) = (inputs, outputs) else {
@@ -2242,11 +2242,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::nonlinear(q, qd, o0) }
                     } else {
-                        nonlinear(q, qd, o0)
+                        plain::nonlinear(q, qd, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                nonlinear(q, qd, o0);
+                plain::nonlinear(q, qd, o0);
             }
             udq_runtime::FunctionId::Gravity => {
                 let (&[q], [o0]) = (inputs, outputs) else {
@@ -2259,11 +2259,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::gravity(q, o0) }
                     } else {
-                        gravity(q, o0)
+                        plain::gravity(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                gravity(q, o0);
+                plain::gravity(q, o0);
             }
             udq_runtime::FunctionId::Aba => {
                 let (&[q, qd, tau], [o0]) = (inputs, outputs) else {
@@ -2285,11 +2285,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::aba(q, qd, tau, o0) }
                     } else {
-                        aba(q, qd, tau, o0)
+                        plain::aba(q, qd, tau, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                aba(q, qd, tau, o0);
+                plain::aba(q, qd, tau, o0);
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "forward dynamics (ABA)",
@@ -2310,11 +2310,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::rnea_derivatives(q, qd, qdd, o0, o1) }
                     } else {
-                        rnea_derivatives(q, qd, qdd, o0, o1)
+                        plain::rnea_derivatives(q, qd, qdd, o0, o1)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                rnea_derivatives(q, qd, qdd, o0, o1);
+                plain::rnea_derivatives(q, qd, qdd, o0, o1);
             }
             udq_runtime::FunctionId::AbaDerivatives => {
                 let (&[q, qd, tau], [o0, o1, o2]) = (inputs, outputs) else {
@@ -2338,11 +2338,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::aba_derivatives(q, qd, tau, o0, o1, o2) }
                     } else {
-                        aba_derivatives(q, qd, tau, o0, o1, o2)
+                        plain::aba_derivatives(q, qd, tau, o0, o1, o2)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                aba_derivatives(q, qd, tau, o0, o1, o2);
+                plain::aba_derivatives(q, qd, tau, o0, o1, o2);
                 if !(o0.iter().all(|v| v.is_finite()) && o1.iter().all(|v| v.is_finite())
                     && o2.iter().all(|v| v.is_finite()))
                 {
@@ -2369,11 +2369,11 @@ impl udq_runtime::Kinodynamics for Robot {
                     if udq_runtime::lanes::fma_kernels() {
                         unsafe { scalar_fma::mass_matrix_inverse(q, o0) }
                     } else {
-                        mass_matrix_inverse(q, o0)
+                        plain::mass_matrix_inverse(q, o0)
                     }
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
-                mass_matrix_inverse(q, o0);
+                plain::mass_matrix_inverse(q, o0);
                 if !(o0.iter().all(|v| v.is_finite())) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "the inverse mass matrix",
@@ -2382,6 +2382,112 @@ impl udq_runtime::Kinodynamics for Robot {
             }
         }
         Ok(())
+    }
+}
+/// The `f64` instances `eval` calls, out of line.
+#[allow(clippy::all)]
+mod plain {
+    ///[`fk`](super::fk) on `f64`.
+    #[inline(never)]
+    pub(super) fn fk(q: &[f64; 2], pose: &mut [f64; 8]) {
+        super::fk::<f64>(q, pose)
+    }
+    ///[`jacobian`](super::jacobian) on `f64`.
+    #[inline(never)]
+    pub(super) fn jacobian(q: &[f64; 2], jacobian: &mut [f64; 12]) {
+        super::jacobian::<f64>(q, jacobian)
+    }
+    ///[`jacobian_dot`](super::jacobian_dot) on `f64`.
+    #[inline(never)]
+    pub(super) fn jacobian_dot(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        jacobian_dot: &mut [f64; 12],
+    ) {
+        super::jacobian_dot::<f64>(q, qd, jacobian_dot)
+    }
+    ///[`jacobian_tip`](super::jacobian_tip) on `f64`.
+    #[inline(never)]
+    pub(super) fn jacobian_tip(q: &[f64; 2], jacobian_tip: &mut [f64; 12]) {
+        super::jacobian_tip::<f64>(q, jacobian_tip)
+    }
+    ///[`jacobian_tip_dot`](super::jacobian_tip_dot) on `f64`.
+    #[inline(never)]
+    pub(super) fn jacobian_tip_dot(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        jacobian_tip_dot: &mut [f64; 12],
+    ) {
+        super::jacobian_tip_dot::<f64>(q, qd, jacobian_tip_dot)
+    }
+    ///[`jdot_qd`](super::jdot_qd) on `f64`.
+    #[inline(never)]
+    pub(super) fn jdot_qd(q: &[f64; 2], qd: &[f64; 2], jdot_qd: &mut [f64; 6]) {
+        super::jdot_qd::<f64>(q, qd, jdot_qd)
+    }
+    ///[`kinematics`](super::kinematics) on `f64`.
+    #[inline(never)]
+    pub(super) fn kinematics(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        pose: &mut [f64; 8],
+        jacobian: &mut [f64; 12],
+        jdot_qd: &mut [f64; 6],
+    ) {
+        super::kinematics::<f64>(q, qd, pose, jacobian, jdot_qd)
+    }
+    ///[`rnea`](super::rnea) on `f64`.
+    #[inline(never)]
+    pub(super) fn rnea(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2], tau: &mut [f64; 2]) {
+        super::rnea::<f64>(q, qd, qdd, tau)
+    }
+    ///[`mass_matrix`](super::mass_matrix) on `f64`.
+    #[inline(never)]
+    pub(super) fn mass_matrix(q: &[f64; 2], mass_matrix: &mut [f64; 4]) {
+        super::mass_matrix::<f64>(q, mass_matrix)
+    }
+    ///[`nonlinear`](super::nonlinear) on `f64`.
+    #[inline(never)]
+    pub(super) fn nonlinear(q: &[f64; 2], qd: &[f64; 2], h: &mut [f64; 2]) {
+        super::nonlinear::<f64>(q, qd, h)
+    }
+    ///[`gravity`](super::gravity) on `f64`.
+    #[inline(never)]
+    pub(super) fn gravity(q: &[f64; 2], g: &mut [f64; 2]) {
+        super::gravity::<f64>(q, g)
+    }
+    ///[`aba`](super::aba) on `f64`.
+    #[inline(never)]
+    pub(super) fn aba(q: &[f64; 2], qd: &[f64; 2], tau: &[f64; 2], qdd: &mut [f64; 2]) {
+        super::aba::<f64>(q, qd, tau, qdd)
+    }
+    ///[`rnea_derivatives`](super::rnea_derivatives) on `f64`.
+    #[inline(never)]
+    pub(super) fn rnea_derivatives(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        qdd: &[f64; 2],
+        dtau_dq: &mut [f64; 4],
+        dtau_dqd: &mut [f64; 4],
+    ) {
+        super::rnea_derivatives::<f64>(q, qd, qdd, dtau_dq, dtau_dqd)
+    }
+    ///[`aba_derivatives`](super::aba_derivatives) on `f64`.
+    #[inline(never)]
+    pub(super) fn aba_derivatives(
+        q: &[f64; 2],
+        qd: &[f64; 2],
+        tau: &[f64; 2],
+        dqdd_dq: &mut [f64; 4],
+        dqdd_dqd: &mut [f64; 4],
+        minv: &mut [f64; 4],
+    ) {
+        super::aba_derivatives::<f64>(q, qd, tau, dqdd_dq, dqdd_dqd, minv)
+    }
+    ///[`mass_matrix_inverse`](super::mass_matrix_inverse) on `f64`.
+    #[inline(never)]
+    pub(super) fn mass_matrix_inverse(q: &[f64; 2], minv: &mut [f64; 4]) {
+        super::mass_matrix_inverse::<f64>(q, minv)
     }
 }
 ///Single-call kernels for `avx2,fma`, in a build without FMA: `eval` calls them where the CPU has these features (`lanes::fma_kernels`).
