@@ -8,7 +8,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 echo "== cargo test --workspace"
 cargo test --workspace
 
-echo "== Python: pip install ./python into a fresh venv, then pytest python/tests"
+echo "== [${SECONDS} s] Python: pip install ./python into a fresh venv, then pytest python/tests"
 venv="${UDQ_TEST_VENV:-target/python-test-venv}"
 rm -rf "$venv"
 python3 -m venv "$venv"

@@ -67,13 +67,15 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     std::fs::create_dir_all(&work).unwrap();
     std::fs::write(work.join("my_arm.urdf"), ARM).unwrap();
     let manifest = work.join("robots.toml");
-    // your own arm, and Baxter with its quarter turns snapped (the opt-in snap_angles)
+    // your own arm, and the UR5 with its quarter turns snapped (the opt-in snap_angles;
+    // the UR5 rather than Baxter: the smallest manifest arm with quarter turns, so that
+    // this separate build takes as little of CI's time as it can)
     std::fs::write(
         &manifest,
         format!(
             "[[robot]]\nname = \"my_arm\"\nurdf = \"my_arm.urdf\"\nbase = \"world\"\ntip = \"tool\"\n\n\
-             [[robot]]\nname = \"baxter_snapped\"\nurdf = \"{}\"\nbase = \"base\"\ntip = \"right_hand_link\"\nsnap_angles = 1e-9\n",
-            repo.join("robots/baxter.urdf").display()
+             [[robot]]\nname = \"ur5_snapped\"\nurdf = \"{}\"\nbase = \"base_link\"\ntip = \"tool0\"\nsnap_angles = 1e-9\n",
+            repo.join("robots/ur5.urdf").display()
         ),
     )
     .unwrap();
@@ -125,7 +127,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
 
     // Snapping: fewer operations, every function within 1e-8 of the chain as written,
     // on 1000 random states (crosscheck fails otherwise)
-    let out = crosscheck("baxter_snapped");
+    let out = crosscheck("ur5_snapped");
     assert!(
         out.contains("all within 1e-8 of the chain as written"),
         "{out}"
@@ -152,9 +154,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains(
-            "no generated code for robot 'baxter_right' (generated: my_arm, baxter_snapped)"
-        ),
+        err.contains("no generated code for robot 'baxter_right' (generated: my_arm, ur5_snapped)"),
         "{err}"
     );
 
