@@ -176,6 +176,32 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream, fma: bool) -> TokenStream 
     }
 }
 
+/// The argument names of table entry `name`, inputs then outputs, and its outputs'
+/// lengths for an `n`-joint chain: what each per-function wrapper (plain, FMA, lanes)
+/// spells out.
+fn entry_signature(name: &str, n: usize) -> (Vec<Ident>, Vec<Ident>, Vec<proc_macro2::Literal>) {
+    let f = FUNCTIONS
+        .iter()
+        .find(|f| f.name == name)
+        .expect("traced from the table");
+    let ins = f
+        .inputs
+        .iter()
+        .map(|k| format_ident!("{}", k.name()))
+        .collect();
+    let outs = f
+        .outputs
+        .iter()
+        .map(|o| format_ident!("{}", o.name))
+        .collect();
+    let lens = f
+        .outputs
+        .iter()
+        .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
+        .collect();
+    (ins, outs, lens)
+}
+
 /// The instruction sets generated modules compile lane kernels for: module name, lanes,
 /// target features, and the `Isa` variant that selects them.
 const LANE_ISAS: [(&str, usize, &str, &str); 2] = [
@@ -200,14 +226,7 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
         );
         let kernels = traced.iter().map(|t| {
             let fname = format_ident!("{}", t.name);
-            let f = FUNCTIONS.iter().find(|f| f.name == t.name).expect("traced from the table");
-            let ins: Vec<Ident> = f.inputs.iter().map(|k| format_ident!("{}", k.name())).collect();
-            let outs: Vec<Ident> = f.outputs.iter().map(|o| format_ident!("{}", o.name)).collect();
-            let lens: Vec<proc_macro2::Literal> = f
-                .outputs
-                .iter()
-                .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
-                .collect();
+            let (ins, outs, lens) = entry_signature(t.name, n);
             let lane_outs: Vec<Ident> = outs.iter().map(|o| format_ident!("{}_lanes", o)).collect();
             let args: Vec<Ident> = ins.iter().chain(&lane_outs).cloned().collect();
             let call = emit::call_tokens(t, n, rt, &lane_ty, &args, |a, b, o| {
@@ -258,30 +277,12 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
 /// (`#[inline(never)]`, compiled once, in the generated crate). Called directly, the
 /// `#[inline]` generic functions would all be inlined into `eval`: one function of
 /// several hundred KB of machine code, which LLVM's passes take far longer to compile
-/// than the functions apart, and which every crate that inlines `eval` compiles again.
+/// than the functions apart (docs/speed.md, "Build time").
 fn plain_instances(traced: &[trace::Traced], n: usize) -> TokenStream {
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
     let fns = traced.iter().map(|t| {
         let fname = format_ident!("{}", t.name);
-        let f = FUNCTIONS
-            .iter()
-            .find(|f| f.name == t.name)
-            .expect("traced from the table");
-        let ins: Vec<Ident> = f
-            .inputs
-            .iter()
-            .map(|k| format_ident!("{}", k.name()))
-            .collect();
-        let outs: Vec<Ident> = f
-            .outputs
-            .iter()
-            .map(|o| format_ident!("{}", o.name))
-            .collect();
-        let lens: Vec<proc_macro2::Literal> = f
-            .outputs
-            .iter()
-            .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
-            .collect();
+        let (ins, outs, lens) = entry_signature(t.name, n);
         let doc = format!("[`{}`](super::{}) on `f64`.", t.name, t.name);
         quote! {
             #[doc = #doc]
@@ -310,25 +311,7 @@ fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> T
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
     let kernels = traced.iter().map(|t| {
         let fname = format_ident!("{}", t.name);
-        let f = FUNCTIONS
-            .iter()
-            .find(|f| f.name == t.name)
-            .expect("traced from the table");
-        let ins: Vec<Ident> = f
-            .inputs
-            .iter()
-            .map(|k| format_ident!("{}", k.name()))
-            .collect();
-        let outs: Vec<Ident> = f
-            .outputs
-            .iter()
-            .map(|o| format_ident!("{}", o.name))
-            .collect();
-        let lens: Vec<proc_macro2::Literal> = f
-            .outputs
-            .iter()
-            .map(|o| proc_macro2::Literal::usize_unsuffixed(o.shape.len(n)))
-            .collect();
+        let (ins, outs, lens) = entry_signature(t.name, n);
         let args: Vec<Ident> = ins.iter().chain(&outs).cloned().collect();
         let call = emit::call_tokens(
             t,
