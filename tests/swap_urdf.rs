@@ -68,8 +68,8 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     std::fs::write(work.join("my_arm.urdf"), ARM).unwrap();
     let manifest = work.join("robots.toml");
     // your own arm, and the UR5 with its quarter turns snapped (the opt-in snap_angles;
-    // the UR5 rather than Baxter: the smallest manifest arm with quarter turns, so that
-    // this separate build takes as little of CI's time as it can)
+    // the UR5 rather than Baxter: the smallest manifest arm with quarter turns; most of
+    // this separate build's time is its dependencies, built from scratch, not the arm)
     std::fs::write(
         &manifest,
         format!(
