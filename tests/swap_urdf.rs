@@ -48,13 +48,22 @@ fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
+/// `cargo build --bin udq` against `manifest`, as a user would run it (no RUSTFLAGS, and
+/// not CI's clippy wrapper), unoptimised and without debug info: what is tested is which
+/// arms get generated and that they agree, not their speed, and this separate build
+/// compiles every dependency from scratch (most of the test's time).
 fn build(repo: &Path, target: &Path, manifest: &Path) -> std::process::Output {
     cargo()
         .current_dir(repo)
         .args(["build", "--quiet", "--bin", "udq"])
+        .args(["--config", "profile.dev.opt-level=0"])
+        .args(["--config", "profile.dev.package.\"*\".opt-level=0"])
+        .args(["--config", "profile.dev.debug=false"])
         .env("UDQ_ROBOTS", manifest)
         .env("CARGO_TARGET_DIR", target)
         .env_remove("RUSTFLAGS")
+        .env_remove("RUSTC_WORKSPACE_WRAPPER")
+        .env_remove("CLIPPY_ARGS")
         .output()
         .expect("cargo runs")
 }
