@@ -16,7 +16,7 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet -r python/requirements-test.txt
 # built as a user's pip builds it, without the clippy wrapper CI runs cargo test under
 # (.ci/run): clippy-driver turns rustc's MIR optimisations off, which is not the package
-# users get (the step took 12.5 min with it, 8 in the CI run before, without)
+# users get
 env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS "$venv/bin/python" -m pip install --quiet ./python
 # run from the repository root: python/udq (the sources, without the compiled module)
 # must not shadow the installed package
