@@ -1,10 +1,11 @@
 //! [`eval_batch`]: the checks, the split over threads, and the per-state report.
 
+use super::pool::Pool;
 use super::rows::{check_massless, row_count, MAX_ARGS};
 use crate::functions::FunctionId;
 use crate::interface::{EvalError, Kinodynamics};
-use rayon::prelude::*;
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// How a batch is run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,9 +144,8 @@ pub fn eval_batch<K: Kinodynamics + Clone + Send>(
     }
 }
 
-/// One thread's share of a batch: its states' rows of every array.
-struct Chunk<'a, 'b, K> {
-    kd: K,
+/// One piece of a batch: its states' rows of every array.
+struct Chunk<'a, 'b> {
     first: usize,
     inputs: [&'a [f64]; MAX_ARGS],
     outputs: [&'b mut [f64]; MAX_ARGS],
@@ -153,7 +153,12 @@ struct Chunk<'a, 'b, K> {
     failed: Vec<StateError>,
 }
 
-/// The batch in `threads` chunks of whole lane groups, on a pool of that many threads.
+/// Chunks per thread: the calling thread starts on them at once, and a worker that
+/// starts late (a parked one) takes what is left, so nobody waits for a whole share.
+const CHUNKS_PER_THREAD: usize = 4;
+
+/// The batch in chunks of whole lane groups, taken in turn by the calling thread and
+/// `threads - 1` workers ([`Pool`]), each with its own copy of `kd`.
 fn split<K: Kinodynamics + Clone + Send>(
     kd: &K,
     f: FunctionId,
@@ -164,14 +169,17 @@ fn split<K: Kinodynamics + Clone + Send>(
     outputs: &mut [&mut [f64]],
 ) -> Result<Vec<StateError>, EvalError> {
     let spec = f.spec();
-    let per = states.div_ceil(threads).div_ceil(CHUNK_ALIGN) * CHUNK_ALIGN;
+    let per = states
+        .div_ceil(threads * CHUNKS_PER_THREAD)
+        .div_ceil(CHUNK_ALIGN)
+        * CHUNK_ALIGN;
     let mut rest_in: [&[f64]; MAX_ARGS] = [&[]; MAX_ARGS];
     rest_in[..inputs.len()].copy_from_slice(inputs);
     let mut rest_out: [&mut [f64]; MAX_ARGS] = [&mut [], &mut [], &mut []];
     for (slot, y) in rest_out.iter_mut().zip(outputs.iter_mut()) {
         *slot = &mut y[..];
     }
-    let mut chunks = Vec::with_capacity(threads);
+    let mut chunks = Vec::with_capacity(states.div_ceil(per));
     let mut first = 0;
     while first < states {
         let m = per.min(states - first);
@@ -188,54 +196,61 @@ fn split<K: Kinodynamics + Clone + Send>(
             co[k] = head;
             rest_out[k] = tail;
         }
-        chunks.push(Chunk {
-            kd: kd.clone(),
+        chunks.push(Mutex::new(Chunk {
             first,
             inputs: ci,
             outputs: co,
             result: Ok(()),
             failed: Vec::new(),
-        });
+        }));
         first += m;
     }
+    let kds: Vec<Mutex<K>> = (0..threads).map(|_| Mutex::new(kd.clone())).collect();
     let (ni, no) = (spec.inputs.len(), spec.outputs.len());
-    let run = |c: &mut Chunk<'_, '_, K>| {
-        let (first, failed) = (c.first, &mut c.failed);
-        c.result =
-            c.kd.eval_rows(f, &c.inputs[..ni], &mut c.outputs[..no], &mut |s, error| {
+    let next = AtomicUsize::new(0);
+    let job = |who: usize| {
+        let Some(kd) = kds.get(who) else { return };
+        let mut kd = lock(kd);
+        while let Some(c) = chunks.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let mut c = lock(c);
+            let Chunk {
+                first,
+                inputs,
+                outputs,
+                result,
+                failed,
+            } = &mut *c;
+            *result = kd.eval_rows(f, &inputs[..ni], &mut outputs[..no], &mut |s, error| {
                 failed.push(StateError {
-                    state: first + s,
+                    state: *first + s,
                     error,
                 })
             });
+        }
     };
-    match pool(threads) {
-        Some(pool) => pool.install(|| chunks.par_iter_mut().for_each(run)),
-        // no pool could be made: the same chunks on this thread (the same results)
-        None => chunks.iter_mut().for_each(run),
-    }
+    pool(threads).run(&job);
     let mut failed = Vec::new();
     for c in chunks {
+        let c = c.into_inner().unwrap_or_else(|e| e.into_inner());
         c.result?;
         failed.extend(c.failed);
     }
     Ok(failed)
 }
 
-/// A rayon pool of `threads` threads, made once per thread count and kept.
-fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
-    static POOLS: Mutex<Vec<Arc<rayon::ThreadPool>>> = Mutex::new(Vec::new());
-    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(p) = pools.iter().find(|p| p.current_num_threads() == threads) {
-        return Some(p.clone());
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The pool of `threads - 1` workers (the calling thread is the other one), made once
+/// per thread count and kept.
+fn pool(threads: usize) -> Arc<Pool> {
+    static POOLS: Mutex<Vec<(usize, Arc<Pool>)>> = Mutex::new(Vec::new());
+    let mut pools = lock(&POOLS);
+    if let Some((_, p)) = pools.iter().find(|(t, _)| *t == threads) {
+        return p.clone();
     }
-    let p = Arc::new(
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("udq-batch-{i}"))
-            .build()
-            .ok()?,
-    );
-    pools.push(p.clone());
-    Some(p)
+    let p = Arc::new(Pool::new(threads - 1));
+    pools.push((threads, p.clone()));
+    p
 }

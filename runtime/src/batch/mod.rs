@@ -5,8 +5,8 @@
 //! [`Kinodynamics::eval`] takes one state. Generated robots run groups of states through
 //! their lane kernels (4 states per instruction with AVX2, 8 with AVX-512, chosen at run
 //! time: [`Isa::current`](crate::lanes::Isa::current)); the generic path runs its
-//! algorithms state by state. [`BatchOptions::threads`] splits the states over a rayon
-//! pool; every state is computed the same way whatever the split, so the results are
+//! algorithms state by state. [`BatchOptions::threads`] splits the states between the
+//! calling thread and a pool's workers; every state is computed the same way whatever the split, so the results are
 //! the same bytes for any thread count.
 //!
 //! A state that a single call would refuse (a non-finite input, a singular mass matrix)
@@ -21,5 +21,7 @@ pub use rows::{check_massless, lane_rows, row_count, scalar_rows, MAX_ARGS};
 
 #[cfg(feature = "std")]
 mod driver;
+#[cfg(feature = "std")]
+mod pool;
 #[cfg(feature = "std")]
 pub use driver::{eval_batch, BatchError, BatchOptions, StateError};
