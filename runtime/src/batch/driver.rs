@@ -1,11 +1,11 @@
 //! [`eval_batch`]: the checks, the split over threads, and the per-state report.
 
-use super::pool::Pool;
+use super::pool::{lock, Pool};
 use super::rows::{check_massless, row_count, MAX_ARGS};
 use crate::functions::FunctionId;
 use crate::interface::{EvalError, Kinodynamics};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex};
 
 /// How a batch is run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -236,10 +236,6 @@ fn split<K: Kinodynamics + Clone + Send>(
         failed.extend(c.failed);
     }
     Ok(failed)
-}
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// The pool of `threads - 1` workers (the calling thread is the other one), made once

@@ -56,7 +56,9 @@ pub(super) struct Pool {
     busy: Mutex<()>,
 }
 
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+/// `m.lock()`, also when a panic poisoned it (what it guards stays consistent: chunks
+/// and copies of a robot that a panicking call leaves are never read again).
+pub(super) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
