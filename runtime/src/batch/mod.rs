@@ -6,8 +6,8 @@
 //! their lane kernels (4 states per instruction with AVX2, 8 with AVX-512, chosen at run
 //! time: [`Isa::current`](crate::lanes::Isa::current)); the generic path runs its
 //! algorithms state by state. [`BatchOptions::threads`] splits the states between the
-//! calling thread and a pool's workers; every state is computed the same way whatever the split, so the results are
-//! the same bytes for any thread count.
+//! calling thread and a pool's workers; every state is computed the same way whatever
+//! the split, so the results are the same bytes for any thread count.
 //!
 //! A state that a single call would refuse (a non-finite input, a singular mass matrix)
 //! is reported by index with that call's [`EvalError`], its outputs are NaN, and every

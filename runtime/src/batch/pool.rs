@@ -62,15 +62,21 @@ pub(super) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Spins, yielding to other threads every 64 spins, while `busy` holds.
-fn spin_while(mut busy: impl FnMut() -> bool) {
+/// Spins while `busy` holds, yielding to other threads every 64 spins; with `park_after`,
+/// it parks instead of yielding once that long has passed (then something must unpark
+/// this thread: a token left by an unpark since the last check makes `park` return at
+/// once).
+fn spin_while(mut busy: impl FnMut() -> bool, park_after: Option<Duration>) {
+    let deadline = park_after.map(|d| Instant::now() + d);
     let mut spins = 0u32;
     while busy() {
         spins = spins.wrapping_add(1);
-        if spins.is_multiple_of(64) {
-            thread::yield_now();
-        } else {
+        if !spins.is_multiple_of(64) {
             std::hint::spin_loop();
+        } else if deadline.is_some_and(|d| Instant::now() >= d) {
+            thread::park();
+        } else {
+            thread::yield_now();
         }
     }
 }
@@ -140,7 +146,7 @@ struct Close<'a>(&'a Shared);
 impl Drop for Close<'_> {
     fn drop(&mut self) {
         *lock(&self.0.slot) = None;
-        spin_while(|| self.0.active.load(Ordering::Acquire) != 0);
+        spin_while(|| self.0.active.load(Ordering::Acquire) != 0, None);
     }
 }
 
@@ -149,20 +155,8 @@ impl Drop for Close<'_> {
 fn work(s: &Shared, who: usize) {
     let mut seen = s.generation.load(Ordering::Acquire);
     loop {
-        let idle = Instant::now();
-        let mut spins = 0u32;
-        while s.generation.load(Ordering::Acquire) == seen {
-            spins = spins.wrapping_add(1);
-            if !spins.is_multiple_of(64) {
-                std::hint::spin_loop();
-            } else if idle.elapsed() < SPIN {
-                thread::yield_now();
-            } else {
-                // the next `run` unparks every worker; a token left by an unpark between
-                // the check above and this call makes it return at once
-                thread::park();
-            }
-        }
+        // the next `run` unparks every worker
+        spin_while(|| s.generation.load(Ordering::Acquire) == seen, Some(SPIN));
         let taken = {
             let slot = lock(&s.slot);
             let taken = *slot;
@@ -183,7 +177,7 @@ fn work(s: &Shared, who: usize) {
                 }
                 s.active.fetch_sub(1, Ordering::Release);
             }
-            None => seen = s.generation.load(Ordering::Acquire).max(seen),
+            None => seen = s.generation.load(Ordering::Acquire),
         }
     }
 }
