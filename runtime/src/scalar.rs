@@ -184,7 +184,32 @@ pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     }
     let mut s = [0.0; N];
     let mut c = [0.0; N];
-    for i in 0..N {
+    let mut start = 0;
+    while start < N {
+        let len = (N - start).min(SIN_COS_BLOCK);
+        // a whole block even for a short tail (padded with zeros, results dropped): LLVM
+        // vectorises a loop of 8 whole, but a loop of 7 or 6 into a 4-wide part and a
+        // scalar tail, three times slower on an AVX-512 machine (47 ns against 16 for
+        // Baxter's seven angles)
+        let mut block = [0.0; SIN_COS_BLOCK];
+        block[..len].copy_from_slice(&x[start..start + len]);
+        let (sb, cb) = sin_cos_block(block);
+        s[start..start + len].copy_from_slice(&sb[..len]);
+        c[start..start + len].copy_from_slice(&cb[..len]);
+        start += len;
+    }
+    (s, c)
+}
+
+/// The block [`sin_cos_f64_array`] works in: 8 entries, one AVX-512 vector or two AVX2
+/// ones.
+const SIN_COS_BLOCK: usize = 8;
+
+#[inline(always)]
+fn sin_cos_block(x: [f64; SIN_COS_BLOCK]) -> ([f64; SIN_COS_BLOCK], [f64; SIN_COS_BLOCK]) {
+    let mut s = [0.0; SIN_COS_BLOCK];
+    let mut c = [0.0; SIN_COS_BLOCK];
+    for i in 0..SIN_COS_BLOCK {
         let (si, ci) = sin_cos_kernel(x[i]);
         s[i] = si;
         c[i] = ci;
@@ -216,27 +241,41 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
     let n = shifted - k(ROUND);
     let r = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
     let z = r * r;
-    // sin r = r + r z (s3 + z (s5 + ...)), cos r = 1 - z/2 + z^2 (c4 + z (c6 + ...))
-    let s = r + r
-        * z
-        * (k(-1.666_666_666_666_666_6e-1)
-            + z * (k(8.333_333_333_333_333e-3)
-                + z * (k(-1.984_126_984_126_984_1e-4)
-                    + z * (k(2.755_731_922_398_589e-6)
-                        + z * (k(-2.505_210_838_544_172e-8)
-                            + z * (k(1.605_904_383_682_161_3e-10)
-                                + z * (k(-7.647_163_731_819_816e-13)
-                                    + z * k(2.811_457_254_345_520_6e-15))))))));
-    let c = k(1.0) - k(0.5) * z
-        + z * z
-            * (k(4.166_666_666_666_666_4e-2)
-                + z * (k(-1.388_888_888_888_888_9e-3)
-                    + z * (k(2.480_158_730_158_730_2e-5)
-                        + z * (k(-2.755_731_922_398_589e-7)
-                            + z * (k(2.087_675_698_786_81e-9)
-                                + z * (k(-1.147_074_559_772_972_5e-11)
-                                    + z * (k(4.779_477_332_387_385e-14)
-                                        + z * k(-1.561_920_696_858_622_6e-16))))))));
+    // sin r = r + r z P(z), cos r = 1 - z/2 + z^2 Q(z), P and Q of degree 7 in z,
+    // evaluated by Estrin's scheme (pairs, then pairs of pairs with z^2, then z^4):
+    // three dependent multiply-adds instead of Horner's eight. The sine's and cosine's
+    // chains are the first thing every generated function waits for.
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let estrin = |a: [f64; 8]| {
+        let b0 = k(a[0]) + z * k(a[1]);
+        let b1 = k(a[2]) + z * k(a[3]);
+        let b2 = k(a[4]) + z * k(a[5]);
+        let b3 = k(a[6]) + z * k(a[7]);
+        (b0 + z2 * b1) + z4 * (b2 + z2 * b3)
+    };
+    let p = estrin([
+        -1.666_666_666_666_666_6e-1,
+        8.333_333_333_333_333e-3,
+        -1.984_126_984_126_984_1e-4,
+        2.755_731_922_398_589e-6,
+        -2.505_210_838_544_172e-8,
+        1.605_904_383_682_161_3e-10,
+        -7.647_163_731_819_816e-13,
+        2.811_457_254_345_520_6e-15,
+    ]);
+    let q = estrin([
+        4.166_666_666_666_666_4e-2,
+        -1.388_888_888_888_888_9e-3,
+        2.480_158_730_158_730_2e-5,
+        -2.755_731_922_398_589e-7,
+        2.087_675_698_786_81e-9,
+        -1.147_074_559_772_972_5e-11,
+        4.779_477_332_387_385e-14,
+        -1.561_920_696_858_622_6e-16,
+    ]);
+    let s = r + r * z * p;
+    let c = (k(1.0) - k(0.5) * z) + z2 * q;
     (shifted, s, c)
 }
 
