@@ -50,7 +50,7 @@ macro_rules! __lane_type {
             _mm256_loadu_pd, _mm256_storeu_pd,
             _mm256_castpd_si256, _mm256_castsi256_pd, _mm256_set1_epi64x, _mm256_and_si256,
             _mm256_andnot_si256, _mm256_or_si256, _mm256_xor_si256, _mm256_add_epi64,
-            _mm256_sub_epi64, _mm256_slli_epi64);
+            _mm256_sub_epi64, _mm256_slli_epi64, tile4);
     };
     (avx512 $(, $vis:vis)?) => {
         $crate::__lane_type!(@def [$($vis)?] 8, __m512d, _mm512_set1_pd, _mm512_add_pd, _mm512_sub_pd,
@@ -58,7 +58,7 @@ macro_rules! __lane_type {
             _mm512_loadu_pd, _mm512_storeu_pd,
             _mm512_castpd_si512, _mm512_castsi512_pd, _mm512_set1_epi64, _mm512_and_si512,
             _mm512_andnot_si512, _mm512_or_si512, _mm512_xor_si512, _mm512_add_epi64,
-            _mm512_sub_epi64, _mm512_slli_epi64);
+            _mm512_sub_epi64, _mm512_slli_epi64, tile8);
     };
     (fma1 $(, $vis:vis)?) => {
         /// One `f64` whose `mul_add` is one fused multiply-add instruction: the scalar of
@@ -156,7 +156,7 @@ macro_rules! __lane_type {
     (@def [$($vis:tt)*] $lanes:literal, $reg:ident, $set1:ident, $add:ident, $sub:ident, $mul:ident,
         $div:ident, $sqrt:ident, $fma:ident, $load:ident, $store:ident,
         $to_int:ident, $to_f64:ident, $set1i:ident, $and:ident, $andnot:ident, $or:ident,
-        $xor:ident, $addi:ident, $subi:ident, $shl:ident) => {
+        $xor:ident, $addi:ident, $subi:ident, $shl:ident, $tile:ident) => {
         /// `$lanes` lanes of `f64` in one vector register (see `udq_runtime::lanes`).
         #[derive(Clone, Copy, Debug)]
         #[repr(transparent)]
@@ -180,6 +180,10 @@ macro_rules! __lane_type {
             /// repeats its last row, `lanes::gather_rows`).
             #[inline(always)]
             fn gather<const N: usize>(rows: &[f64]) -> [V; N] {
+                if rows.len() >= $lanes * N {
+                    // a whole block: vector loads of the rows, transposed in registers
+                    return unsafe { $crate::lanes::$tile::gather::<N>(rows) }.map(V);
+                }
                 let a = $crate::lanes::gather_rows::<N, $lanes>(rows);
                 let mut v = [V(unsafe { $crate::lanes::arch::$set1(0.0) }); N];
                 for (x, r) in v.iter_mut().zip(&a) {
@@ -190,6 +194,11 @@ macro_rules! __lane_type {
             /// The lanes back into the rows the block has.
             #[inline(always)]
             fn scatter<const N: usize>(v: &[V; N], rows: &mut [f64]) {
+                if rows.len() >= $lanes * N {
+                    // a whole block: transposed in registers, one vector store per row
+                    // and group of 8 (or 4) entries
+                    return unsafe { $crate::lanes::$tile::scatter::<N>(&v.map(|x| x.0), rows) };
+                }
                 let mut a = [[0.0; $lanes]; N];
                 for (x, r) in a.iter_mut().zip(v) {
                     unsafe { $crate::lanes::arch::$store(x.as_mut_ptr(), r.0) }
@@ -443,6 +452,170 @@ pub fn fma_kernels() -> bool {
     }
 }
 
+/// Whole blocks of `L` rows in and out of the lane registers: groups of `L` entries of
+/// `L` rows (masked loads and stores for a last group narrower than `L`, so nothing
+/// outside the rows is read or written) transposed in registers. What the lane kernels'
+/// `gather` and `scatter` do for a whole block: as scalar copies they took 40 % of a
+/// batched `kinematics` (1 thread, AVX-512), as vector gathers and one scalar store per
+/// entry.
+///
+/// # Safety
+/// For CPUs with AVX2 (`tile4`) or AVX-512F (`tile8`), and `rows.len() >= L * N`.
+#[cfg(target_arch = "x86_64")]
+#[doc(hidden)]
+pub mod tile8 {
+    use super::arch::*;
+
+    /// The 8 x 8 transpose: `r[l][i]` to `out[i][l]`.
+    #[inline(always)]
+    unsafe fn transpose(r: [__m512d; 8]) -> [__m512d; 8] {
+        let idx = |a: [i64; 8]| unsafe { core::mem::transmute::<[i64; 8], __m512i>(a) };
+        // pairs of rows interleaved: t0 = (r0_0 r1_0 r0_2 r1_2 ...), t1 = (r0_1 r1_1 ...)
+        let t = [
+            _mm512_unpacklo_pd(r[0], r[1]),
+            _mm512_unpackhi_pd(r[0], r[1]),
+            _mm512_unpacklo_pd(r[2], r[3]),
+            _mm512_unpackhi_pd(r[2], r[3]),
+            _mm512_unpacklo_pd(r[4], r[5]),
+            _mm512_unpackhi_pd(r[4], r[5]),
+            _mm512_unpacklo_pd(r[6], r[7]),
+            _mm512_unpackhi_pd(r[6], r[7]),
+        ];
+        // quadruples: u0 = (r0_0 r1_0 r2_0 r3_0 r0_4 r1_4 r2_4 r3_4), u1 entries 1 and 5, ...
+        let (a, b) = (
+            idx([0, 1, 8, 9, 4, 5, 12, 13]),
+            idx([2, 3, 10, 11, 6, 7, 14, 15]),
+        );
+        let u = [
+            _mm512_permutex2var_pd(t[0], a, t[2]),
+            _mm512_permutex2var_pd(t[1], a, t[3]),
+            _mm512_permutex2var_pd(t[0], b, t[2]),
+            _mm512_permutex2var_pd(t[1], b, t[3]),
+            _mm512_permutex2var_pd(t[4], a, t[6]),
+            _mm512_permutex2var_pd(t[5], a, t[7]),
+            _mm512_permutex2var_pd(t[4], b, t[6]),
+            _mm512_permutex2var_pd(t[5], b, t[7]),
+        ];
+        let (lo, hi) = (
+            idx([0, 1, 2, 3, 8, 9, 10, 11]),
+            idx([4, 5, 6, 7, 12, 13, 14, 15]),
+        );
+        [
+            _mm512_permutex2var_pd(u[0], lo, u[4]),
+            _mm512_permutex2var_pd(u[1], lo, u[5]),
+            _mm512_permutex2var_pd(u[2], lo, u[6]),
+            _mm512_permutex2var_pd(u[3], lo, u[7]),
+            _mm512_permutex2var_pd(u[0], hi, u[4]),
+            _mm512_permutex2var_pd(u[1], hi, u[5]),
+            _mm512_permutex2var_pd(u[2], hi, u[6]),
+            _mm512_permutex2var_pd(u[3], hi, u[7]),
+        ]
+    }
+
+    /// `N` entries of 8 lanes from 8 rows of `N` (see the module).
+    #[inline(always)]
+    pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m512d; N] {
+        debug_assert!(rows.len() >= 8 * N);
+        let mut out = [_mm512_setzero_pd(); N];
+        let mut c0 = 0;
+        while c0 < N {
+            let w = (N - c0).min(8);
+            let mask = (0xffu32 >> (8 - w)) as __mmask8;
+            let p = rows.as_ptr().add(c0);
+            let r = core::array::from_fn(|l| unsafe { _mm512_maskz_loadu_pd(mask, p.add(l * N)) });
+            let t = transpose(r);
+            out[c0..c0 + w].copy_from_slice(&t[..w]);
+            c0 += 8;
+        }
+        out
+    }
+
+    /// The inverse of [`gather`].
+    #[inline(always)]
+    pub unsafe fn scatter<const N: usize>(v: &[__m512d; N], rows: &mut [f64]) {
+        debug_assert!(rows.len() >= 8 * N);
+        let mut c0 = 0;
+        while c0 < N {
+            let w = (N - c0).min(8);
+            let mask = (0xffu32 >> (8 - w)) as __mmask8;
+            let mut t = [_mm512_setzero_pd(); 8];
+            t[..w].copy_from_slice(&v[c0..c0 + w]);
+            let r = transpose(t);
+            let p = rows.as_mut_ptr().add(c0);
+            for (l, r) in r.iter().enumerate() {
+                _mm512_mask_storeu_pd(p.add(l * N), mask, *r);
+            }
+            c0 += 8;
+        }
+    }
+}
+
+/// [`tile8`] for AVX2: 4 x 4 tiles.
+#[cfg(target_arch = "x86_64")]
+#[doc(hidden)]
+pub mod tile4 {
+    use super::arch::*;
+
+    /// The 4 x 4 transpose: `r[l][i]` to `out[i][l]`.
+    #[inline(always)]
+    unsafe fn transpose(r: [__m256d; 4]) -> [__m256d; 4] {
+        let t0 = _mm256_unpacklo_pd(r[0], r[1]); // r0_0 r1_0 r0_2 r1_2
+        let t1 = _mm256_unpackhi_pd(r[0], r[1]); // r0_1 r1_1 r0_3 r1_3
+        let t2 = _mm256_unpacklo_pd(r[2], r[3]);
+        let t3 = _mm256_unpackhi_pd(r[2], r[3]);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
+
+    /// The lanes `i < w` set (the sign bit is what masked loads and stores read).
+    #[inline(always)]
+    unsafe fn mask(w: usize) -> __m256i {
+        let m = |i: usize| if i < w { -1i64 } else { 0 };
+        _mm256_setr_epi64x(m(0), m(1), m(2), m(3))
+    }
+
+    /// `N` entries of 4 lanes from 4 rows of `N`.
+    #[inline(always)]
+    pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m256d; N] {
+        debug_assert!(rows.len() >= 4 * N);
+        let mut out = [_mm256_setzero_pd(); N];
+        let mut c0 = 0;
+        while c0 < N {
+            let w = (N - c0).min(4);
+            let m = mask(w);
+            let p = rows.as_ptr().add(c0);
+            let r = core::array::from_fn(|l| unsafe { _mm256_maskload_pd(p.add(l * N), m) });
+            let t = transpose(r);
+            out[c0..c0 + w].copy_from_slice(&t[..w]);
+            c0 += 4;
+        }
+        out
+    }
+
+    /// The inverse of [`gather`].
+    #[inline(always)]
+    pub unsafe fn scatter<const N: usize>(v: &[__m256d; N], rows: &mut [f64]) {
+        debug_assert!(rows.len() >= 4 * N);
+        let mut c0 = 0;
+        while c0 < N {
+            let w = (N - c0).min(4);
+            let m = mask(w);
+            let mut t = [_mm256_setzero_pd(); 4];
+            t[..w].copy_from_slice(&v[c0..c0 + w]);
+            let r = transpose(t);
+            let p = rows.as_mut_ptr().add(c0);
+            for (l, r) in r.iter().enumerate() {
+                _mm256_maskstore_pd(p.add(l * N), m, *r);
+            }
+            c0 += 4;
+        }
+    }
+}
+
 /// The rows of a row-major `(m, N)` block (`m = rows.len() / N`, at most `L`) as `N`
 /// entries of `L` lanes, lane `l` from row `l`: what a lane kernel loads. Lanes beyond
 /// `m` repeat the last row, so a tail shorter than `L` computes copies of a real state,
@@ -494,6 +667,55 @@ mod tests {
         }
     }
     use avx2::{lanes, make};
+
+    mod avx512 {
+        crate::__lane_type!(avx512, pub(super));
+        pub fn gather<const N: usize>(rows: &[f64]) -> [[f64; 8]; N] {
+            V::gather::<N>(rows).map(V::to_array)
+        }
+        pub fn scatter<const N: usize>(v: &[[f64; 8]; N], rows: &mut [f64]) {
+            V::scatter(&v.map(V::from_array), rows)
+        }
+    }
+
+    /// A whole block through a kernel's `gather` and `scatter` (register transposes)
+    /// equals the scalar copies, and the scatter writes nothing outside the block.
+    fn whole_block_round_trip<const N: usize, const L: usize>(
+        gather: impl Fn(&[f64]) -> [[f64; L]; N],
+        scatter: impl Fn(&[[f64; L]; N], &mut [f64]),
+    ) {
+        let rows: Vec<f64> = (0..L * N).map(|i| i as f64 * 0.5 - 3.0).collect();
+        let g = gather(&rows);
+        assert_eq!(g, gather_rows::<N, L>(&rows), "gather, N = {N}, L = {L}");
+        // a block in the middle of a larger buffer
+        let mut buf = vec![f64::NAN; L * N + 2 * L];
+        scatter(&g, &mut buf[L..L + L * N]);
+        assert_eq!(&buf[L..L + L * N], &rows[..], "scatter, N = {N}, L = {L}");
+        assert!(buf[..L].iter().chain(&buf[L + L * N..]).all(|x| x.is_nan()));
+    }
+
+    #[test]
+    fn whole_blocks_transpose_in_registers_like_the_scalar_copies() {
+        fn each<const N: usize>() {
+            if have_avx2() {
+                whole_block_round_trip::<N, 4>(
+                    |r| avx2::gather::<N>(r).map(lanes),
+                    |v, r| avx2::scatter(&v.map(make), r),
+                );
+            }
+            if Isa::Avx512.available() {
+                whole_block_round_trip::<N, 8>(avx512::gather::<N>, avx512::scatter::<N>);
+            }
+        }
+        // one entry, a partial tile, exactly one tile, tiles and a remainder, a Jacobian
+        each::<1>();
+        each::<3>();
+        each::<4>();
+        each::<7>();
+        each::<8>();
+        each::<9>();
+        each::<42>();
+    }
 
     fn have_avx2() -> bool {
         Isa::Avx2.available()
