@@ -147,11 +147,18 @@ fn state_error(
     (!finite).then_some(EvalError::Singular { what })
 }
 
-/// Whether every entry is finite, without an early exit (which would keep the loop
-/// from vectorising): the group check of [`lane_rows`].
+/// Whether every entry is finite: the group check of [`lane_rows`]. An OR of integers,
+/// without an early exit, so that the loop vectorises with independent accumulators
+/// (`ok & v.is_finite()` compiled to one chain of masked compares, each waiting for the
+/// last: 15 % of a batched `rnea` on AVX-512). An exponent of all ones (infinite or
+/// NaN) plus one carries into the sign bit; every other exponent stays below it.
 #[inline]
 fn all_finite(x: &[f64]) -> bool {
-    x.iter().fold(true, |ok, v| ok & v.is_finite())
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let carried = x
+        .iter()
+        .fold(0u64, |acc, v| acc | ((v.to_bits() & EXP) + (1 << 52)));
+    carried >> 63 == 0
 }
 
 /// A block through a lane kernel: `kernel(inputs, outputs)` computes the states of
@@ -220,4 +227,31 @@ pub fn scalar_rows<K: Kinodynamics + ?Sized>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn all_finite_is_is_finite_of_every_entry() {
+        let finite = [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+        ];
+        let bad = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN];
+        assert!(super::all_finite(&finite));
+        assert!(super::all_finite(&[]));
+        for b in bad {
+            for at in 0..=finite.len() {
+                let mut x = finite.to_vec();
+                x.insert(at, b);
+                assert!(!super::all_finite(&x), "{b} at {at}");
+            }
+        }
+    }
 }
