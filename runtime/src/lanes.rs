@@ -182,7 +182,13 @@ macro_rules! __lane_type {
             fn gather<const N: usize>(rows: &[f64]) -> [V; N] {
                 if rows.len() >= $lanes * N {
                     // a whole block: vector loads of the rows, transposed in registers
-                    return unsafe { $crate::lanes::$tile::gather::<N>(rows) }.map(V);
+                    let a = unsafe { $crate::lanes::$tile::gather::<N>(rows) };
+                    // a loop, not `map`: that would be a call without the target features
+                    let mut v = [V(unsafe { $crate::lanes::arch::$set1(0.0) }); N];
+                    for (v, a) in v.iter_mut().zip(a) {
+                        v.0 = a;
+                    }
+                    return v;
                 }
                 let a = $crate::lanes::gather_rows::<N, $lanes>(rows);
                 let mut v = [V(unsafe { $crate::lanes::arch::$set1(0.0) }); N];
@@ -197,7 +203,9 @@ macro_rules! __lane_type {
                 if rows.len() >= $lanes * N {
                     // a whole block: transposed in registers, one vector store per row
                     // and group of 8 (or 4) entries
-                    return unsafe { $crate::lanes::$tile::scatter::<N>(&v.map(|x| x.0), rows) };
+                    // SAFETY: `V` is `repr(transparent)` over the register
+                    let regs = unsafe { &*(v as *const [V; N] as *const [$crate::lanes::arch::$reg; N]) };
+                    return unsafe { $crate::lanes::$tile::scatter::<N>(regs, rows) };
                 }
                 let mut a = [[0.0; $lanes]; N];
                 for (x, r) in a.iter_mut().zip(v) {
@@ -467,7 +475,8 @@ pub mod tile8 {
     use super::arch::*;
 
     /// The 8 x 8 transpose: `r[l][i]` to `out[i][l]`.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx512f")]
     unsafe fn transpose(r: [__m512d; 8]) -> [__m512d; 8] {
         let idx = |a: [i64; 8]| unsafe { core::mem::transmute::<[i64; 8], __m512i>(a) };
         // pairs of rows interleaved: t0 = (r0_0 r1_0 r0_2 r1_2 ...), t1 = (r0_1 r1_1 ...)
@@ -513,7 +522,8 @@ pub mod tile8 {
     }
 
     /// `N` entries of 8 lanes from 8 rows of `N` (see the module).
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx512f")]
     pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m512d; N] {
         debug_assert!(rows.len() >= 8 * N);
         let mut out = [_mm512_setzero_pd(); N];
@@ -522,7 +532,11 @@ pub mod tile8 {
             let w = (N - c0).min(8);
             let mask = (0xffu32 >> (8 - w)) as __mmask8;
             let p = rows.as_ptr().add(c0);
-            let r = core::array::from_fn(|l| unsafe { _mm512_maskz_loadu_pd(mask, p.add(l * N)) });
+            // a loop, not array::from_fn: a closure would not have the target feature
+            let mut r = [_mm512_setzero_pd(); 8];
+            for (l, r) in r.iter_mut().enumerate() {
+                *r = _mm512_maskz_loadu_pd(mask, p.add(l * N));
+            }
             let t = transpose(r);
             out[c0..c0 + w].copy_from_slice(&t[..w]);
             c0 += 8;
@@ -531,7 +545,8 @@ pub mod tile8 {
     }
 
     /// The inverse of [`gather`].
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx512f")]
     pub unsafe fn scatter<const N: usize>(v: &[__m512d; N], rows: &mut [f64]) {
         debug_assert!(rows.len() >= 8 * N);
         let mut c0 = 0;
@@ -557,7 +572,8 @@ pub mod tile4 {
     use super::arch::*;
 
     /// The 4 x 4 transpose: `r[l][i]` to `out[i][l]`.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx2")]
     unsafe fn transpose(r: [__m256d; 4]) -> [__m256d; 4] {
         let t0 = _mm256_unpacklo_pd(r[0], r[1]); // r0_0 r1_0 r0_2 r1_2
         let t1 = _mm256_unpackhi_pd(r[0], r[1]); // r0_1 r1_1 r0_3 r1_3
@@ -572,14 +588,16 @@ pub mod tile4 {
     }
 
     /// The lanes `i < w` set (the sign bit is what masked loads and stores read).
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx2")]
     unsafe fn mask(w: usize) -> __m256i {
         let m = |i: usize| if i < w { -1i64 } else { 0 };
         _mm256_setr_epi64x(m(0), m(1), m(2), m(3))
     }
 
     /// `N` entries of 4 lanes from 4 rows of `N`.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx2")]
     pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m256d; N] {
         debug_assert!(rows.len() >= 4 * N);
         let mut out = [_mm256_setzero_pd(); N];
@@ -588,7 +606,10 @@ pub mod tile4 {
             let w = (N - c0).min(4);
             let m = mask(w);
             let p = rows.as_ptr().add(c0);
-            let r = core::array::from_fn(|l| unsafe { _mm256_maskload_pd(p.add(l * N), m) });
+            let mut r = [_mm256_setzero_pd(); 4];
+            for (l, r) in r.iter_mut().enumerate() {
+                *r = _mm256_maskload_pd(p.add(l * N), m);
+            }
             let t = transpose(r);
             out[c0..c0 + w].copy_from_slice(&t[..w]);
             c0 += 4;
@@ -597,7 +618,8 @@ pub mod tile4 {
     }
 
     /// The inverse of [`gather`].
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "avx2")]
     pub unsafe fn scatter<const N: usize>(v: &[__m256d; N], rows: &mut [f64]) {
         debug_assert!(rows.len() >= 4 * N);
         let mut c0 = 0;
