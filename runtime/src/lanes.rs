@@ -521,48 +521,24 @@ pub mod tile8 {
         ]
     }
 
-    /// `N` entries of 8 lanes from 8 rows of `N` (see the module).
+    /// The lanes `i < w` set.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m512d; N] {
-        debug_assert!(rows.len() >= 8 * N);
-        let mut out = [_mm512_setzero_pd(); N];
-        let mut c0 = 0;
-        while c0 < N {
-            let w = (N - c0).min(8);
-            let mask = (0xffu32 >> (8 - w)) as __mmask8;
-            let p = rows.as_ptr().add(c0);
-            // a loop, not array::from_fn: a closure would not have the target feature
-            let mut r = [_mm512_setzero_pd(); 8];
-            for (l, r) in r.iter_mut().enumerate() {
-                *r = _mm512_maskz_loadu_pd(mask, p.add(l * N));
-            }
-            let t = transpose(r);
-            out[c0..c0 + w].copy_from_slice(&t[..w]);
-            c0 += 8;
-        }
-        out
+    unsafe fn mask(w: usize) -> __mmask8 {
+        (0xffu32 >> (8 - w)) as __mmask8
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn load(p: *const f64, m: __mmask8) -> __m512d {
+        _mm512_maskz_loadu_pd(m, p)
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn store(p: *mut f64, m: __mmask8, r: __m512d) {
+        _mm512_mask_storeu_pd(p, m, r)
     }
 
-    /// The inverse of [`gather`].
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    pub unsafe fn scatter<const N: usize>(v: &[__m512d; N], rows: &mut [f64]) {
-        debug_assert!(rows.len() >= 8 * N);
-        let mut c0 = 0;
-        while c0 < N {
-            let w = (N - c0).min(8);
-            let mask = (0xffu32 >> (8 - w)) as __mmask8;
-            let mut t = [_mm512_setzero_pd(); 8];
-            t[..w].copy_from_slice(&v[c0..c0 + w]);
-            let r = transpose(t);
-            let p = rows.as_mut_ptr().add(c0);
-            for (l, r) in r.iter().enumerate() {
-                _mm512_mask_storeu_pd(p.add(l * N), mask, *r);
-            }
-            c0 += 8;
-        }
-    }
+    super::tile_rows!(8, __m512d, "avx512f", _mm512_setzero_pd);
 }
 
 /// [`tile8`] for AVX2: 4 x 4 tiles.
@@ -595,48 +571,71 @@ pub mod tile4 {
         _mm256_setr_epi64x(m(0), m(1), m(2), m(3))
     }
 
-    /// `N` entries of 4 lanes from 4 rows of `N`.
     #[inline]
     #[target_feature(enable = "avx2")]
-    pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [__m256d; N] {
-        debug_assert!(rows.len() >= 4 * N);
-        let mut out = [_mm256_setzero_pd(); N];
-        let mut c0 = 0;
-        while c0 < N {
-            let w = (N - c0).min(4);
-            let m = mask(w);
-            let p = rows.as_ptr().add(c0);
-            let mut r = [_mm256_setzero_pd(); 4];
-            for (l, r) in r.iter_mut().enumerate() {
-                *r = _mm256_maskload_pd(p.add(l * N), m);
-            }
-            let t = transpose(r);
-            out[c0..c0 + w].copy_from_slice(&t[..w]);
-            c0 += 4;
-        }
-        out
+    unsafe fn load(p: *const f64, m: __m256i) -> __m256d {
+        _mm256_maskload_pd(p, m)
+    }
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn store(p: *mut f64, m: __m256i, r: __m256d) {
+        _mm256_maskstore_pd(p, m, r)
     }
 
-    /// The inverse of [`gather`].
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    pub unsafe fn scatter<const N: usize>(v: &[__m256d; N], rows: &mut [f64]) {
-        debug_assert!(rows.len() >= 4 * N);
-        let mut c0 = 0;
-        while c0 < N {
-            let w = (N - c0).min(4);
-            let m = mask(w);
-            let mut t = [_mm256_setzero_pd(); 4];
-            t[..w].copy_from_slice(&v[c0..c0 + w]);
-            let r = transpose(t);
-            let p = rows.as_mut_ptr().add(c0);
-            for (l, r) in r.iter().enumerate() {
-                _mm256_maskstore_pd(p.add(l * N), m, *r);
-            }
-            c0 += 4;
-        }
-    }
+    super::tile_rows!(4, __m256d, "avx2", _mm256_setzero_pd);
 }
+
+/// `gather` and `scatter` of a tile module, from its `transpose`, `mask`, `load` and
+/// `store` (masked row loads and stores of the first `w` entries).
+#[cfg(target_arch = "x86_64")]
+macro_rules! tile_rows {
+    ($l:literal, $reg:ident, $feature:literal, $zero:ident) => {
+        #[doc = concat!("`N` entries of ", $l, " lanes from ", $l, " rows of `N`.")]
+        #[inline]
+        #[target_feature(enable = $feature)]
+        pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [$reg; N] {
+            debug_assert!(rows.len() >= $l * N);
+            let mut out = [$zero(); N];
+            let mut c0 = 0;
+            while c0 < N {
+                let w = (N - c0).min($l);
+                let m = mask(w);
+                let p = rows.as_ptr().add(c0);
+                // a loop, not array::from_fn: a closure would not have the target feature
+                let mut r = [$zero(); $l];
+                for (l, r) in r.iter_mut().enumerate() {
+                    *r = load(p.add(l * N), m);
+                }
+                let t = transpose(r);
+                out[c0..c0 + w].copy_from_slice(&t[..w]);
+                c0 += $l;
+            }
+            out
+        }
+
+        /// The inverse of [`gather`].
+        #[inline]
+        #[target_feature(enable = $feature)]
+        pub unsafe fn scatter<const N: usize>(v: &[$reg; N], rows: &mut [f64]) {
+            debug_assert!(rows.len() >= $l * N);
+            let mut c0 = 0;
+            while c0 < N {
+                let w = (N - c0).min($l);
+                let m = mask(w);
+                let mut t = [$zero(); $l];
+                t[..w].copy_from_slice(&v[c0..c0 + w]);
+                let r = transpose(t);
+                let p = rows.as_mut_ptr().add(c0);
+                for (l, r) in r.iter().enumerate() {
+                    store(p.add(l * N), m, *r);
+                }
+                c0 += $l;
+            }
+        }
+    };
+}
+#[cfg(target_arch = "x86_64")]
+use tile_rows;
 
 /// The rows of a row-major `(m, N)` block (`m = rows.len() / N`, at most `L`) as `N`
 /// entries of `L` lanes, lane `l` from row `l`: what a lane kernel loads. Lanes beyond
