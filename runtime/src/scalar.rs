@@ -318,8 +318,25 @@ fn sin_cos_kernel(x: f64) -> (f64, f64) {
 #[doc(hidden)]
 #[inline(always)]
 pub fn sin_cos_in_range(x: &[f64]) -> bool {
-    x.iter()
-        .fold(true, |ok, &v| ok & (abs64(v) < SIN_COS_RANGE))
+    all_abs_below(x, SIN_COS_RANGE)
+}
+
+/// Whether `|v| < limit` for every entry (`limit` positive, or infinity: then it is
+/// "every entry finite"), NaN failing. For non-negative doubles the order of the bit
+/// patterns is the order of the values (NaN's above infinity's), so `limit_bits - 1 -
+/// |v|_bits` has its sign bit set exactly when the entry fails; those are ORed, without
+/// an early exit, so the loop vectorises with independent accumulators. (`fold(true,
+/// |ok, v| ok & test(v))` compiled to one chain of masked compares, each waiting for the
+/// last: 15 % of a batched `rnea` on AVX-512.)
+#[doc(hidden)]
+#[inline(always)]
+pub fn all_abs_below(x: &[f64], limit: f64) -> bool {
+    const ABS: u64 = !(1 << 63);
+    let below = limit.to_bits() - 1;
+    let failed = x
+        .iter()
+        .fold(0u64, |acc, v| acc | below.wrapping_sub(v.to_bits() & ABS));
+    failed >> 63 == 0
 }
 
 macro_rules! impl_float {
@@ -417,7 +434,32 @@ impl_float!(
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos_f64;
+    use super::{all_abs_below, sin_cos_f64, SIN_COS_RANGE};
+
+    #[test]
+    fn all_abs_below_is_the_strict_bound_of_every_entry() {
+        let lim = SIN_COS_RANGE;
+        let below = f64::from_bits(lim.to_bits() - 1);
+        for ok in [[0.0, -0.0, 5e-324, below], [-below, 1.0, -3.0, 7e5]] {
+            assert!(all_abs_below(&ok, lim) && all_abs_below(&ok, f64::INFINITY));
+        }
+        for bad in [
+            lim,
+            -lim,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ] {
+            for at in 0..4 {
+                let mut x = [0.5, -below, 2.0, 0.0];
+                x[at] = bad;
+                assert!(!all_abs_below(&x, lim), "{bad} at {at}");
+                assert_eq!(all_abs_below(&x, f64::INFINITY), bad.is_finite(), "{bad}");
+            }
+        }
+        assert!(all_abs_below(&[], lim));
+    }
 
     #[test]
     fn fast_sin_cos_matches_libm_to_rounding() {

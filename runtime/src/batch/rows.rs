@@ -147,18 +147,11 @@ fn state_error(
     (!finite).then_some(EvalError::Singular { what })
 }
 
-/// Whether every entry is finite: the group check of [`lane_rows`]. An OR of integers,
-/// without an early exit, so that the loop vectorises with independent accumulators
-/// (`ok & v.is_finite()` compiled to one chain of masked compares, each waiting for the
-/// last: 15 % of a batched `rnea` on AVX-512). An exponent of all ones (infinite or
-/// NaN) plus one carries into the sign bit; every other exponent stays below it.
+/// Whether every entry is finite: the group check of [`lane_rows`] (vectorised, no
+/// early exit: [`all_abs_below`](crate::scalar::all_abs_below)).
 #[inline]
 fn all_finite(x: &[f64]) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let carried = x
-        .iter()
-        .fold(0u64, |acc, v| acc | ((v.to_bits() & EXP) + (1 << 52)));
-    carried >> 63 == 0
+    crate::scalar::all_abs_below(x, f64::INFINITY)
 }
 
 /// A block through a lane kernel: `kernel(inputs, outputs)` computes the states of
