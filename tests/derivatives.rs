@@ -338,38 +338,61 @@ fn a_singular_mass_matrix_is_a_typed_error() {
 }
 
 #[test]
-fn the_traced_part_of_aba_derivatives_ends_where_its_epilogue_starts() {
-    // What the generator traces (functions::evaluate_traced) leaves d tau/d(q, qd) at
-    // qdd = ABA(q, qd, tau) and M^-1 in the outputs, as Epilogue::NegMinvProducts says;
-    // the epilogue (dense::neg_product) then gives what evaluate gives.
+fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
+    // What the generator traces (functions::evaluate_traced) leaves what the entries'
+    // Epilogue says: for rnea_derivatives the passes' `terms`, on which derivative_sweep
+    // gives d tau/d(q, qd); for aba_derivatives d tau/d(q, qd) at qdd = ABA(q, qd, tau)
+    // and M^-1, on which the products (dense::neg_product) give what evaluate gives.
     use udq::runtime::algebra::dense::neg_product;
+    use udq::runtime::dynamics::sweep::{derivative_sweep, TERMS_PER_JOINT};
     use udq::runtime::functions::{evaluate, evaluate_traced, Epilogue, FunctionId};
     use udq::runtime::Workspace;
-    let f = FunctionId::AbaDerivatives;
-    assert_eq!(f.spec().epilogue, Some(Epilogue::NegMinvProducts));
+    let (rd, ad) = (FunctionId::RneaDerivatives, FunctionId::AbaDerivatives);
+    assert_eq!(rd.spec().epilogue, Some(Epilogue::DerivativeSweep));
+    assert_eq!(ad.spec().epilogue, Some(Epilogue::NegMinvProducts));
     assert!(udq::runtime::FUNCTIONS
         .iter()
-        .all(|g| g.epilogue.is_none() || g.id == f));
+        .all(|g| g.epilogue.is_none() || g.id == rd || g.id == ad));
     let mut rng = common::Rng::new(39);
     for (name, model) in common::manifest_models() {
         let n = model.dof();
+        assert_eq!(
+            Epilogue::DerivativeSweep.terms(n),
+            Some(TERMS_PER_JOINT * n)
+        );
+        assert_eq!(Epilogue::NegMinvProducts.terms(n), None);
         let mut ws = Workspace::new(&model.params);
         let mut generic = GenericChain::new(model.clone());
         for _ in 0..10 {
-            let (q, qd, _) = rng.state(&model);
+            let (q, qd, qdd_in) = rng.state(&model);
             let tau: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
             let mut qdd = vec![0.0; n];
             generic.aba(&q, &qd, &tau, &mut qdd).unwrap();
+
+            // rnea_derivatives: `terms`, then the sweep
+            let (dq, dqd) = rnea_derivatives(&mut generic, &q, &qd, &qdd_in);
+            let i: [&[f64]; 3] = [&q, &qd, &qdd_in];
+            let mut terms = vec![f64::NAN; TERMS_PER_JOINT * n];
+            evaluate_traced(rd, &model.params, &mut ws, &i, &mut [&mut terms]);
+            let (mut sq, mut sqd) = (vec![f64::NAN; n * n], vec![f64::NAN; n * n]);
+            derivative_sweep(n, &mut terms, &mut sq, &mut sqd);
+            let mut whole = rd.spec().output_buffers(n);
+            let mut o: Vec<&mut [f64]> = whole.iter_mut().map(|v| &mut v[..]).collect();
+            evaluate(rd, &model.params, &mut ws, &i, &mut o);
+            assert_eq!((&whole[0], &whole[1]), (&sq, &sqd), "{name}");
+            assert_eq!((&sq, &sqd), (&dq, &dqd), "{name}");
+
+            // aba_derivatives: d tau/d(q, qd) at ABA's qdd and M^-1, then the products
             let (dq, dqd) = rnea_derivatives(&mut generic, &q, &qd, &qdd);
+            let i: [&[f64]; 3] = [&q, &qd, &tau];
             let mut traced = vec![vec![0.0; n * n]; 3];
             let mut whole = vec![vec![0.0; n * n]; 3];
             for (out, only_traced) in [(&mut traced, true), (&mut whole, false)] {
                 let mut o: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
-                let i: [&[f64]; 3] = [&q, &qd, &tau];
                 if only_traced {
-                    evaluate_traced(f, &model.params, &mut ws, &i, &mut o);
+                    evaluate_traced(ad, &model.params, &mut ws, &i, &mut o);
                 } else {
-                    evaluate(f, &model.params, &mut ws, &i, &mut o);
+                    evaluate(ad, &model.params, &mut ws, &i, &mut o);
                 }
             }
             for (t, d) in [(&traced[0], &dq), (&traced[1], &dqd)] {

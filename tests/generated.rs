@@ -277,27 +277,42 @@ fn emitted_source_is_straight_line_and_readable() {
     assert!(header
         .iter()
         .any(|l| l.trim_start_matches("//").trim_start().starts_with("rnea")));
-    // the function bodies: no loops, no allocation, no panics, no indexing; the one call
-    // out is the dense epilogue of aba_derivatives (functions::Epilogue), at its end
-    let abad = &g.code[g.code.find("pub fn aba_derivatives<").unwrap()..];
-    let abad = &abad[..abad.find("\n}\n").unwrap()];
-    assert_eq!(g.code.matches("neg_product_n::<S, 6>").count(), 2);
-    assert_eq!(abad.matches("neg_product_n::<S, 6>").count(), 2);
-    assert!(abad
-        .trim_end()
-        .ends_with("neg_product_n::<S, 6>(&*minv, &term1, dqdd_dqd);"));
-    // the traced part is straight-line code alone; the public function calls it
-    let traced = &g.code[g.code.find("fn aba_derivatives_traced<").unwrap()..];
-    let traced = &traced[..traced.find("\n}\n").unwrap()];
-    assert!(!traced.contains("neg_product"));
-    assert!(abad.contains("aba_derivatives_traced::<S>("));
-    // one lane kernel per function and instruction set, each compiled for its features
+    // the function bodies: no loops, no allocation, no panics, no indexing; the calls out
+    // are the epilogues of the two derivatives (functions::Epilogue), at their ends: the
+    // passes tip to base of rnea_derivatives, the two dense products of aba_derivatives
+    // (compared without whitespace: prettyplease breaks a long call over lines, with a
+    // trailing comma in its generic arguments)
+    let squash = |s: &str| s.split_whitespace().collect::<String>().replace(",>", ">");
+    let code = squash(&g.code);
+    let body = |name: &str| {
+        let f = &g.code[g.code.find(&format!("pub fn {name}<")).unwrap()..];
+        squash(&f[..f.find("\n}\n").unwrap()])
+    };
+    let (rnead, abad) = (body("rnea_derivatives"), body("aba_derivatives"));
+    assert_eq!(code.matches("neg_product_n::<S,6>").count(), 2);
+    assert_eq!(code.matches("derivative_sweep_n::<S,6>").count(), 1);
+    assert_eq!(abad.matches("neg_product_n::<S,6>").count(), 2);
+    assert!(abad.ends_with("neg_product_n::<S,6>(&*minv,&term1,dqdd_dqd);"));
+    assert!(rnead.ends_with("derivative_sweep_n::<S,6>(&mutterms,dtau_dq,dtau_dqd);"));
+    // the traced parts are straight-line code alone; the public functions call them
+    for name in ["rnea_derivatives", "aba_derivatives"] {
+        let traced = &g.code[g.code.find(&format!("fn {name}_traced<")).unwrap()..];
+        let traced = &traced[..traced.find("\n}\n").unwrap()];
+        assert!(!traced.contains("neg_product") && !traced.contains("derivative_sweep"));
+        assert!(body(name).contains(&format!("{name}_traced::<S>(")));
+    }
+    // one lane kernel per function and instruction set, each compiled for its features,
+    // and `eval` and the sweep's out-of-line copy too
     for (module, features) in [("lanes_avx2", "avx2,fma"), ("lanes_avx512", "avx512f,fma")] {
         let m = &g.code[g.code.find(&format!("mod {module} {{")).unwrap()..];
         let attr = format!("#[target_feature(enable = \"{features}\")]");
         assert_eq!(
             m.matches(&attr).count(),
-            udq::runtime::FUNCTIONS.len() + 1,
+            udq::runtime::FUNCTIONS.len() + 2,
+            "{module}"
+        );
+        assert!(
+            m.contains("fn derivative_sweep_n<const N: usize>"),
             "{module}"
         );
         for f in &udq::runtime::FUNCTIONS {

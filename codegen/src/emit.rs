@@ -6,6 +6,7 @@ use crate::trace::Traced;
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
+use udq_runtime::functions::Epilogue;
 
 /// A Rust expression for the constant `x` in the scalar `S`.
 pub fn constant_tokens(x: f64) -> TokenStream {
@@ -391,11 +392,28 @@ pub fn function_tokens(
     }
     let mut epilogue_note = String::new();
     if let Some(e) = t.epilogue {
-        let (adds, muls, negs) = e.op_count(n);
+        let ops = crate::trace::epilogue_op_count(e, n);
+        let kernels: Vec<String> = Kernel::of(e)
+            .iter()
+            .map(|k| format!("`{}_n`", k.name()))
+            .collect();
         epilogue_note = format!(
-            " Of these, {adds} adds, {muls} muls and {negs} negs are the runtime's dense \
-             `neg_product_n` at the end (`Epilogue::{e:?}`), the rest straight-line code."
+            " Of these, {} adds, {} muls and {} negs are the runtime's {} at the end \
+             (`Epilogue::{e:?}`), the rest straight-line code.",
+            ops.adds,
+            ops.muls,
+            ops.negs,
+            kernels.join(" and ")
         );
+    }
+    // the public function takes the table entry's outputs (the traced part may write
+    // `terms` in their place)
+    let entry = udq_runtime::functions::find(t.name).expect("traced from the table");
+    let mut pub_params = params[..t.inputs.len()].to_vec();
+    for o in entry.outputs {
+        let name = format_ident!("{}", o.name);
+        let len = proc_macro2::Literal::usize_unsuffixed(o.shape.len(n));
+        pub_params.push(quote!(#name: &mut [S; #len]));
     }
     let fname = format_ident!("{}", t.name);
     let traced = traced_ident(t.name);
@@ -407,16 +425,12 @@ pub fn function_tokens(
         .inputs
         .iter()
         .map(|k| format_ident!("{}", k.name()))
-        .chain(t.outputs.iter().map(|o| format_ident!("{}", o.name)))
+        .chain(entry.outputs.iter().map(|o| format_ident!("{}", o.name)))
         .collect();
-    let call = call_tokens(
-        t,
-        n,
-        rt,
-        &quote!(S),
-        &args,
-        |a, b, o| quote!(#rt::algebra::dense::neg_product_n::<S, #a>(#b, #o)),
-    );
+    let call = call_tokens(t, n, rt, &quote!(S), &args, |k, n, args| {
+        let path = k.fixed_path(rt);
+        quote!(#path::<S, #n>(#args))
+    });
     let traced_doc = format!(
         "The traced part of [`{}`], inlined into it and into the lane kernels.",
         t.name
@@ -426,7 +440,7 @@ pub fn function_tokens(
         #[doc = ""]
         #[doc = #counts]
         #[inline]
-        pub fn #fname<S: #rt::Scalar>(#(#params),*) {
+        pub fn #fname<S: #rt::Scalar>(#(#pub_params),*) {
             #call
         }
 
@@ -480,48 +494,126 @@ pub fn traced_ident(name: &str) -> Ident {
     format_ident!("{}_traced", name)
 }
 
-/// A call of function `t`'s traced part on the arrays named `args` (inputs, then
-/// outputs, all references to `[S; len]`), followed by its
-/// [`Epilogue`](udq_runtime::functions::Epilogue) if it has one: `product(n, a, out)`
-/// writes the tokens of `out = -a b` for each of the epilogue's products (`b` is the
-/// traced value, held in a local `termK`). `scalar` names the scalar type.
+/// A runtime kernel that an [`Epilogue`] calls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// The derivatives' passes tip to base (`dynamics::sweep::derivative_sweep`),
+    /// for an epilogue with `terms`.
+    DerivativeSweep,
+    /// `out = -a b` (`algebra::dense::neg_product`), for `Epilogue::products`.
+    NegProduct,
+}
+
+impl Kernel {
+    /// The kernels epilogue `e` calls, in order.
+    pub fn of(e: Epilogue) -> Vec<Kernel> {
+        let mut k = Vec::new();
+        if e.terms(1).is_some() {
+            k.push(Kernel::DerivativeSweep);
+        }
+        if !e.products().0.is_empty() {
+            k.push(Kernel::NegProduct);
+        }
+        k
+    }
+
+    /// Its name in the runtime: the generic function, which takes `n` first; the one for
+    /// a fixed `N`, not inlined, is this with `_n`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::DerivativeSweep => "derivative_sweep",
+            Kernel::NegProduct => "neg_product",
+        }
+    }
+
+    fn module(self, rt: &TokenStream) -> TokenStream {
+        match self {
+            Kernel::DerivativeSweep => quote!(#rt::dynamics::sweep),
+            Kernel::NegProduct => quote!(#rt::algebra::dense),
+        }
+    }
+
+    /// The path of the generic function (`n` its first argument).
+    pub fn generic_path(self, rt: &TokenStream) -> TokenStream {
+        let (module, name) = (self.module(rt), format_ident!("{}", self.name()));
+        quote!(#module::#name)
+    }
+
+    /// The path of the function for a fixed `N` (`::<S, N>`), not inlined.
+    pub fn fixed_path(self, rt: &TokenStream) -> TokenStream {
+        let (module, name) = (self.module(rt), format_ident!("{}_n", self.name()));
+        quote!(#module::#name)
+    }
+}
+
+/// A call of function `t`'s traced part on the arrays named `args` (inputs, then the
+/// table entry's outputs, all references to `[S; len]`), followed by its [`Epilogue`] if
+/// it has one: `kernel(k, n, args)` writes the tokens of a call of kernel `k` for `n`
+/// joints on `args` (`terms` and the products' operands `termK` are locals here, the
+/// outputs the named arrays). `scalar` names the scalar type.
 pub fn call_tokens(
     t: &Traced,
     n: usize,
     rt: &TokenStream,
     scalar: &TokenStream,
     args: &[Ident],
-    product: impl Fn(&proc_macro2::Literal, TokenStream, TokenStream) -> TokenStream,
+    kernel: impl Fn(Kernel, &proc_macro2::Literal, TokenStream) -> TokenStream,
 ) -> TokenStream {
     let traced = traced_ident(t.name);
     let Some(e) = t.epilogue else {
         return quote!(#traced::<#scalar>(#(#args),*););
     };
-    // the epilogue's operands in locals (the traced part writes them there), the rest
-    // of the outputs in place; then one product per operand, into its output
+    // the products' operands and `terms` in locals (the traced part, or the sweep, write
+    // them there), the rest of the outputs in place; then the sweep, then one product
+    // per operand, into its output
     let (products, by) = e.products();
-    let k = t.inputs.len();
-    let (ins, outs) = args.split_at(k);
+    let (ins, outs) = args.split_at(t.inputs.len());
     let len = proc_macro2::Literal::usize_unsuffixed(n * n);
     let n_lit = proc_macro2::Literal::usize_unsuffixed(n);
-    let by_arg = &outs[by];
+    let zero = quote!(<#scalar as #rt::Scalar>::zero());
     let operand = |j: usize| format_ident!("term{}", j);
-    let locals = products.iter().map(|&j| {
-        let local = operand(j);
-        quote!(let mut #local = [<#scalar as #rt::Scalar>::zero(); #len];)
-    });
-    let traced_args = outs.iter().enumerate().map(|(j, o)| {
+    let mut locals: Vec<TokenStream> = products
+        .iter()
+        .map(|&j| {
+            let local = operand(j);
+            quote!(let mut #local = [#zero; #len];)
+        })
+        .collect();
+    let target = |j: usize| {
         if products.contains(&j) {
             let local = operand(j);
             quote!(&mut #local)
         } else {
+            let o = &outs[j];
             quote!(#o)
         }
-    });
-    let calls = products.iter().map(|&j| {
+    };
+    let mut calls = Vec::new();
+    let traced_args: Vec<TokenStream> = match e.terms(n) {
+        Some(terms_len) => {
+            let terms_len = proc_macro2::Literal::usize_unsuffixed(terms_len);
+            locals.push(quote!(let mut terms = [#zero; #terms_len];));
+            let (t0, t1) = (target(0), target(1));
+            calls.push(kernel(
+                Kernel::DerivativeSweep,
+                &n_lit,
+                quote!(&mut terms, #t0, #t1),
+            ));
+            std::iter::once(quote!(&mut terms))
+                .chain((2..outs.len()).map(target))
+                .collect()
+        }
+        None => (0..outs.len()).map(target).collect(),
+    };
+    let by_arg = &outs[by];
+    for &j in products {
         let (local, out) = (operand(j), &outs[j]);
-        product(&n_lit, quote!(&*#by_arg, &#local), quote!(#out))
-    });
+        calls.push(kernel(
+            Kernel::NegProduct,
+            &n_lit,
+            quote!(&*#by_arg, &#local, #out),
+        ));
+    }
     quote! {
         #(#locals)*
         #traced::<#scalar>(#(#ins,)* #(#traced_args),*);

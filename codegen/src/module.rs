@@ -229,8 +229,13 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
             let (ins, outs, lens) = entry_signature(t.name, n);
             let lane_outs: Vec<Ident> = outs.iter().map(|o| format_ident!("{}_lanes", o)).collect();
             let args: Vec<Ident> = ins.iter().chain(&lane_outs).cloned().collect();
-            let call = emit::call_tokens(t, n, rt, &lane_ty, &args, |a, b, o| {
-                quote!(#rt::algebra::dense::neg_product::<#lane_ty>(#a, #b, #o))
+            let call = emit::call_tokens(t, n, rt, &lane_ty, &args, |k, n, args| match k {
+                // out of line, compiled for the module's features (see below)
+                emit::Kernel::DerivativeSweep => quote!(derivative_sweep_n::<#n>(#args)),
+                emit::Kernel::NegProduct => {
+                    let path = k.generic_path(rt);
+                    quote!(#path::<#lane_ty>(#n, #args))
+                }
             });
             let doc = format!("[`{}`](super::{}) on {lanes} states.", t.name, t.name);
             quote! {
@@ -258,6 +263,14 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
             mod #module {
                 use super::*;
                 #rt::__lane_type!(#isa_arg);
+                /// The derivatives' passes tip to base on these lanes, out of line and
+                /// compiled for these features (a generic function left out of line by
+                /// the caller would be compiled without them).
+                #[inline(never)]
+                #[target_feature(enable = #features)]
+                fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+                    #rt::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+                }
                 #(#kernels)*
                 /// Function `f` on the states of row-major blocks of at most the lane
                 /// count (checked by the caller, `lanes::lane_rows`).
@@ -313,14 +326,10 @@ fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> T
         let fname = format_ident!("{}", t.name);
         let (ins, outs, lens) = entry_signature(t.name, n);
         let args: Vec<Ident> = ins.iter().chain(&outs).cloned().collect();
-        let call = emit::call_tokens(
-            t,
-            n,
-            rt,
-            &quote!(V),
-            &args,
-            |a, b, o| quote!(neg_product_n::<#a>(#b, #o)),
-        );
+        let call = emit::call_tokens(t, n, rt, &quote!(V), &args, |k, n, args| {
+            let name = format_ident!("{}_n", k.name());
+            quote!(#name::<#n>(#args))
+        });
         let doc = format!(
             "[`{}`](super::{}) compiled for `{FEATURES}`.",
             t.name, t.name
@@ -347,13 +356,20 @@ fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> T
         mod scalar_fma {
             use super::*;
             #rt::__lane_type!(fma1);
-            /// `out = -a b` (n x n, row-major), the epilogue's product, compiled for
+            /// `out = -a b` (n x n, row-major), an epilogue's product, compiled for
             /// these features: one copy shared by the kernels, out of line like the
             /// plain code's `dense::neg_product_n`.
             #[inline(never)]
             #[target_feature(enable = #FEATURES)]
             fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
                 #rt::algebra::dense::neg_product::<V>(N, a, b, out)
+            }
+            /// The derivatives' passes tip to base, the other epilogue kernel, the same
+            /// way.
+            #[inline(never)]
+            #[target_feature(enable = #FEATURES)]
+            fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+                #rt::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
             }
             #(#kernels)*
         }

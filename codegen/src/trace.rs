@@ -22,8 +22,9 @@ pub struct Traced {
     pub graph: Graph,
     pub inputs: Vec<InputKind>,
     pub outputs: Vec<Output>,
-    /// The runtime call the generated function ends with, if any (the outputs are then
-    /// the epilogue's operands, as [`Epilogue`] says).
+    /// The runtime calls the generated function ends with, if any (the outputs are then
+    /// the epilogue's operands, as [`Epilogue`] says: `terms` in place of the function's
+    /// outputs 0 and 1 where it has them).
     pub epilogue: Option<Epilogue>,
 }
 
@@ -43,13 +44,35 @@ impl Traced {
     pub fn op_count(&self, n: usize) -> OpCount {
         let mut ops = self.graph.count(&self.graph.live(&self.output_values()));
         if let Some(e) = self.epilogue {
-            let (adds, muls, negs) = e.op_count(n);
-            ops.adds += adds;
-            ops.muls += muls;
-            ops.negs += negs;
+            let epilogue = epilogue_op_count(e, n);
+            ops.adds += epilogue.adds;
+            ops.muls += epilogue.muls;
+            ops.negs += epilogue.negs;
         }
         ops
     }
+}
+
+/// The operations the [`Epilogue`] `e` runs for an `n`-joint chain: its products'
+/// ([`Epilogue::product_op_count`]) and, for one with `terms`, the sweep's, counted by
+/// tracing `derivative_sweep` on symbolic terms (nothing folds: every term is unknown).
+pub fn epilogue_op_count(e: Epilogue, n: usize) -> OpCount {
+    let mut ops = OpCount::default();
+    if let Some(len) = e.terms(n) {
+        let t = Trace::start();
+        let mut terms = t.inputs(crate::graph::InputKind::Q, len);
+        let mut dq = vec![Sym::from_f64(0.0); n * n];
+        let mut dqd = vec![Sym::from_f64(0.0); n * n];
+        udq_runtime::dynamics::sweep::derivative_sweep(n, &mut terms, &mut dq, &mut dqd);
+        let g = t.finish();
+        let outs: Vec<u32> = dq.iter().chain(&dqd).map(|s| s.0).collect();
+        ops = g.count(&g.live(&outs));
+    }
+    let (adds, muls, negs) = e.product_op_count(n);
+    ops.adds += adds;
+    ops.muls += muls;
+    ops.negs += negs;
+    ops
 }
 
 /// Traces the table entry `f`: the runtime's [`evaluate_traced`] on [`Sym`], with the
@@ -60,10 +83,17 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
     let ps: ChainParams<Sym> = p.cast();
     let mut ws = Workspace::new(&ps);
     let inputs: Vec<Vec<Sym>> = f.inputs.iter().map(|&k| t.inputs(k, n)).collect();
-    let mut outputs: Vec<Vec<Sym>> = f
-        .outputs
+    // the arrays the traced part writes: the outputs, or `terms` in place of outputs 0
+    // and 1 (Epilogue::terms)
+    let shapes: Vec<(&'static str, usize)> = match f.epilogue.and_then(|e| e.terms(n)) {
+        Some(len) => std::iter::once(("terms", len))
+            .chain(f.outputs[2..].iter().map(|o| (o.name, o.shape.len(n))))
+            .collect(),
+        None => f.outputs.iter().map(|o| (o.name, o.shape.len(n))).collect(),
+    };
+    let mut outputs: Vec<Vec<Sym>> = shapes
         .iter()
-        .map(|o| vec![Sym::from_f64(0.0); o.shape.len(n)])
+        .map(|&(_, len)| vec![Sym::from_f64(0.0); len])
         .collect();
     {
         let i: Vec<&[Sym]> = inputs.iter().map(|v| v.as_slice()).collect();
@@ -76,12 +106,11 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
         doc: f.doc,
         graph,
         inputs: f.inputs.to_vec(),
-        outputs: f
-            .outputs
+        outputs: shapes
             .iter()
             .zip(outputs)
-            .map(|(o, values)| Output {
-                name: o.name,
+            .map(|(&(name, _), values)| Output {
+                name,
                 values: values.iter().map(|s| s.0).collect(),
             })
             .collect(),

@@ -138,9 +138,17 @@ pub struct Function {
 /// code: on Baxter the two products of [`Epilogue::NegMinvProducts`] were 1354 of
 /// `aba_derivatives`' 8878 operations, about 11 KB of machine code, which took the
 /// function past the 64 KB instruction cache and made it slower than the traced part
-/// followed by the call (measured in docs/generator.md, "Derivatives of the dynamics").
+/// followed by the call; the derivatives' passes tip to base (composite sums of dense
+/// inertias) halved `rnea_derivatives`' machine code when they left it (both measured in
+/// docs/generator.md, "Derivatives of the dynamics").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Epilogue {
+    /// The traced part leaves, in place of outputs 0 and 1, one array `terms`: the
+    /// per-joint results of the passes base to tip
+    /// ([`rnea_derivative_terms`](crate::dynamics::derivatives::rnea_derivative_terms));
+    /// the passes tip to base then write outputs 0 and 1
+    /// ([`derivative_sweep`](crate::dynamics::sweep::derivative_sweep)).
+    DerivativeSweep,
     /// The traced part leaves `d tau / d q` and `d tau / d qd` (at the function's `qdd`)
     /// in outputs 0 and 1 and `M^-1` in output 2; outputs 0 and 1 are then
     /// `-M^-1 d tau / d q` and `-M^-1 d tau / d qd`
@@ -149,27 +157,45 @@ pub enum Epilogue {
 }
 
 impl Epilogue {
-    /// What the epilogue computes, as data: `(products, by)`, output `k` of `products`
+    /// The length of the `terms` array the traced part writes in place of outputs 0 and
+    /// 1 for an `n`-joint chain, if it writes one ([`Epilogue::DerivativeSweep`]); else
+    /// it writes every output. Every place that runs or emits an epilogue (the generic
+    /// path's [`evaluate`], the tracer, the generator's call, the operation counts) reads
+    /// this and [`Self::products`].
+    pub const fn terms(self, n: usize) -> Option<usize> {
+        match self {
+            Epilogue::DerivativeSweep => Some(crate::dynamics::sweep::TERMS_PER_JOINT * n),
+            Epilogue::NegMinvProducts => None,
+        }
+    }
+
+    /// The epilogue's products, as data: `(products, by)`, output `k` of `products`
     /// becomes `-o[by] o[k]` ([`neg_product`](crate::algebra::dense::neg_product), `n`
-    /// x `n`), `o[by]` unchanged. Every place that runs or emits an epilogue (the generic
-    /// path's [`evaluate`], the generator's call, the operation counts) reads this.
+    /// x `n`), `o[by]` unchanged; none for [`Epilogue::DerivativeSweep`].
     pub const fn products(self) -> (&'static [usize], usize) {
         match self {
+            Epilogue::DerivativeSweep => (&[], 0),
             Epilogue::NegMinvProducts => (&[0, 1], 2),
         }
     }
 
-    /// The operations the epilogue adds for an `n`-joint chain: `(adds, muls, negs)`:
-    /// per product, `n^3` multiply-adds and `n^2` negations (of `o[by]`'s entries).
-    pub const fn op_count(self, n: usize) -> (usize, usize, usize) {
+    /// The operations of the products for an `n`-joint chain: `(adds, muls, negs)`, per
+    /// product `n^3` multiply-adds and `n^2` negations (of `o[by]`'s entries). (The
+    /// generator counts the sweep's by tracing it.)
+    pub const fn product_op_count(self, n: usize) -> (usize, usize, usize) {
         let k = self.products().0.len();
         (k * n * n * n, k * n * n * n, k * n * n)
     }
 
-    /// Runs the epilogue on the traced part's outputs `o` (as [`Self::products`] says),
-    /// with `scratch` (`n n` entries) for each operand in turn.
+    /// Runs the products on the outputs `o` (as [`Self::products`] says), with `scratch`
+    /// (`n n` entries) for each operand in turn.
     #[cfg(feature = "std")]
-    pub fn apply<S: crate::scalar::Scalar>(self, n: usize, o: &mut [&mut [S]], scratch: &mut [S]) {
+    fn apply_products<S: crate::scalar::Scalar>(
+        self,
+        n: usize,
+        o: &mut [&mut [S]],
+        scratch: &mut [S],
+    ) {
         let (products, by) = self.products();
         for &k in products {
             scratch[..n * n].copy_from_slice(&o[k][..n * n]);
@@ -319,7 +345,7 @@ pub const FUNCTIONS: [Function; 15] = [
             out("dtau_dqd", Shape::JointMatrix, Some("rnea_dqd")),
         ],
         singular: None,
-        epilogue: None,
+        epilogue: Some(Epilogue::DerivativeSweep),
     },
     Function {
         id: FunctionId::AbaDerivatives,
@@ -440,12 +466,29 @@ mod evaluate {
         i: &[&[S]],
         o: &mut [&mut [S]],
     ) {
-        evaluate_traced(f, p, ws, i, o);
-        if let Some(e) = f.spec().epilogue {
-            let mut scratch = core::mem::take(&mut ws.mat_a);
-            e.apply(p.dof(), o, &mut scratch);
-            ws.mat_a = scratch;
+        let Some(e) = f.spec().epilogue else {
+            return evaluate_traced(f, p, ws, i, o);
+        };
+        let n = p.dof();
+        match (e.terms(n), &mut *o) {
+            (Some(_), [dq, dqd, rest @ ..]) => {
+                // the traced part writes `terms` in place of outputs 0 and 1, which the
+                // sweep then writes
+                let mut terms = core::mem::take(&mut ws.terms);
+                match rest {
+                    [] => evaluate_traced(f, p, ws, i, &mut [&mut terms[..]]),
+                    [c] => evaluate_traced(f, p, ws, i, &mut [&mut terms[..], &mut **c]),
+                    _ => unreachable!("no epilogue with terms has more than 3 outputs"),
+                }
+                dynamics::sweep::derivative_sweep(n, &mut terms, dq, dqd);
+                ws.terms = terms;
+            }
+            (Some(_), _) => unreachable!("an epilogue with terms has outputs 0 and 1"),
+            (None, o) => evaluate_traced(f, p, ws, i, o),
         }
+        let mut scratch = core::mem::take(&mut ws.mat_a);
+        e.apply_products(n, o, &mut scratch);
+        ws.mat_a = scratch;
     }
 
     /// The part of function `f` that `udq-codegen` traces: all of it for a function
@@ -499,9 +542,9 @@ mod evaluate {
             FunctionId::Nonlinear => dynamics::nonlinear_effects(p, ws, i[0], i[1], o[0]),
             FunctionId::Gravity => dynamics::gravity_torque(p, ws, i[0], o[0]),
             FunctionId::Aba => dynamics::aba(p, ws, i[0], i[1], i[2], o[0]),
+            // the traced part: what Epilogue::DerivativeSweep takes
             FunctionId::RneaDerivatives => {
-                let [dq, dqd] = o else { unreachable!() };
-                dynamics::rnea_derivatives(p, ws, i[0], i[1], i[2], dq, dqd)
+                dynamics::derivatives::rnea_derivative_terms(p, ws, i[0], i[1], i[2], o[0])
             }
             // the traced part: what Epilogue::NegMinvProducts takes
             FunctionId::AbaDerivatives => {

@@ -34,7 +34,6 @@ pub mod algebra;
 pub mod batch;
 #[cfg(feature = "std")]
 pub mod control;
-#[cfg(feature = "std")]
 pub mod dynamics;
 pub mod functions;
 #[cfg(feature = "std")]

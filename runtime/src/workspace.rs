@@ -30,22 +30,19 @@ pub struct Workspace<S> {
     /// A vector of zeros of length n (qd = 0 or qdd = 0 arguments).
     pub zeros: Vec<S>,
     /// Dynamics derivatives (`dynamics::derivatives`), base coordinates: joint axes `S_i`,
-    /// their rates `S'_i`, `psi_i`, inertia rates (then composite), momenta (then
-    /// composite), and the per-column vectors of the `j > i` entries.
+    /// their rates `S'_i`, `psi_i`, the bodies' inertia rates and momenta.
     pub s: Vec<Motion<S>>,
     pub sdot: Vec<Motion<S>>,
     pub psi: Vec<Motion<S>>,
     pub icdot: Vec<RigidInertia<S>>,
     pub hc: Vec<Wrench<S>>,
-    pub dh: Vec<Wrench<S>>,
-    pub dk: Vec<Wrench<S>>,
-    /// Composite inertias and momenta in base coordinates.
+    /// Composite inertias in base coordinates, and per row `I^c_i S_i` (for the mass
+    /// matrix of `aba_derivatives`).
     pub icc: Vec<RigidInertia<S>>,
-    pub hcc: Vec<Wrench<S>>,
-    /// Per row: `I^c_i S_i`, `(B^c_i)^T S_i` and `B^c_i S_i`.
     pub ic_s: Vec<Wrench<S>>,
-    pub bt_s: Vec<Wrench<S>>,
-    pub b_s: Vec<Wrench<S>>,
+    /// The per-joint results of the derivatives' passes base to tip
+    /// (`derivatives::rnea_derivative_terms`).
+    pub terms: Vec<S>,
     /// `M^-1` columns' bias forces and accelerations (`mass_matrix_inverse`).
     pub fm: Vec<Wrench<S>>,
     pub am: Vec<Motion<S>>,
@@ -85,13 +82,9 @@ impl<S: Scalar> Workspace<S> {
             psi: vec![Motion::zero(); n],
             icdot: vec![RigidInertia::zero(); n],
             hc: vec![Wrench::zero(); n],
-            dh: vec![Wrench::zero(); n],
-            dk: vec![Wrench::zero(); n],
             icc: vec![RigidInertia::zero(); n],
-            hcc: vec![Wrench::zero(); n],
             ic_s: vec![Wrench::zero(); n],
-            bt_s: vec![Wrench::zero(); n],
-            b_s: vec![Wrench::zero(); n],
+            terms: vec![z; crate::dynamics::sweep::TERMS_PER_JOINT * n],
             fm: vec![Wrench::zero(); n],
             am: vec![Motion::zero(); n],
             qdd: vec![z; n],

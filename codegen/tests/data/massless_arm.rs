@@ -21,7 +21,7 @@
 //   nonlinear                   0       0     0     0       0     0
 //   gravity                     0       0     0     0       0     0
 //   aba                        16      20     1     0       1     0
-//   rnea_derivatives            0       0     0     0       0     0
+//   rnea_derivatives          337     347     0     7       1     0
 //   aba_derivatives            16      16     0     8       0     0
 //   mass_matrix_inverse         11       9     1     1       1     0
 
@@ -288,11 +288,11 @@ pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`rnea_derivatives`].
 pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 0usize,
-    muls: 0usize,
+    adds: 337usize,
+    muls: 347usize,
     divs: 0usize,
-    negs: 0usize,
-    sincos: 0usize,
+    negs: 7usize,
+    sincos: 1usize,
     sqrts: 0usize,
 };
 ///Operation count of [`aba_derivatives`].
@@ -991,7 +991,7 @@ fn aba_traced<S: udq_runtime::Scalar>(
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
-///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
+///Operations: 337 adds, 347 muls, 0 divs, 7 negs, 1 sin_cos, 0 sqrt. Of these, 327 adds, 324 muls and 0 negs are the runtime's `derivative_sweep_n` at the end (`Epilogue::DerivativeSweep`), the rest straight-line code.
 #[inline]
 pub fn rnea_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1000,7 +1000,12 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
     dtau_dq: &mut [S; 4],
     dtau_dqd: &mut [S; 4],
 ) {
-    rnea_derivatives_traced::<S>(q, qd, qdd, dtau_dq, dtau_dqd);
+    let mut terms = [<S as udq_runtime::Scalar>::zero(); 100];
+    rnea_derivatives_traced::<S>(q, qd, qdd, &mut terms);
+    udq_runtime::dynamics::sweep::derivative_sweep_n::<
+        S,
+        2,
+    >(&mut terms, dtau_dq, dtau_dqd);
 }
 ///The traced part of [`rnea_derivatives`], inlined into it and into the lane kernels.
 #[inline(always)]
@@ -1009,15 +1014,155 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     qdd: &[S; 2],
-    dtau_dq: &mut [S; 4],
-    dtau_dqd: &mut [S; 4],
+    terms: &mut [S; 100],
 ) {
-    *dtau_dq = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
-    *dtau_dqd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
+    let [q0, _] = *q;
+    let [qd0, _] = *qd;
+    let [qdd0, _] = *qdd;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35,
+    );
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 * t3;
+    t5 = S::mul_add(t2, t3, t4);
+    t6 = -t5;
+    t7 = t2 * t2;
+    t8 = S::mul_add(t2, t2, t7);
+    t9 = S::from_f64(1.0) - t8;
+    t10 = S::from_f64(0.3) * t9;
+    t11 = -t10;
+    t12 = S::from_f64(0.3) * t5;
+    t13 = -t12;
+    t14 = S::from_f64(0.4) * t5;
+    t15 = S::from_f64(0.4) * t9;
+    t16 = t9 * t15;
+    t17 = S::mul_add(t5, t14, t16);
+    t18 = qd0 * t9;
+    t19 = -t18;
+    t20 = qd0 * t5;
+    t21 = -t20;
+    t22 = qd0 * t12;
+    t23 = qd0 * t10;
+    t24 = -t23;
+    t25 = qd0 * t20;
+    t26 = S::mul_add(-qdd0, t9, t25);
+    t27 = qdd0 * t5;
+    t28 = S::mul_add(qd0, t18, t27);
+    t29 = -t28;
+    t30 = qdd0 * t12;
+    t31 = S::mul_add(-t9, S::from_f64(9.81), t30);
+    t32 = S::mul_add(qd0, t23, t31);
+    t33 = qdd0 * t10;
+    t34 = S::mul_add(t5, S::from_f64(9.81), t33);
+    t35 = S::mul_add(qd0, t22, -t34);
+    *terms = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(1.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t6,
+        t9,
+        S::from_f64(0.0),
+        t11,
+        t13,
+        t17,
+        t19,
+        t21,
+        S::from_f64(0.0),
+        t22,
+        t24,
+        S::from_f64(0.0),
+        t26,
+        t29,
+        S::from_f64(0.0),
+        t32,
+        t35,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+    ];
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 16 adds, 16 muls, 0 divs, 8 negs, 0 sin_cos, 0 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's dense `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
+///Operations: 16 adds, 16 muls, 0 divs, 8 negs, 0 sin_cos, 0 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
 #[inline]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1591,13 +1736,20 @@ mod plain {
 mod scalar_fma {
     use super::*;
     udq_runtime::__lane_type!(fma1);
-    /// `out = -a b` (n x n, row-major), the epilogue's product, compiled for
+    /// `out = -a b` (n x n, row-major), an epilogue's product, compiled for
     /// these features: one copy shared by the kernels, out of line like the
     /// plain code's `dense::neg_product_n`.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
     fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
         udq_runtime::algebra::dense::neg_product::<V>(N, a, b, out)
+    }
+    /// The derivatives' passes tip to base, the other epilogue kernel, the same
+    /// way.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
     }
     ///[`fk`](super::fk) compiled for `avx2,fma`.
     #[inline(never)]
@@ -1735,7 +1887,9 @@ mod scalar_fma {
         let qdd = V::cast(qdd);
         let dtau_dq = V::cast_mut(dtau_dq);
         let dtau_dqd = V::cast_mut(dtau_dqd);
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq, dtau_dqd);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq, dtau_dqd);
     }
     ///[`aba_derivatives`](super::aba_derivatives) compiled for `avx2,fma`.
     #[inline(never)]
@@ -1775,6 +1929,14 @@ mod scalar_fma {
 mod lanes_avx2 {
     use super::*;
     udq_runtime::__lane_type!(avx2);
+    /// The derivatives' passes tip to base on these lanes, out of line and
+    /// compiled for these features (a generic function left out of line by
+    /// the caller would be compiled without them).
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+    }
     ///[`fk`](super::fk) on 4 states.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
@@ -1918,7 +2080,9 @@ mod lanes_avx2 {
         let qdd = &V::gather::<2>(qdd);
         let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
         V::scatter(dtau_dqd_lanes, dtau_dqd);
     }
@@ -1993,6 +2157,14 @@ mod lanes_avx2 {
 mod lanes_avx512 {
     use super::*;
     udq_runtime::__lane_type!(avx512);
+    /// The derivatives' passes tip to base on these lanes, out of line and
+    /// compiled for these features (a generic function left out of line by
+    /// the caller would be compiled without them).
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+    }
     ///[`fk`](super::fk) on 8 states.
     #[inline(never)]
     #[target_feature(enable = "avx512f,fma")]
@@ -2136,7 +2308,9 @@ mod lanes_avx512 {
         let qdd = &V::gather::<2>(qdd);
         let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
         V::scatter(dtau_dqd_lanes, dtau_dqd);
     }

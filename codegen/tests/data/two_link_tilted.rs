@@ -22,7 +22,7 @@
 //   nonlinear                  14      27     0     0       1     0
 //   gravity                    10      19     0     0       1     0
 //   aba                        14      27     0     0       1     0
-//   rnea_derivatives          114     141     0     1       1     0
+//   rnea_derivatives          532     548     0     3       1     0
 //   aba_derivatives           211     231     2    10       1     2
 //   mass_matrix_inverse          0       0     0     0       0     0
 
@@ -310,10 +310,10 @@ pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`rnea_derivatives`].
 pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 114usize,
-    muls: 141usize,
+    adds: 532usize,
+    muls: 548usize,
     divs: 0usize,
-    negs: 1usize,
+    negs: 3usize,
     sincos: 1usize,
     sqrts: 0usize,
 };
@@ -1348,7 +1348,7 @@ fn aba_traced<S: udq_runtime::Scalar>(
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
-///Operations: 114 adds, 141 muls, 0 divs, 1 negs, 1 sin_cos, 0 sqrt.
+///Operations: 532 adds, 548 muls, 0 divs, 3 negs, 1 sin_cos, 0 sqrt. Of these, 327 adds, 324 muls and 0 negs are the runtime's `derivative_sweep_n` at the end (`Epilogue::DerivativeSweep`), the rest straight-line code.
 #[inline]
 pub fn rnea_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1357,7 +1357,12 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
     dtau_dq: &mut [S; 4],
     dtau_dqd: &mut [S; 4],
 ) {
-    rnea_derivatives_traced::<S>(q, qd, qdd, dtau_dq, dtau_dqd);
+    let mut terms = [<S as udq_runtime::Scalar>::zero(); 100];
+    rnea_derivatives_traced::<S>(q, qd, qdd, &mut terms);
+    udq_runtime::dynamics::sweep::derivative_sweep_n::<
+        S,
+        2,
+    >(&mut terms, dtau_dq, dtau_dqd);
 }
 ///The traced part of [`rnea_derivatives`], inlined into it and into the lane kernels.
 #[inline(always)]
@@ -1366,12 +1371,11 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     qdd: &[S; 2],
-    dtau_dq: &mut [S; 4],
-    dtau_dqd: &mut [S; 4],
+    terms: &mut [S; 100],
 ) {
     let [q0, q1] = *q;
     let [qd0, qd1] = *qd;
-    let [qdd0, _] = *qdd;
+    let [qdd0, qdd1] = *qdd;
     let (
         t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
         t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38,
@@ -1386,218 +1390,439 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     (t2, t3) = S::sin_cos(t1);
     t4 = t2 * t3;
     t5 = S::mul_add(t2, t3, t4);
-    t6 = S::from_f64(0.29552020666133955) * t5;
+    t6 = S::from_f64(0.955336489125606) * t5;
     t7 = t2 * t2;
     t8 = S::mul_add(t2, t2, t7);
     t9 = S::from_f64(1.0) - t8;
-    t10 = S::from_f64(0.29552020666133955) * t9;
-    t11 = S::from_f64(0.003) * t10;
-    t12 = S::mul_add(S::from_f64(0.52), t6, t11);
-    t13 = S::from_f64(0.05) * t10;
-    t14 = S::mul_add(-S::from_f64(0.955336489125606), q1, t13);
-    t15 = S::mul_add(S::from_f64(0.4), t6, t14);
-    t16 = S::mul_add(S::from_f64(0.8), t15, S::from_f64(-0.0764269191300485));
-    t17 = t12 + t16;
-    t18 = S::from_f64(0.955336489125606) * t5;
-    t19 = S::from_f64(0.955336489125606) * t9;
-    t20 = S::from_f64(0.003) * t19;
-    t21 = S::mul_add(S::from_f64(0.52), t18, t20);
-    t22 = S::from_f64(0.05) * t19;
-    t23 = S::mul_add(S::from_f64(0.29552020666133955), q1, t22);
-    t24 = S::mul_add(S::from_f64(0.4), t18, t23);
-    t25 = S::mul_add(S::from_f64(0.8), t24, S::from_f64(0.023641616532907167));
-    t26 = t21 + t25;
-    t27 = S::from_f64(0.955336489125606) * t26;
-    t28 = S::mul_add(S::from_f64(0.29552020666133955), t17, t27);
-    t29 = S::from_f64(0.4) * t9;
-    t30 = S::mul_add(-S::from_f64(0.05), t5, t29);
-    t31 = S::from_f64(0.1) + t30;
-    t32 = S::from_f64(0.52) * t9;
-    t33 = S::mul_add(-S::from_f64(0.003), t5, t32);
-    t34 = t33 + S::from_f64(0.22999999999999998);
-    t35 = S::mul_add(S::from_f64(0.8), t31, t34);
-    t36 = S::mul_add(
-        S::from_f64(0.29552020666133955),
-        t35,
-        S::from_f64(-0.09161126406501525),
-    );
-    t37 = S::mul_add(
-        S::from_f64(0.955336489125606),
-        t35,
-        S::from_f64(-0.29615431162893785),
-    );
-    t38 = S::from_f64(8.120360157567651) * t37;
-    t39 = S::mul_add(t36, S::from_f64(2.511921756621386), t38);
-    t40 = S::mul_add(t28, S::from_f64(1.2062603961686567), -t39);
-    t41 = S::from_f64(0.955336489125606) * qd0;
-    t42 = S::from_f64(0.29552020666133955) * qd0;
-    t43 = S::from_f64(0.955336489125606) * t42;
-    t44 = S::mul_add(-S::from_f64(0.29552020666133955), t41, t43);
-    t45 = S::mul_add(qd1, t44, S::from_f64(8.5));
-    t46 = S::from_f64(0.29552020666133955) * qdd0;
-    t47 = S::from_f64(0.955336489125606) * qdd0;
-    t48 = t25 * t47;
-    t49 = S::mul_add(t16, t46, t48);
-    t50 = S::mul_add(S::from_f64(0.8), t45, -t49);
-    t51 = S::from_f64(0.8) * t31;
-    t52 = qd0 * S::from_f64(0.09553364891256061);
-    t53 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t52);
-    t54 = S::from_f64(0.8) * t53;
-    t55 = S::mul_add(t41, t51, t54);
-    t56 = qd0 * S::from_f64(0.029552020666133955);
-    t57 = S::mul_add(S::from_f64(0.955336489125606), qd1, t56);
-    t58 = t42 * t51;
-    t59 = S::mul_add(-S::from_f64(0.8), t57, t58);
-    t60 = t42 * t59;
-    t61 = S::mul_add(t41, t55, t60);
-    t62 = t50 - t61;
-    t63 = t42 * t44;
-    t64 = S::from_f64(0.955336489125606) * t46;
-    t65 = S::mul_add(-S::from_f64(0.29552020666133955), t47, t64);
-    t66 = t16 * t65;
-    t67 = S::mul_add(-t51, t63, t66);
-    t68 = S::mul_add(-S::from_f64(0.955336489125606), t62, t67);
-    t69 = t41 * t44;
-    t70 = t51 * t69;
-    t71 = S::mul_add(-t25, t65, t70);
-    t72 = S::mul_add(-S::from_f64(0.29552020666133955), t62, t71);
-    t73 = S::from_f64(0.955336489125606) * t72;
-    t74 = S::mul_add(-S::from_f64(0.29552020666133955), t68, t73);
-    t75 = S::from_f64(0.8) * t63;
-    t76 = S::from_f64(0.8) * t69;
-    t77 = S::from_f64(0.09553364891256061) * t76;
-    t78 = S::mul_add(S::from_f64(0.029552020666133955), t75, t77);
-    t79 = t74 - t78;
-    t80 = t69 * S::from_f64(0.23641616532907164);
-    t81 = S::mul_add(-t63, S::from_f64(0.7642691913004849), t80);
-    t82 = t41 * t21;
-    t83 = S::mul_add(t42, t12, t82);
-    t84 = t41 * t25;
-    t85 = S::mul_add(t42, t16, t84);
-    t86 = t83 + t85;
-    t87 = S::from_f64(0.1582) * t19;
-    t88 = S::mul_add(-t18, S::from_f64(0.0012000000000000001), t87);
-    t89 = S::from_f64(0.00423) * t18;
-    t90 = S::mul_add(-t19, S::from_f64(0.0012000000000000001), t89);
-    t91 = t9 * t90;
-    t92 = S::mul_add(-t5, t88, t91);
-    t93 = S::mul_add(-S::from_f64(0.1), t21, t92);
-    t94 = t41 * t93;
-    t95 = S::mul_add(t41, t93, t94);
-    t96 = t56 * t12;
-    t97 = S::mul_add(t52, t21, t96);
-    t98 = S::mul_add(t52, t21, -t97);
-    t99 = t98 + t98;
-    t100 = t95 + t99;
-    t101 = S::from_f64(0.8) * t24;
-    t102 = t24 * t51;
-    t103 = S::mul_add(t31, t101, t102);
-    t104 = S::from_f64(0.012000000000000002) * t19;
-    t105 = S::mul_add(S::from_f64(0.0001), t18, t104);
-    t106 = S::from_f64(0.0001) * t19;
-    t107 = S::mul_add(S::from_f64(0.012000000000000002), t18, t106);
-    t108 = t9 * t107;
-    t109 = S::mul_add(-t5, t105, t108);
-    t110 = S::mul_add(-t31, S::from_f64(0.023641616532907167), t109);
-    t111 = S::mul_add(-S::from_f64(0.5), t103, t110);
-    t112 = t41 * t111;
-    t113 = S::mul_add(t41, t111, t112);
-    t114 = t57 * t16;
-    t115 = S::mul_add(t53, t25, -t114);
-    t116 = S::mul_add(-t53, t25, t115);
-    t117 = t116 + t116;
-    t118 = t113 + t117;
-    t119 = t100 + t118;
-    t120 = S::from_f64(0.1582) * t10;
-    t121 = S::mul_add(-t6, S::from_f64(0.0012000000000000001), t120);
-    t122 = S::from_f64(0.00423) * t6;
-    t123 = S::mul_add(-t10, S::from_f64(0.0012000000000000001), t122);
-    t124 = t9 * t123;
-    t125 = S::mul_add(-t5, t121, t124);
-    t126 = S::mul_add(-S::from_f64(0.1), t12, t125);
-    t127 = t41 * t126;
-    t128 = S::mul_add(t42, t93, t127);
+    t10 = S::from_f64(0.955336489125606) * t9;
+    t11 = S::from_f64(0.00423) * t6;
+    t12 = S::mul_add(-t10, S::from_f64(0.0012000000000000001), t11);
+    t13 = S::from_f64(0.1582) * t10;
+    t14 = S::mul_add(-t6, S::from_f64(0.0012000000000000001), t13);
+    t15 = S::mul_add(t10, t14, S::from_f64(0.0138185728264208));
+    t16 = S::mul_add(t6, t12, t15);
+    t17 = S::from_f64(0.52) * t9;
+    t18 = S::mul_add(-S::from_f64(0.003), t5, t17);
+    t19 = S::from_f64(0.1) * t18;
+    t20 = S::mul_add(S::from_f64(0.1), t18, t19);
+    t21 = t16 + t20;
+    t22 = t21 + S::from_f64(0.023);
+    t23 = S::from_f64(0.29552020666133955) * qdd0;
+    t24 = S::from_f64(0.29552020666133955) * t5;
+    t25 = S::from_f64(0.29552020666133955) * t9;
+    t26 = S::mul_add(t25, t14, S::from_f64(-0.04467168928264822));
+    t27 = S::mul_add(t24, t12, t26);
+    t28 = S::from_f64(0.955336489125606) * qdd0;
+    t29 = t27 * t28;
+    t30 = S::mul_add(-t22, t23, t29);
+    t31 = t18 + S::from_f64(0.22999999999999998);
+    t32 = S::mul_add(-qdd0, S::from_f64(0.029552020666133955), S::from_f64(4.0));
+    t33 = S::from_f64(0.003) * t25;
+    t34 = S::mul_add(S::from_f64(0.52), t24, t33);
+    t35 = t34 * S::from_f64(8.5);
+    t36 = S::mul_add(-t31, t32, t35);
+    t37 = t30 + t36;
+    t38 = qd0 * S::from_f64(0.029552020666133955);
+    t39 = S::from_f64(0.29552020666133955) * qd0;
+    t40 = S::from_f64(0.955336489125606) * qd0;
+    t41 = S::from_f64(0.003) * t10;
+    t42 = S::mul_add(S::from_f64(0.52), t6, t41);
+    t43 = t40 * t42;
+    t44 = S::mul_add(t39, t34, t43);
+    t45 = S::from_f64(0.1582) * t25;
+    t46 = S::mul_add(-t24, S::from_f64(0.0012000000000000001), t45);
+    t47 = S::from_f64(0.00423) * t24;
+    t48 = S::mul_add(-t25, S::from_f64(0.0012000000000000001), t47);
+    t49 = t9 * t48;
+    t50 = S::mul_add(-t5, t46, t49);
+    t51 = S::mul_add(-S::from_f64(0.1), t34, t50);
+    t52 = t9 * t12;
+    t53 = S::mul_add(-t5, t14, t52);
+    t54 = S::mul_add(-S::from_f64(0.1), t42, t53);
+    t55 = t39 * t54;
+    t56 = S::mul_add(t40, t51, -t55);
+    t57 = qd0 * S::from_f64(0.09553364891256061);
+    t58 = t38 * t42;
+    t59 = S::mul_add(t57, t34, -t58);
+    t60 = t56 + t59;
+    t61 = t40 * t60;
+    t62 = S::mul_add(t38, t44, t61);
+    t63 = t37 + t62;
+    t64 = S::mul_add(t25, t46, S::from_f64(0.14441142717357922));
+    t65 = S::mul_add(t24, t48, t64);
+    t66 = t65 + t20;
+    t67 = t66 + S::from_f64(0.023);
+    t68 = t67 * t28;
+    t69 = S::mul_add(-t27, t23, t68);
+    t70 = S::mul_add(-qdd0, S::from_f64(0.09553364891256061), S::from_f64(-2.5));
+    t71 = t31 * t70;
+    t72 = S::mul_add(-t42, S::from_f64(8.5), t71);
+    t73 = t69 + t72;
+    t74 = t39 * t60;
+    t75 = S::mul_add(-t57, t44, t74);
+    t76 = t73 + t75;
+    t77 = t51 * t28;
+    t78 = S::mul_add(-t54, t23, t77);
+    t79 = t42 * t32;
+    t80 = S::mul_add(-t34, t70, t79);
+    t81 = t78 + t80;
+    t82 = t39 * t31;
+    t83 = S::mul_add(-S::from_f64(2.3), t38, t82);
+    t84 = t40 * t31;
+    t85 = S::mul_add(-S::from_f64(2.3), t57, t84);
+    t86 = t38 * t85;
+    t87 = S::mul_add(-t57, t83, t86);
+    t88 = t40 * t27;
+    t89 = S::mul_add(-t39, t22, t88);
+    t90 = S::mul_add(t38, t31, t89);
+    t91 = t39 * t27;
+    t92 = S::mul_add(t40, t67, -t91);
+    t93 = S::mul_add(-t57, t31, t92);
+    t94 = t39 * t93;
+    t95 = S::mul_add(t40, t90, t94);
+    t96 = t87 - t95;
+    t97 = t81 + t96;
+    t98 = S::from_f64(2.3) * t70;
+    t99 = S::mul_add(t31, t28, t98);
+    t100 = S::mul_add(-t40, t44, t99);
+    t101 = S::from_f64(2.3) * t32;
+    t102 = S::mul_add(t31, t23, t101);
+    t103 = S::mul_add(-t39, t44, t102);
+    t104 = t42 * t28;
+    t105 = S::mul_add(t34, t23, t104);
+    t106 = S::from_f64(19.549999999999997) - t105;
+    t107 = t39 * t83;
+    t108 = S::mul_add(t40, t85, t107);
+    t109 = t106 - t108;
+    t110 = t5 * S::from_f64(0.0012000000000000001);
+    t111 = S::mul_add(S::from_f64(0.00423), t9, t110);
+    t112 = S::from_f64(0.1582) * t5;
+    t113 = S::mul_add(t9, S::from_f64(0.0012000000000000001), t112);
+    t114 = t5 * t113;
+    t115 = S::mul_add(t9, t111, t114);
+    t116 = -t44;
+    t117 = t40 * t54;
+    t118 = S::mul_add(t40, t54, t117);
+    t119 = t38 * t34;
+    t120 = S::mul_add(t57, t42, t119);
+    t121 = S::mul_add(t57, t42, -t120);
+    t122 = t121 + t121;
+    t123 = t118 + t122;
+    t124 = t39 * t51;
+    t125 = S::mul_add(t39, t51, t124);
+    t126 = S::mul_add(t38, t34, -t120);
+    t127 = t126 + t126;
+    t128 = t125 + t127;
     let (
         t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143,
         t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158,
         t159, t160, t161, t162, t163, t164, t165, t166, t167, t168, t169, t170, t171, t172, t173,
         t174, t175, t176, t177, t178, t179, t180, t181, t182, t183, t184, t185, t186, t187, t188,
-        t189, t190, t191, t192, t193, t194, t195, t196,
+        t189, t190, t191, t192, t193, t194, t195, t196, t197, t198, t199, t200, t201, t202, t203,
+        t204, t205, t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t217, t218,
+        t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233,
+        t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247, t248,
+        t249, t250, t251, t252, t253, t254, t255, t256,
     );
-    t129 = t52 * t12;
-    t130 = S::mul_add(t56, t21, t129);
-    t131 = t128 + t130;
-    t132 = S::from_f64(0.8) * t15;
-    t133 = t15 * t51;
-    t134 = S::mul_add(t31, t132, t133);
-    t135 = S::from_f64(0.012000000000000002) * t10;
-    t136 = S::mul_add(S::from_f64(0.0001), t6, t135);
-    t137 = S::from_f64(0.0001) * t10;
-    t138 = S::mul_add(S::from_f64(0.012000000000000002), t6, t137);
-    t139 = t9 * t138;
-    t140 = S::mul_add(-t5, t136, t139);
-    t141 = S::mul_add(t31, S::from_f64(0.0764269191300485), t140);
-    t142 = S::mul_add(-S::from_f64(0.5), t134, t141);
-    t143 = t41 * t142;
-    t144 = S::mul_add(t42, t111, t143);
-    t145 = t53 * t16;
-    t146 = S::mul_add(t57, t25, -t145);
-    t147 = t144 + t146;
-    t148 = t131 + t147;
-    t149 = S::from_f64(0.955336489125606) * t148;
-    t150 = S::mul_add(-S::from_f64(0.29552020666133955), t119, t149);
-    t151 = S::mul_add(-S::from_f64(0.029552020666133955), t86, t150);
-    t152 = t42 * t93;
-    t153 = S::mul_add(t41, t126, -t152);
-    t154 = t56 * t21;
-    t155 = S::mul_add(t52, t12, -t154);
-    t156 = t153 + t155;
-    t157 = t42 * t111;
-    t158 = S::mul_add(t41, t142, -t157);
-    t159 = S::mul_add(t57, t25, t145);
-    t160 = t158 - t159;
-    t161 = t156 + t160;
-    t162 = S::from_f64(0.029552020666133955) * t86;
-    t163 = S::mul_add(S::from_f64(0.955336489125606), t161, t162);
-    t164 = t151 - t163;
-    t165 = t42 * t126;
-    t166 = S::mul_add(t42, t126, t165);
-    t167 = S::mul_add(t56, t12, -t97);
-    t168 = t167 + t167;
-    t169 = t166 + t168;
-    t170 = t42 * t142;
-    t171 = S::mul_add(t42, t142, t170);
-    t172 = S::mul_add(t57, t16, t115);
-    t173 = t172 + t172;
-    t174 = t171 + t173;
-    t175 = t169 + t174;
-    t176 = S::from_f64(0.955336489125606) * t175;
-    t177 = S::mul_add(-S::from_f64(0.29552020666133955), t148, t176);
-    t178 = S::mul_add(S::from_f64(0.09553364891256061), t86, t177);
-    t179 = S::from_f64(0.09553364891256061) * t86;
-    t180 = S::mul_add(S::from_f64(0.29552020666133955), t161, -t179);
-    t181 = t178 - t180;
-    t182 = S::from_f64(0.955336489125606) * t181;
-    t183 = S::mul_add(-S::from_f64(0.29552020666133955), t164, t182);
-    t184 = t44 * t25;
-    t185 = S::mul_add(t44, t25, t184);
-    t186 = t44 * t16;
-    t187 = S::mul_add(t44, t16, t186);
-    t188 = S::from_f64(0.29552020666133955) * t187;
-    t189 = S::mul_add(S::from_f64(0.955336489125606), t185, t188);
-    t190 = -t189;
-    t191 = S::from_f64(0.29552020666133955) * t85;
-    t192 = S::mul_add(S::from_f64(0.29552020666133955), t85, t191);
-    t193 = S::from_f64(0.955336489125606) * t85;
-    t194 = S::mul_add(S::from_f64(0.955336489125606), t85, t193);
-    t195 = S::from_f64(0.29552020666133955) * t194;
-    t196 = S::mul_add(-S::from_f64(0.955336489125606), t192, t195);
-    *dtau_dq = [t40, t79, S::from_f64(0.0), t81];
-    *dtau_dqd = [t183, t190, t196, S::from_f64(0.0)];
+    t129 = S::mul_add(t40, t54, t124);
+    t130 = t129 + t129;
+    t131 = t120 + t120;
+    t132 = t130 + t131;
+    t133 = -t132;
+    t134 = t40 * t51;
+    t135 = S::mul_add(t39, t54, t134);
+    t136 = t57 * t34;
+    t137 = S::mul_add(t38, t42, t136);
+    t138 = t135 + t137;
+    t139 = S::mul_add(t40, t22, t91);
+    t140 = S::mul_add(t40, t115, -t139);
+    t141 = S::mul_add(t57, t31, t140);
+    t142 = S::mul_add(t39, t67, t88);
+    t143 = S::mul_add(t39, t115, -t142);
+    t144 = S::mul_add(t38, t31, t143);
+    t145 = S::from_f64(0.955336489125606) * t39;
+    t146 = S::mul_add(-S::from_f64(0.29552020666133955), t40, t145);
+    t147 = t40 * t146;
+    t148 = t39 * t146;
+    t149 = S::from_f64(0.955336489125606) * t23;
+    t150 = S::mul_add(-S::from_f64(0.29552020666133955), t28, t149);
+    t151 = S::from_f64(0.05) * t10;
+    t152 = S::mul_add(S::from_f64(0.29552020666133955), q1, t151);
+    t153 = S::mul_add(S::from_f64(0.4), t6, t152);
+    t154 = S::from_f64(0.8) * t153;
+    t155 = S::from_f64(0.4) * t9;
+    t156 = S::mul_add(-S::from_f64(0.05), t5, t155);
+    t157 = S::from_f64(0.1) + t156;
+    t158 = S::from_f64(0.8) * t157;
+    t159 = S::from_f64(0.05) * t25;
+    t160 = S::mul_add(-S::from_f64(0.955336489125606), q1, t159);
+    t161 = S::mul_add(S::from_f64(0.4), t24, t160);
+    t162 = S::from_f64(0.8) * t161;
+    t163 = t161 * t162;
+    t164 = S::mul_add(t153, t154, t163);
+    t165 = S::mul_add(t157, t158, t164);
+    t166 = S::mul_add(-t153, t154, t165);
+    t167 = t166 + t166;
+    t168 = S::from_f64(0.0001) * t10;
+    t169 = S::mul_add(S::from_f64(0.012000000000000002), t6, t168);
+    t170 = S::from_f64(0.012000000000000002) * t10;
+    t171 = S::mul_add(S::from_f64(0.0001), t6, t170);
+    t172 = t10 * t171;
+    t173 = S::mul_add(t6, t169, t172);
+    t174 = t173 + S::from_f64(6.986575403612867e-5);
+    t175 = t161 * S::from_f64(0.0764269191300485);
+    t176 = S::mul_add(t153, S::from_f64(0.023641616532907167), -t175);
+    t177 = S::mul_add(-t153, S::from_f64(0.023641616532907167), t176);
+    t178 = t177 + t177;
+    t179 = t174 + t178;
+    t180 = S::mul_add(S::from_f64(0.5), t167, t179);
+    t181 = t153 * t162;
+    t182 = S::mul_add(t161, t154, t181);
+    t183 = t25 * t171;
+    t184 = S::mul_add(t24, t169, t183);
+    t185 = t184 + S::from_f64(-0.00022585698935801413);
+    t186 = t153 * S::from_f64(0.0764269191300485);
+    t187 = S::mul_add(-t161, S::from_f64(0.023641616532907167), t186);
+    t188 = t185 + t187;
+    t189 = S::mul_add(-S::from_f64(0.5), t182, t188);
+    t190 = t189 * t28;
+    t191 = S::mul_add(-t180, t23, t190);
+    t192 = S::mul_add(-S::from_f64(0.955336489125606), qdd1, t32);
+    t193 = S::mul_add(S::from_f64(0.8), t161, S::from_f64(-0.0764269191300485));
+    t194 = S::mul_add(qd1, t146, S::from_f64(8.5));
+    t195 = t193 * t194;
+    t196 = S::mul_add(-t158, t192, t195);
+    t197 = t191 + t196;
+    t198 = S::mul_add(S::from_f64(0.955336489125606), qd1, t38);
+    t199 = S::mul_add(S::from_f64(0.8), t153, S::from_f64(0.023641616532907167));
+    t200 = t40 * t199;
+    t201 = S::mul_add(t39, t193, t200);
+    t202 = t161 * t158;
+    t203 = S::mul_add(t157, t162, t202);
+    t204 = S::from_f64(0.012000000000000002) * t25;
+    t205 = S::mul_add(S::from_f64(0.0001), t24, t204);
+    t206 = S::from_f64(0.0001) * t25;
+    t207 = S::mul_add(S::from_f64(0.012000000000000002), t24, t206);
+    t208 = t9 * t207;
+    t209 = S::mul_add(-t5, t205, t208);
+    t210 = S::mul_add(t157, S::from_f64(0.0764269191300485), t209);
+    t211 = S::mul_add(-S::from_f64(0.5), t203, t210);
+    t212 = t153 * t158;
+    t213 = S::mul_add(t157, t154, t212);
+    t214 = t9 * t169;
+    t215 = S::mul_add(-t5, t171, t214);
+    t216 = S::mul_add(-t157, S::from_f64(0.023641616532907167), t215);
+    t217 = S::mul_add(-S::from_f64(0.5), t213, t216);
+    t218 = t39 * t217;
+    t219 = S::mul_add(t40, t211, -t218);
+    t220 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t57);
+    t221 = t220 * t193;
+    t222 = S::mul_add(t198, t199, t221);
+    t223 = t219 - t222;
+    t224 = t40 * t223;
+    t225 = S::mul_add(t198, t201, t224);
+    t226 = t197 + t225;
+    t227 = S::mul_add(-t161, t162, t165);
+    t228 = t227 + t227;
+    t229 = t25 * t205;
+    t230 = S::mul_add(t24, t207, t229);
+    t231 = t230 + S::from_f64(0.0007301342459638712);
+    t232 = S::mul_add(t161, S::from_f64(0.0764269191300485), t176);
+    t233 = t232 + t232;
+    t234 = t231 + t233;
+    t235 = S::mul_add(S::from_f64(0.5), t228, t234);
+    t236 = t235 * t28;
+    t237 = S::mul_add(-t189, t23, t236);
+    t238 = S::mul_add(S::from_f64(0.29552020666133955), qdd1, t70);
+    t239 = t158 * t238;
+    t240 = S::mul_add(-t199, t194, t239);
+    t241 = t237 + t240;
+    t242 = t39 * t223;
+    t243 = S::mul_add(t220, t201, t242);
+    t244 = t241 + t243;
+    t245 = t211 * t28;
+    t246 = S::mul_add(-t217, t23, t245);
+    t247 = t199 * t192;
+    t248 = S::mul_add(-t193, t238, t247);
+    t249 = t246 + t248;
+    t250 = S::from_f64(0.8) * t220;
+    t251 = S::mul_add(t40, t158, t250);
+    t252 = t39 * t158;
+    t253 = S::mul_add(-S::from_f64(0.8), t198, t252);
+    t254 = t220 * t253;
+    t255 = S::mul_add(t198, t251, t254);
+    t256 = t40 * t189;
+    let (
+        t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
+        t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286,
+        t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301,
+        t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315,
+    );
+    t257 = S::mul_add(-t39, t180, t256);
+    t258 = S::mul_add(t198, t158, t257);
+    t259 = t39 * t189;
+    t260 = S::mul_add(t40, t235, -t259);
+    t261 = S::mul_add(t220, t158, t260);
+    t262 = t39 * t261;
+    t263 = S::mul_add(t40, t258, t262);
+    t264 = t255 - t263;
+    t265 = t249 + t264;
+    t266 = S::from_f64(0.8) * t238;
+    t267 = S::mul_add(t158, t28, t266);
+    t268 = S::mul_add(-t40, t201, t267);
+    t269 = S::from_f64(0.8) * t192;
+    t270 = S::mul_add(t158, t23, t269);
+    t271 = S::mul_add(-t39, t201, t270);
+    t272 = t199 * t28;
+    t273 = S::mul_add(t193, t23, t272);
+    t274 = S::mul_add(S::from_f64(0.8), t194, -t273);
+    t275 = t39 * t253;
+    t276 = S::mul_add(t40, t251, t275);
+    t277 = t274 - t276;
+    t278 = S::mul_add(-t157, t158, t165);
+    t279 = t278 + t278;
+    t280 = S::from_f64(0.0001) * t9;
+    t281 = S::mul_add(-S::from_f64(0.012000000000000002), t5, t280);
+    t282 = S::from_f64(0.012000000000000002) * t9;
+    t283 = S::mul_add(-S::from_f64(0.0001), t5, t282);
+    t284 = t9 * t283;
+    t285 = S::mul_add(-t5, t281, t284);
+    t286 = t176 + t176;
+    t287 = t285 + t286;
+    t288 = S::mul_add(S::from_f64(0.5), t279, t287);
+    t289 = -t201;
+    t290 = t40 * t217;
+    t291 = S::mul_add(t40, t217, t290);
+    t292 = t198 * t193;
+    t293 = S::mul_add(t220, t199, -t292);
+    t294 = S::mul_add(-t220, t199, t293);
+    t295 = t294 + t294;
+    t296 = t291 + t295;
+    t297 = t39 * t211;
+    t298 = S::mul_add(t39, t211, t297);
+    t299 = S::mul_add(t198, t193, t293);
+    t300 = t299 + t299;
+    t301 = t298 + t300;
+    t302 = t293 + t293;
+    t303 = S::mul_add(t40, t217, t297);
+    t304 = t303 + t303;
+    t305 = t302 - t304;
+    t306 = t40 * t211;
+    t307 = S::mul_add(t39, t217, t306);
+    t308 = S::mul_add(t198, t199, -t221);
+    t309 = t307 + t308;
+    t310 = S::mul_add(t40, t180, t259);
+    t311 = S::mul_add(t40, t288, -t310);
+    t312 = S::mul_add(-t220, t158, t311);
+    t313 = S::mul_add(t39, t235, t256);
+    t314 = S::mul_add(t39, t288, -t313);
+    t315 = S::mul_add(t198, t158, t314);
+    *terms = [
+        S::from_f64(-0.29552020666133955),
+        S::from_f64(0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(-0.09553364891256061),
+        S::from_f64(-0.029552020666133955),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(-8.120360157567651),
+        S::from_f64(-2.511921756621386),
+        S::from_f64(-1.2062603961686567),
+        t63,
+        t76,
+        t97,
+        t100,
+        t103,
+        t109,
+        S::from_f64(2.3),
+        t42,
+        t34,
+        t31,
+        t22,
+        t67,
+        t115,
+        t27,
+        t54,
+        t51,
+        S::from_f64(0.0),
+        t85,
+        t83,
+        t116,
+        t123,
+        t128,
+        t133,
+        t138,
+        t141,
+        t144,
+        t90,
+        t93,
+        t60,
+        t85,
+        t83,
+        t116,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.29552020666133955),
+        S::from_f64(-0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t146,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t147,
+        t148,
+        t150,
+        t226,
+        t244,
+        t265,
+        t268,
+        t271,
+        t277,
+        S::from_f64(0.8),
+        t199,
+        t193,
+        t158,
+        t180,
+        t235,
+        t288,
+        t189,
+        t217,
+        t211,
+        S::from_f64(0.0),
+        t251,
+        t253,
+        t289,
+        t296,
+        t301,
+        t305,
+        t309,
+        t312,
+        t315,
+        t258,
+        t261,
+        t223,
+        t251,
+        t253,
+        t289,
+    ];
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 211 adds, 231 muls, 2 divs, 10 negs, 1 sin_cos, 2 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's dense `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
+///Operations: 211 adds, 231 muls, 2 divs, 10 negs, 1 sin_cos, 2 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
 #[inline]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -2496,13 +2721,20 @@ mod plain {
 mod scalar_fma {
     use super::*;
     udq_runtime::__lane_type!(fma1);
-    /// `out = -a b` (n x n, row-major), the epilogue's product, compiled for
+    /// `out = -a b` (n x n, row-major), an epilogue's product, compiled for
     /// these features: one copy shared by the kernels, out of line like the
     /// plain code's `dense::neg_product_n`.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
     fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
         udq_runtime::algebra::dense::neg_product::<V>(N, a, b, out)
+    }
+    /// The derivatives' passes tip to base, the other epilogue kernel, the same
+    /// way.
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
     }
     ///[`fk`](super::fk) compiled for `avx2,fma`.
     #[inline(never)]
@@ -2640,7 +2872,9 @@ mod scalar_fma {
         let qdd = V::cast(qdd);
         let dtau_dq = V::cast_mut(dtau_dq);
         let dtau_dqd = V::cast_mut(dtau_dqd);
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq, dtau_dqd);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq, dtau_dqd);
     }
     ///[`aba_derivatives`](super::aba_derivatives) compiled for `avx2,fma`.
     #[inline(never)]
@@ -2680,6 +2914,14 @@ mod scalar_fma {
 mod lanes_avx2 {
     use super::*;
     udq_runtime::__lane_type!(avx2);
+    /// The derivatives' passes tip to base on these lanes, out of line and
+    /// compiled for these features (a generic function left out of line by
+    /// the caller would be compiled without them).
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+    }
     ///[`fk`](super::fk) on 4 states.
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
@@ -2823,7 +3065,9 @@ mod lanes_avx2 {
         let qdd = &V::gather::<2>(qdd);
         let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
         V::scatter(dtau_dqd_lanes, dtau_dqd);
     }
@@ -2898,6 +3142,14 @@ mod lanes_avx2 {
 mod lanes_avx512 {
     use super::*;
     udq_runtime::__lane_type!(avx512);
+    /// The derivatives' passes tip to base on these lanes, out of line and
+    /// compiled for these features (a generic function left out of line by
+    /// the caller would be compiled without them).
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,fma")]
+    fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+        udq_runtime::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+    }
     ///[`fk`](super::fk) on 8 states.
     #[inline(never)]
     #[target_feature(enable = "avx512f,fma")]
@@ -3041,7 +3293,9 @@ mod lanes_avx512 {
         let qdd = &V::gather::<2>(qdd);
         let dtau_dq_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
-        rnea_derivatives_traced::<V>(q, qd, qdd, dtau_dq_lanes, dtau_dqd_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        derivative_sweep_n::<2>(&mut terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
         V::scatter(dtau_dqd_lanes, dtau_dqd);
     }

@@ -36,8 +36,12 @@
 //! which takes `M`, `h` and so `qdd` from the same passes). [`mass_matrix_inverse`] is
 //! `M^-1` on its own, by the articulated-body algorithm.
 
+use super::sweep::wrench_to_array;
+pub use super::sweep::{derivative_sweep, TERMS_PER_JOINT};
 use crate::algebra::dense::neg_product;
-use crate::algebra::{cross_force, ArticulatedInertia, Motion, Transform, Vec3, Wrench};
+use crate::algebra::{
+    cross_force, ArticulatedInertia, Motion, RigidInertia, Transform, Vec3, Wrench,
+};
 use crate::kinematics::joint_transform;
 use crate::model::ChainParams;
 use crate::scalar::Scalar;
@@ -55,10 +59,55 @@ pub fn rnea_derivatives<S: Scalar>(
     dtau_dq: &mut [S],
     dtau_dqd: &mut [S],
 ) {
+    let mut terms = core::mem::take(&mut ws.terms);
+    rnea_derivative_terms(p, ws, q, qd, qdd, &mut terms);
+    derivative_sweep(p.dof(), &mut terms, dtau_dq, dtau_dqd);
+    ws.terms = terms;
+}
+
+/// The robot-specific part of [`rnea_derivatives`], which the code generator traces: the
+/// two passes base to tip, whose per-joint results it leaves in `terms`
+/// ([`TERMS_PER_JOINT`] `n` entries, laid out as [`derivative_sweep`] reads them). The
+/// passes tip to base are [`derivative_sweep`], the same for every robot.
+#[inline]
+pub fn rnea_derivative_terms<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    qd: &[S],
+    qdd: &[S],
+    terms: &mut [S],
+) {
     base_frame_motion(p, ws, q, qd);
     base_frame_forces(p, ws, qd, qdd);
-    composite_inertias(ws);
-    derivative_sweep(ws, dtau_dq, dtau_dqd);
+    write_terms(ws, terms);
+}
+
+/// The per-joint results of passes 1 and 2 into `terms` ([`TERMS_PER_JOINT`] each).
+#[inline(always)]
+fn write_terms<S: Scalar>(ws: &Workspace<S>, terms: &mut [S]) {
+    for (i, t) in terms
+        .chunks_exact_mut(TERMS_PER_JOINT)
+        .take(ws.s.len())
+        .enumerate()
+    {
+        t[0..6].copy_from_slice(&ws.s[i].to_array());
+        t[6..12].copy_from_slice(&ws.sdot[i].to_array());
+        t[12..18].copy_from_slice(&ws.psi[i].to_array());
+        t[18..24].copy_from_slice(&wrench_to_array(&ws.f[i]));
+        t[24..34].copy_from_slice(&inertia_to_array(&ws.ic[i]));
+        t[34..44].copy_from_slice(&inertia_to_array(&ws.icdot[i]));
+        t[44..50].copy_from_slice(&wrench_to_array(&ws.hc[i]));
+    }
+}
+
+/// `(mass, h, I_o)` of an inertia, `I_o` as `xx yy zz xy xz yz`.
+#[inline(always)]
+fn inertia_to_array<S: Scalar>(x: &RigidInertia<S>) -> [S; 10] {
+    let i = &x.i_o;
+    [
+        x.mass, x.h.x, x.h.y, x.h.z, i.xx, i.yy, i.zz, i.xy, i.xz, i.yz,
+    ]
 }
 
 /// Pass 1 (base to tip), what does not depend on `qdd`: the base-frame axes `S_i`, their
@@ -113,29 +162,19 @@ fn base_frame_torques<S: Scalar>(ws: &Workspace<S>, tau: &mut [S]) {
     }
 }
 
-/// Pass 3 (tip to base), what does not depend on `qdd` either: the composite inertias
-/// `I^c_i` (in `ws.icc`), their rates `I'^c_i` (in place of the bodies') and momenta
-/// `h^c_i` (in `ws.hcc`), and per row `I^c_i S_i` (in `ws.ic_s`), `(B^c_i)^T S_i` (in
-/// `ws.bt_s`) and `B^c_i S_i` (in `ws.b_s`).
+/// The composite inertias `I^c_i` (in `ws.icc`) and per row `I^c_i S_i` (in
+/// `ws.ic_s`), tip to base, for [`mass_matrix_of_composites`] (the derivatives' own
+/// composites are [`derivative_sweep`]'s running sums, the same sums in the same order).
 #[inline(always)]
 fn composite_inertias<S: Scalar>(ws: &mut Workspace<S>) {
     let n = ws.s.len();
     for i in (0..n).rev() {
-        let (mut ic, mut h) = (ws.ic[i], ws.hc[i]);
+        let mut ic = ws.ic[i];
         if i + 1 < n {
             ic = ic.add(&ws.icc[i + 1]);
-            h += ws.hcc[i + 1];
-            ws.icdot[i] = ws.icdot[i].add(&ws.icdot[i + 1]);
         }
         ws.icc[i] = ic;
-        ws.hcc[i] = h;
-        let s = ws.s[i];
-        // I^c S, and B^c S = I'^c S + S x* h^c, (B^c)^T S = I'^c S - S x* h^c.
-        let icdot_s = ws.icdot[i].mul_motion(&s);
-        let s_h = cross_force(&s, &h);
-        ws.ic_s[i] = ic.mul_motion(&s);
-        ws.bt_s[i] = icdot_s - s_h;
-        ws.b_s[i] = icdot_s + s_h;
+        ws.ic_s[i] = ic.mul_motion(&ws.s[i]);
     }
 }
 
@@ -149,35 +188,6 @@ fn mass_matrix_of_composites<S: Scalar>(ws: &Workspace<S>, m: &mut [S]) {
             let mij = ws.ic_s[i].dot_motion(&ws.s[j]);
             m[i * n + j] = mij;
             m[j * n + i] = mij;
-        }
-    }
-}
-
-/// Pass 4 (tip to base): the composite forces `F_i` and every entry of the two
-/// derivatives.
-#[inline(always)]
-fn derivative_sweep<S: Scalar>(ws: &mut Workspace<S>, dtau_dq: &mut [S], dtau_dqd: &mut [S]) {
-    let n = ws.s.len();
-    for i in (0..n).rev() {
-        if i + 1 < n {
-            let f = ws.f[i + 1];
-            ws.f[i] += f;
-        }
-        let (s, sdot, psi) = (ws.s[i], ws.sdot[i], ws.psi[i]);
-        let (ic, icdot, hc) = (ws.icc[i], ws.icdot[i], ws.hcc[i]);
-        let (ic_s, bt_s, b_s) = (ws.ic_s[i], ws.bt_s[i], ws.b_s[i]);
-        let b_sdot = icdot.mul_motion(&sdot) + cross_force(&sdot, &hc);
-        ws.dh[i] = cross_force(&s, &ws.f[i]) + ic.mul_motion(&psi) + b_sdot;
-        let ic_sdot = ic.mul_motion(&sdot);
-        ws.dk[i] = ic_sdot + ic_sdot + b_s;
-        let row = i * n;
-        for k in 0..=i {
-            dtau_dq[row + k] = ic_s.dot_motion(&ws.psi[k]) + bt_s.dot_motion(&ws.sdot[k]);
-            dtau_dqd[row + k] = ic_s.dot_motion(&ws.sdot[k]).twice() + bt_s.dot_motion(&ws.s[k]);
-        }
-        for k in i + 1..n {
-            dtau_dq[row + k] = ws.dh[k].dot_motion(&s);
-            dtau_dqd[row + k] = ws.dk[k].dot_motion(&s);
         }
     }
 }
@@ -369,7 +379,9 @@ pub fn aba_derivatives<S: Scalar>(
 ///
 /// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
 /// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
-/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500.)
+/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500. The
+/// passes tip to base are traced here too, unlike in `rnea_derivatives`: measured in
+/// docs/generator.md, "Derivatives of the dynamics".)
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn aba_derivative_terms<S: Scalar>(
@@ -406,7 +418,10 @@ pub fn aba_derivative_terms<S: Scalar>(
         qdd[i] = v;
     }
     base_frame_forces(p, ws, qd, &qdd);
-    derivative_sweep(ws, dtau_dq, dtau_dqd);
+    let mut terms = core::mem::take(&mut ws.terms);
+    write_terms(ws, &mut terms);
+    derivative_sweep(n, &mut terms, dtau_dq, dtau_dqd);
+    ws.terms = terms;
     ws.qdd = qdd;
     ws.mat_m = m;
 }
