@@ -23,7 +23,12 @@ pub const TERMS_PER_JOINT: usize = 50;
 ///
 /// Nothing here depends on the robot: the composites are dense sums. Generated code calls
 /// [`derivative_sweep_n`] for it (`Epilogue::DerivativeSweep`) instead of unrolling it.
-#[inline]
+///
+/// Always inlined, so that each caller's copy is compiled for the caller's target
+/// features: the lane kernels' out-of-line wrappers have them, a separate instance of
+/// this function would not (a default build then ran the batched sweep at 8.5 us per
+/// state instead of 0.4).
+#[inline(always)]
 pub fn derivative_sweep<S: Scalar>(
     n: usize,
     terms: &mut [S],
