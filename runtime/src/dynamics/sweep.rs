@@ -6,7 +6,8 @@
 use crate::algebra::{cross_force, Motion, RigidInertia, Sym3, Vec3, Wrench};
 use crate::scalar::Scalar;
 
-/// Entries per joint of the array [`rnea_derivative_terms`](super::derivatives::rnea_derivative_terms) leaves for
+/// Entries per joint of the array that
+/// [`rnea_derivative_terms`](super::derivatives::rnea_derivative_terms) leaves for
 /// [`derivative_sweep`]: `S_i`, `S'_i`, `psi_i`, `f_i` (6 each), `I_i` and `I'_i` (10
 /// each: mass, `h`, `I_o` as `xx yy zz xy xz yz`), `h_i` (6).
 pub const TERMS_PER_JOINT: usize = 50;
@@ -14,8 +15,8 @@ pub const TERMS_PER_JOINT: usize = 50;
 /// Passes 3 and 4 (tip to base), from the `terms` of
 /// [`rnea_derivative_terms`](super::derivatives::rnea_derivative_terms): the
 /// composite inertias `I^c_i`, their rates, momenta `h^c_i` and forces `F_i` as running
-/// sums, and row i of both derivatives (the table in [`derivatives`](super::derivatives)): for `k <= i`
-/// `d tau_i / d q_k = (I^c_i S_i) . psi_k + ((B^c_i)^T S_i) . S'_k` and
+/// sums, and row i of both derivatives (the table in
+/// [`derivatives`](super::derivatives)): for `k <= i` `d tau_i / d q_k = (I^c_i S_i) . psi_k + ((B^c_i)^T S_i) . S'_k` and
 /// `d tau_i / d qd_k = 2 (I^c_i S_i) . S'_k + ((B^c_i)^T S_i) . S_k`; for `k > i`
 /// `dh_k . S_i` and `dk_k . S_i` with `dh_k = S_k x* F_k + I^c_k psi_k + B^c_k S'_k`
 /// and `dk_k = 2 I^c_k S'_k + B^c_k S_k`, which it keeps in joint k's `terms` in place
