@@ -493,9 +493,10 @@ mod evaluate {
 
     /// The part of function `f` that `udq-codegen` traces: all of it for a function
     /// without an [`Epilogue`](super::Epilogue); for one with, everything before the
-    /// epilogue, which leaves its operands in the outputs
-    /// ([`Epilogue::products`](super::Epilogue::products)). [`evaluate`] is this followed
-    /// by the entry's epilogue, so that the two cannot drift apart.
+    /// epilogue, which leaves its operands in `o`: the array `terms` in place of outputs 0
+    /// and 1 where the epilogue has them ([`Epilogue::terms`](super::Epilogue::terms)),
+    /// else the outputs ([`Epilogue::products`](super::Epilogue::products)). [`evaluate`]
+    /// is this followed by the entry's epilogue, so that the two cannot drift apart.
     pub fn evaluate_traced<S: Scalar>(
         f: FunctionId,
         p: &ChainParams<S>,
