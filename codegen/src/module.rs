@@ -209,6 +209,22 @@ const LANE_ISAS: [(&str, usize, &str, &str); 2] = [
     ("lanes_avx512", 8, "avx512f,fma", "Avx512"),
 ];
 
+/// The module-local `derivative_sweep_n` of the lane and FMA kernel modules (scalar
+/// `V`): the derivatives' passes tip to base, out of line and compiled for `features`
+/// (a generic function left out of line by the caller would be compiled without them).
+fn sweep_kernel(rt: &TokenStream, features: &str) -> TokenStream {
+    quote! {
+        /// The derivatives' passes tip to base on `V`, out of line and compiled for
+        /// these features (a generic function left out of line by the caller would be
+        /// compiled without them).
+        #[inline(never)]
+        #[target_feature(enable = #features)]
+        fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
+            #rt::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
+        }
+    }
+}
+
 /// One module of lane kernels per instruction set (x86-64 only): for every traced
 /// function, a `#[target_feature]` function that gathers `L` states from row-major
 /// blocks into `Lanes<L>`, runs the function's traced part (inlined, so compiled for
@@ -217,6 +233,7 @@ const LANE_ISAS: [(&str, usize, &str, &str); 2] = [
 fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenStream {
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
     let modules = LANE_ISAS.iter().map(|&(module, lanes, features, _)| {
+        let sweep = sweep_kernel(rt, features);
         let module = format_ident!("{}", module);
         let lane_ty = quote!(V);
         let isa_arg = format_ident!("{}", module.to_string().trim_start_matches("lanes_"));
@@ -263,14 +280,7 @@ fn lane_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenSt
             mod #module {
                 use super::*;
                 #rt::__lane_type!(#isa_arg);
-                /// The derivatives' passes tip to base on these lanes, out of line and
-                /// compiled for these features (a generic function left out of line by
-                /// the caller would be compiled without them).
-                #[inline(never)]
-                #[target_feature(enable = #features)]
-                fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
-                    #rt::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
-                }
+                #sweep
                 #(#kernels)*
                 /// Function `f` on the states of row-major blocks of at most the lane
                 /// count (checked by the caller, `lanes::lane_rows`).
@@ -321,6 +331,7 @@ fn plain_instances(traced: &[trace::Traced], n: usize) -> TokenStream {
 /// that a native build compiles by itself; a native build has no such module.
 fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> TokenStream {
     const FEATURES: &str = "avx2,fma";
+    let sweep = sweep_kernel(rt, FEATURES);
     let nl = proc_macro2::Literal::usize_unsuffixed(n);
     let kernels = traced.iter().map(|t| {
         let fname = format_ident!("{}", t.name);
@@ -364,13 +375,7 @@ fn scalar_fma_kernels(traced: &[trace::Traced], n: usize, rt: &TokenStream) -> T
             fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
                 #rt::algebra::dense::neg_product::<V>(N, a, b, out)
             }
-            /// The derivatives' passes tip to base, the other epilogue kernel, the same
-            /// way.
-            #[inline(never)]
-            #[target_feature(enable = #FEATURES)]
-            fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
-                #rt::dynamics::sweep::derivative_sweep::<V>(N, terms, dq, dqd)
-            }
+            #sweep
             #(#kernels)*
         }
     }

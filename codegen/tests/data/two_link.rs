@@ -2678,8 +2678,9 @@ mod scalar_fma {
     fn neg_product_n<const N: usize>(a: &[V], b: &[V], out: &mut [V]) {
         udq_runtime::algebra::dense::neg_product::<V>(N, a, b, out)
     }
-    /// The derivatives' passes tip to base, the other epilogue kernel, the same
-    /// way.
+    /// The derivatives' passes tip to base on `V`, out of line and compiled for
+    /// these features (a generic function left out of line by the caller would be
+    /// compiled without them).
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
     fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
@@ -2863,9 +2864,9 @@ mod scalar_fma {
 mod lanes_avx2 {
     use super::*;
     udq_runtime::__lane_type!(avx2);
-    /// The derivatives' passes tip to base on these lanes, out of line and
-    /// compiled for these features (a generic function left out of line by
-    /// the caller would be compiled without them).
+    /// The derivatives' passes tip to base on `V`, out of line and compiled for
+    /// these features (a generic function left out of line by the caller would be
+    /// compiled without them).
     #[inline(never)]
     #[target_feature(enable = "avx2,fma")]
     fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
@@ -3091,9 +3092,9 @@ mod lanes_avx2 {
 mod lanes_avx512 {
     use super::*;
     udq_runtime::__lane_type!(avx512);
-    /// The derivatives' passes tip to base on these lanes, out of line and
-    /// compiled for these features (a generic function left out of line by
-    /// the caller would be compiled without them).
+    /// The derivatives' passes tip to base on `V`, out of line and compiled for
+    /// these features (a generic function left out of line by the caller would be
+    /// compiled without them).
     #[inline(never)]
     #[target_feature(enable = "avx512f,fma")]
     fn derivative_sweep_n<const N: usize>(terms: &mut [V], dq: &mut [V], dqd: &mut [V]) {
