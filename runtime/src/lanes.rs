@@ -151,6 +151,11 @@ macro_rules! __lane_type {
             fn mul_add(self, b: V, c: V) -> V {
                 V($crate::lanes::fused_mul_add(self.0, b.0, c.0))
             }
+            #[inline(always)]
+            fn as_f64_mut(x: &mut [V]) -> Option<&mut [f64]> {
+                // SAFETY: `V` is `repr(transparent)` over `f64`
+                Some(unsafe { &mut *(x as *mut [V] as *mut [f64]) })
+            }
         }
     };
     (@def [$($vis:tt)*] $lanes:literal, $reg:ident, $set1:ident, $add:ident, $sub:ident, $mul:ident,
@@ -611,6 +616,32 @@ macro_rules! tile_rows {
                 c0 += $l;
             }
             out
+        }
+
+        /// [`gather`] of `m = rows.len() / N` rows (at most L) into `out`, with zeros in
+        /// the lanes from `m` on: what a kernel that packs a few rows of its own needs.
+        #[inline]
+        #[target_feature(enable = $feature)]
+        pub unsafe fn gather_into<const N: usize>(rows: &[f64], out: &mut [$reg; N]) {
+            let m = (rows.len() / N.max(1)).min($l);
+            // whole groups of L entries, then the rest: constant widths (N is), so that
+            // the copies below are register moves, not calls to `memcpy`
+            let mut c0 = 0;
+            while c0 < N {
+                let w = (N - c0).min($l);
+                let p = rows.as_ptr().add(c0);
+                let mut r = [$zero(); $l];
+                for (l, r) in r.iter_mut().enumerate().take(m) {
+                    *r = load(p.add(l * N), mask(w));
+                }
+                let t = transpose(r);
+                for j in 0..$l {
+                    if j < w {
+                        out[c0 + j] = t[j];
+                    }
+                }
+                c0 += $l;
+            }
         }
 
         /// The inverse of [`gather`].

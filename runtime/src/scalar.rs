@@ -68,6 +68,17 @@ pub trait Scalar:
     fn mul_add(self, b: Self, c: Self) -> Self {
         self * b + c
     }
+    /// The slice as `f64`, for a scalar that is one `f64` in memory whose arithmetic is
+    /// `f64`'s (`f64`, and the FMA kernels' one-lane scalar, whose `mul_add` alone
+    /// differs); `None` for every other (lanes, the tracer, `f32`). Lets a runtime kernel
+    /// that does not call `mul_add` pack such values into vector lanes itself
+    /// ([`derivative_sweep`](crate::dynamics::sweep::derivative_sweep) packs the joints of
+    /// one state), with the same operations and so the same values.
+    #[inline(always)]
+    fn as_f64_mut(x: &mut [Self]) -> Option<&mut [f64]> {
+        let _ = x;
+        None
+    }
 }
 
 /// A concrete floating-point scalar: adds what needs the value (comparisons, `atan2`).
@@ -340,8 +351,14 @@ pub fn all_abs_below(x: &[f64], limit: f64) -> bool {
 }
 
 macro_rules! impl_float {
-    ($t:ty, $sin:path, $cos:path, $sqrt:path, $atan:path, $atan2:path, $abs:path, $sc:expr, $sca:expr) => {
+    ($t:ty, $sin:path, $cos:path, $sqrt:path, $atan:path, $atan2:path, $abs:path, $sc:expr, $sca:expr $(, $as64:ident)?) => {
         impl Scalar for $t {
+            $(
+            #[inline(always)]
+            fn $as64(x: &mut [Self]) -> Option<&mut [f64]> {
+                Some(x)
+            }
+            )?
             #[inline(always)]
             fn from_f64(c: f64) -> Self {
                 c as $t
@@ -415,7 +432,8 @@ impl_float!(
     math::atan2_64,
     abs64,
     sin_cos_f64,
-    sin_cos_f64_array
+    sin_cos_f64_array,
+    as_f64_mut
 );
 impl_float!(
     f32,
