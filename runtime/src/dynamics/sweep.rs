@@ -30,9 +30,9 @@ const BT_S: usize = 42;
 ///
 /// Three steps, all in `terms`: the running sums in place of the bodies' own inertias,
 /// momenta and forces; then [`joint_row`], joint by joint, which depends on nothing but
-/// its joint's row (so for `f64` the joints are packed into vector lanes, 8 or 4 at a
-/// time, where the CPU has AVX-512 or AVX2: the same operations in each lane, so the same
-/// values); then the `2 n^2` dot products.
+/// its joint's row, then the `2 n^2` dot products. For `f64` and chains of up to 8 joints
+/// the last two run with the joints packed into vector lanes, 8 or 4 at a time, where the
+/// CPU has AVX-512 or AVX2: the same operations in each lane, so the same values.
 ///
 /// Nothing here depends on the robot: the composites are dense sums. Generated code calls
 /// [`derivative_sweep_n`] for it (`Epilogue::DerivativeSweep`) instead of unrolling it.
@@ -388,7 +388,8 @@ mod tests {
                 tried += 1;
             }
         }
-        // every entry was written (the NaN fill would show otherwise) and compared
+        // (a NaN left by a kernel would have failed above) at least one kernel ran
+        // wherever the CPU has one
         assert!(tried > 0 || !Isa::Avx2.available());
     }
 
