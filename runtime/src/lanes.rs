@@ -601,20 +601,7 @@ macro_rules! tile_rows {
         pub unsafe fn gather<const N: usize>(rows: &[f64]) -> [$reg; N] {
             debug_assert!(rows.len() >= $l * N);
             let mut out = [$zero(); N];
-            let mut c0 = 0;
-            while c0 < N {
-                let w = (N - c0).min($l);
-                let m = mask(w);
-                let p = rows.as_ptr().add(c0);
-                // a loop, not array::from_fn: a closure would not have the target feature
-                let mut r = [$zero(); $l];
-                for (l, r) in r.iter_mut().enumerate() {
-                    *r = load(p.add(l * N), m);
-                }
-                let t = transpose(r);
-                out[c0..c0 + w].copy_from_slice(&t[..w]);
-                c0 += $l;
-            }
+            gather_into::<N>(rows, &mut out);
             out
         }
 
@@ -630,6 +617,7 @@ macro_rules! tile_rows {
             while c0 < N {
                 let w = (N - c0).min($l);
                 let p = rows.as_ptr().add(c0);
+                // a loop, not array::from_fn: a closure would not have the target feature
                 let mut r = [$zero(); $l];
                 for (l, r) in r.iter_mut().enumerate().take(m) {
                     *r = load(p.add(l * N), mask(w));
