@@ -466,7 +466,7 @@ pub fn fma_kernels() -> bool {
 }
 
 /// Whole blocks of `L` rows in and out of the lane registers: groups of `L` entries of
-/// `L` rows (masked loads and stores for a last group narrower than `L`, so nothing
+/// `L` rows (narrower loads and stores for a last group narrower than `L`, so nothing
 /// outside the rows is read or written) transposed in registers. What the lane kernels'
 /// `gather` and `scatter` do for a whole block: as scalar copies they took 40 % of a
 /// batched `kinematics` (1 thread, AVX-512), as vector gathers and one scalar store per
@@ -526,24 +526,33 @@ pub mod tile8 {
         ]
     }
 
-    /// The lanes `i < w` set.
+    /// The first `w < 8` entries at `p` (the other lanes zero): a masked load.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn load_part(p: *const f64, w: usize) -> __m512d {
+        _mm512_maskz_loadu_pd(mask(w), p)
+    }
+    /// The first `w < 8` lanes of `r` to `p`, nothing after them: a masked store (one
+    /// instruction with AVX-512's mask registers).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn store_part(p: *mut f64, w: usize, r: __m512d) {
+        _mm512_mask_storeu_pd(p, mask(w), r)
+    }
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn mask(w: usize) -> __mmask8 {
         (0xffu32 >> (8 - w)) as __mmask8
     }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn load(p: *const f64, m: __mmask8) -> __m512d {
-        _mm512_maskz_loadu_pd(m, p)
-    }
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn store(p: *mut f64, m: __mmask8, r: __m512d) {
-        _mm512_mask_storeu_pd(p, m, r)
-    }
 
-    super::tile_rows!(8, __m512d, "avx512f", _mm512_setzero_pd);
+    super::tile_rows!(
+        8,
+        __m512d,
+        "avx512f",
+        _mm512_setzero_pd,
+        _mm512_loadu_pd,
+        _mm512_storeu_pd
+    );
 }
 
 /// [`tile8`] for AVX2: 4 x 4 tiles.
@@ -568,33 +577,47 @@ pub mod tile4 {
         ]
     }
 
-    /// The lanes `i < w` set (the sign bit is what masked loads and stores read).
+    /// The first `w < 4` entries at `p` (the other lanes zero): a masked load.
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn mask(w: usize) -> __m256i {
+    unsafe fn load_part(p: *const f64, w: usize) -> __m256d {
         let m = |i: usize| if i < w { -1i64 } else { 0 };
-        _mm256_setr_epi64x(m(0), m(1), m(2), m(3))
+        _mm256_maskload_pd(p, _mm256_setr_epi64x(m(0), m(1), m(2), m(3)))
     }
-
+    /// The first `w < 4` lanes of `r` to `p`, nothing after them, by 128- and 64-bit
+    /// stores (`w` is a constant where this is inlined). Not `vmaskmovpd`: its store
+    /// form is microcoded on AMD's Zen cores.
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn load(p: *const f64, m: __m256i) -> __m256d {
-        _mm256_maskload_pd(p, m)
-    }
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn store(p: *mut f64, m: __m256i, r: __m256d) {
-        _mm256_maskstore_pd(p, m, r)
+    unsafe fn store_part(p: *mut f64, w: usize, r: __m256d) {
+        let lo = _mm256_castpd256_pd128(r);
+        match w {
+            1 => _mm_store_sd(p, lo),
+            2 => _mm_storeu_pd(p, lo),
+            _ => {
+                _mm_storeu_pd(p, lo);
+                _mm_store_sd(p.add(2), _mm256_extractf128_pd::<1>(r));
+            }
+        }
     }
 
-    super::tile_rows!(4, __m256d, "avx2", _mm256_setzero_pd);
+    super::tile_rows!(
+        4,
+        __m256d,
+        "avx2",
+        _mm256_setzero_pd,
+        _mm256_loadu_pd,
+        _mm256_storeu_pd
+    );
 }
 
-/// `gather` and `scatter` of a tile module, from its `transpose`, `mask`, `load` and
-/// `store` (masked row loads and stores of the first `w` entries).
+/// `gather` and `scatter` of a tile module, from its `transpose`, `load_part` and
+/// `store_part` (the first `w < L` entries of a row). Whole groups of `L` entries take
+/// plain vector loads and stores; the last group of a row narrower than `L` (`N % L`
+/// entries, a constant) the partial ones, so nothing outside the rows is read or written.
 #[cfg(target_arch = "x86_64")]
 macro_rules! tile_rows {
-    ($l:literal, $reg:ident, $feature:literal, $zero:ident) => {
+    ($l:literal, $reg:ident, $feature:literal, $zero:ident, $loadu:ident, $storeu:ident) => {
         #[doc = concat!("`N` entries of ", $l, " lanes from ", $l, " rows of `N`.")]
         #[inline]
         #[target_feature(enable = $feature)]
@@ -611,24 +634,33 @@ macro_rules! tile_rows {
         #[target_feature(enable = $feature)]
         pub unsafe fn gather_into<const N: usize>(rows: &[f64], out: &mut [$reg; N]) {
             let m = (rows.len() / N.max(1)).min($l);
+            let p = rows.as_ptr();
             // whole groups of L entries, then the rest: constant widths (N is), so that
             // the copies below are register moves, not calls to `memcpy`
+            let full = N / $l * $l;
             let mut c0 = 0;
-            while c0 < N {
-                let w = (N - c0).min($l);
-                let p = rows.as_ptr().add(c0);
+            while c0 < full {
                 // a loop, not array::from_fn: a closure would not have the target feature
                 let mut r = [$zero(); $l];
                 for (l, r) in r.iter_mut().enumerate().take(m) {
-                    *r = load(p.add(l * N), mask(w));
+                    *r = $loadu(p.add(l * N + c0));
                 }
                 let t = transpose(r);
                 for j in 0..$l {
-                    if j < w {
-                        out[c0 + j] = t[j];
-                    }
+                    out[c0 + j] = t[j];
                 }
                 c0 += $l;
+            }
+            let w = N - full;
+            if w > 0 {
+                let mut r = [$zero(); $l];
+                for (l, r) in r.iter_mut().enumerate().take(m) {
+                    *r = load_part(p.add(l * N + full), w);
+                }
+                let t = transpose(r);
+                for j in 0..w {
+                    out[full + j] = t[j];
+                }
             }
         }
 
@@ -637,18 +669,30 @@ macro_rules! tile_rows {
         #[target_feature(enable = $feature)]
         pub unsafe fn scatter<const N: usize>(v: &[$reg; N], rows: &mut [f64]) {
             debug_assert!(rows.len() >= $l * N);
+            let p = rows.as_mut_ptr();
+            let full = N / $l * $l;
             let mut c0 = 0;
-            while c0 < N {
-                let w = (N - c0).min($l);
-                let m = mask(w);
+            while c0 < full {
                 let mut t = [$zero(); $l];
-                t[..w].copy_from_slice(&v[c0..c0 + w]);
+                for j in 0..$l {
+                    t[j] = v[c0 + j];
+                }
                 let r = transpose(t);
-                let p = rows.as_mut_ptr().add(c0);
                 for (l, r) in r.iter().enumerate() {
-                    store(p.add(l * N), m, *r);
+                    $storeu(p.add(l * N + c0), *r);
                 }
                 c0 += $l;
+            }
+            let w = N - full;
+            if w > 0 {
+                let mut t = [$zero(); $l];
+                for j in 0..w {
+                    t[j] = v[full + j];
+                }
+                let r = transpose(t);
+                for (l, r) in r.iter().enumerate() {
+                    store_part(p.add(l * N + full), w, *r);
+                }
             }
         }
     };
