@@ -526,18 +526,28 @@ pub mod tile8 {
         ]
     }
 
-    /// The first `w < 8` entries at `p` (the other lanes zero): a masked load.
+    /// The first `w <= 8` entries at `p` (the other lanes zero): a plain load of a whole
+    /// group, a masked one of a shorter one (`w` is a constant where this is inlined).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn load_part(p: *const f64, w: usize) -> __m512d {
-        _mm512_maskz_loadu_pd(mask(w), p)
+    unsafe fn load(p: *const f64, w: usize) -> __m512d {
+        if w == 8 {
+            _mm512_loadu_pd(p)
+        } else {
+            _mm512_maskz_loadu_pd(mask(w), p)
+        }
     }
-    /// The first `w < 8` lanes of `r` to `p`, nothing after them: a masked store (one
-    /// instruction with AVX-512's mask registers).
+    /// The first `w <= 8` lanes of `r` to `p`, nothing after them: a plain store of a
+    /// whole group, a masked one (one instruction with AVX-512's mask registers) of a
+    /// shorter one.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn store_part(p: *mut f64, w: usize, r: __m512d) {
-        _mm512_mask_storeu_pd(p, mask(w), r)
+    unsafe fn store(p: *mut f64, w: usize, r: __m512d) {
+        if w == 8 {
+            _mm512_storeu_pd(p, r)
+        } else {
+            _mm512_mask_storeu_pd(p, mask(w), r)
+        }
     }
     #[inline]
     #[target_feature(enable = "avx512f")]
@@ -545,14 +555,7 @@ pub mod tile8 {
         (0xffu32 >> (8 - w)) as __mmask8
     }
 
-    super::tile_rows!(
-        8,
-        __m512d,
-        "avx512f",
-        _mm512_setzero_pd,
-        _mm512_loadu_pd,
-        _mm512_storeu_pd
-    );
+    super::tile_rows!(8, __m512d, "avx512f", _mm512_setzero_pd);
 }
 
 /// [`tile8`] for AVX2: 4 x 4 tiles.
@@ -577,47 +580,45 @@ pub mod tile4 {
         ]
     }
 
-    /// The first `w < 4` entries at `p` (the other lanes zero): a masked load.
+    /// The first `w <= 4` entries at `p` (the other lanes zero): a plain load of a whole
+    /// group, a masked one of a shorter one (`w` is a constant where this is inlined).
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn load_part(p: *const f64, w: usize) -> __m256d {
+    unsafe fn load(p: *const f64, w: usize) -> __m256d {
+        if w == 4 {
+            return _mm256_loadu_pd(p);
+        }
         let m = |i: usize| if i < w { -1i64 } else { 0 };
         _mm256_maskload_pd(p, _mm256_setr_epi64x(m(0), m(1), m(2), m(3)))
     }
-    /// The first `w < 4` lanes of `r` to `p`, nothing after them, by 128- and 64-bit
-    /// stores (`w` is a constant where this is inlined). Not `vmaskmovpd`: its store
+    /// The first `w <= 4` lanes of `r` to `p`, nothing after them: a plain store of a
+    /// whole group, 128- and 64-bit stores of a shorter one. Not `vmaskmovpd`: its store
     /// form is microcoded on AMD's Zen cores.
     #[inline]
     #[target_feature(enable = "avx2")]
-    unsafe fn store_part(p: *mut f64, w: usize, r: __m256d) {
+    unsafe fn store(p: *mut f64, w: usize, r: __m256d) {
         let lo = _mm256_castpd256_pd128(r);
         match w {
             1 => _mm_store_sd(p, lo),
             2 => _mm_storeu_pd(p, lo),
-            _ => {
+            3 => {
                 _mm_storeu_pd(p, lo);
                 _mm_store_sd(p.add(2), _mm256_extractf128_pd::<1>(r));
             }
+            _ => _mm256_storeu_pd(p, r),
         }
     }
 
-    super::tile_rows!(
-        4,
-        __m256d,
-        "avx2",
-        _mm256_setzero_pd,
-        _mm256_loadu_pd,
-        _mm256_storeu_pd
-    );
+    super::tile_rows!(4, __m256d, "avx2", _mm256_setzero_pd);
 }
 
-/// `gather` and `scatter` of a tile module, from its `transpose`, `load_part` and
-/// `store_part` (the first `w < L` entries of a row). Whole groups of `L` entries take
-/// plain vector loads and stores; the last group of a row narrower than `L` (`N % L`
-/// entries, a constant) the partial ones, so nothing outside the rows is read or written.
+/// `gather` and `scatter` of a tile module, from its `transpose`, `load` and `store` (the
+/// first `w <= L` entries of a row). Whole groups of `L` entries go in a loop of constant
+/// width, plain vector loads and stores; the last group of a row narrower than `L`
+/// (`N % L` entries, a constant) after it, so nothing outside the rows is read or written.
 #[cfg(target_arch = "x86_64")]
 macro_rules! tile_rows {
-    ($l:literal, $reg:ident, $feature:literal, $zero:ident, $loadu:ident, $storeu:ident) => {
+    ($l:literal, $reg:ident, $feature:literal, $zero:ident) => {
         #[doc = concat!("`N` entries of ", $l, " lanes from ", $l, " rows of `N`.")]
         #[inline]
         #[target_feature(enable = $feature)]
@@ -635,32 +636,37 @@ macro_rules! tile_rows {
         pub unsafe fn gather_into<const N: usize>(rows: &[f64], out: &mut [$reg; N]) {
             let m = (rows.len() / N.max(1)).min($l);
             let p = rows.as_ptr();
-            // whole groups of L entries, then the rest: constant widths (N is), so that
-            // the copies below are register moves, not calls to `memcpy`
             let full = N / $l * $l;
             let mut c0 = 0;
             while c0 < full {
-                // a loop, not array::from_fn: a closure would not have the target feature
-                let mut r = [$zero(); $l];
-                for (l, r) in r.iter_mut().enumerate().take(m) {
-                    *r = $loadu(p.add(l * N + c0));
-                }
-                let t = transpose(r);
-                for j in 0..$l {
-                    out[c0 + j] = t[j];
-                }
+                gather_group::<N>(p, m, c0, $l, out);
                 c0 += $l;
             }
-            let w = N - full;
-            if w > 0 {
-                let mut r = [$zero(); $l];
-                for (l, r) in r.iter_mut().enumerate().take(m) {
-                    *r = load_part(p.add(l * N + full), w);
-                }
-                let t = transpose(r);
-                for j in 0..w {
-                    out[full + j] = t[j];
-                }
+            if N > full {
+                gather_group::<N>(p, m, full, N - full, out);
+            }
+        }
+
+        /// Entries `c0 .. c0 + w` (`w <= L`, a constant where this is inlined, so that
+        /// the copies are register moves, not calls to `memcpy`) of the first `m` rows.
+        /// Inlined always and without target features of its own, so that it is
+        /// inlined, with `load` and `transpose`, into its caller's vector code.
+        #[inline(always)]
+        unsafe fn gather_group<const N: usize>(
+            p: *const f64,
+            m: usize,
+            c0: usize,
+            w: usize,
+            out: &mut [$reg; N],
+        ) {
+            // a loop, not array::from_fn: a closure would not have the target feature
+            let mut r = [$zero(); $l];
+            for (l, r) in r.iter_mut().enumerate().take(m) {
+                *r = load(p.add(l * N + c0), w);
+            }
+            let t = transpose(r);
+            for j in 0..w {
+                out[c0 + j] = t[j];
             }
         }
 
@@ -673,26 +679,25 @@ macro_rules! tile_rows {
             let full = N / $l * $l;
             let mut c0 = 0;
             while c0 < full {
-                let mut t = [$zero(); $l];
-                for j in 0..$l {
-                    t[j] = v[c0 + j];
-                }
-                let r = transpose(t);
-                for (l, r) in r.iter().enumerate() {
-                    $storeu(p.add(l * N + c0), *r);
-                }
+                scatter_group::<N>(v, p, c0, $l);
                 c0 += $l;
             }
-            let w = N - full;
-            if w > 0 {
-                let mut t = [$zero(); $l];
-                for j in 0..w {
-                    t[j] = v[full + j];
-                }
-                let r = transpose(t);
-                for (l, r) in r.iter().enumerate() {
-                    store_part(p.add(l * N + full), w, *r);
-                }
+            if N > full {
+                scatter_group::<N>(v, p, full, N - full);
+            }
+        }
+
+        /// Entries `c0 .. c0 + w` of `v` into their columns of the L rows (inlined
+        /// always, as `gather_group`).
+        #[inline(always)]
+        unsafe fn scatter_group<const N: usize>(v: &[$reg; N], p: *mut f64, c0: usize, w: usize) {
+            let mut t = [$zero(); $l];
+            for j in 0..w {
+                t[j] = v[c0 + j];
+            }
+            let r = transpose(t);
+            for (l, r) in r.iter().enumerate() {
+                store(p.add(l * N + c0), w, *r);
             }
         }
     };
