@@ -171,15 +171,18 @@ pub fn lane_rows(
     let count = row_count(spec, n, inputs, outputs)?;
     let (ni, no) = (spec.inputs.len(), spec.outputs.len());
     let lanes = lanes.max(1);
+    // the usual case, every input of the block finite, checked in one pass over each
+    // array (a check per group of rows cost 7-8 % of a batched `rnea`); the groups are
+    // then checked one by one only if some input is not
+    let inputs_finite = inputs.iter().all(|x| all_finite(x));
     let mut start = 0;
     while start < count {
         let m = lanes.min(count - start);
         let clean = {
             let (gi, mut go) = group(spec, n, inputs, outputs, start, m);
             kernel(&gi[..ni], &mut go[..no]);
-            // the usual case, checked for the whole group at once: every input finite,
-            // and every output too where that is what a single call checks
-            gi[..ni].iter().all(|x| all_finite(x))
+            // and every output finite too where that is what a single call checks
+            (inputs_finite || gi[..ni].iter().all(|x| all_finite(x)))
                 && (spec.singular.is_none() || go[..no].iter().all(|y| all_finite(y)))
         };
         if clean {
