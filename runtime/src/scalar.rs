@@ -168,9 +168,9 @@ fn abs32(x: f32) -> f32 {
 }
 
 /// `(sin x, cos x)` for `f64`: Cody-Waite reduction by pi/2 (three-part constant, exact
-/// for |x| < 2^19 pi/2) and Taylor kernels on |r| <= pi/4 (sine to r^17, cosine to r^18:
-/// the truncation error is below 1e-19 there), so the result is within about one rounding
-/// of the true value. About twice as fast as libm's separate `sin` and `cos`; used by
+/// for |x| < 2^19 pi/2) and fdlibm's minimax kernels on |r| <= pi/4 (sine to r^13, cosine
+/// to r^14: polynomial error below 2^-58 there), so the result is within 2 ulps of libm's
+/// (`lanes::tests::lane_sin_cos_within_ulps_of_libm`). About twice as fast as libm's separate `sin` and `cos`; used by
 /// every algorithm (generic and generated alike). Large or non-finite arguments go to libm.
 #[inline]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
@@ -233,9 +233,10 @@ fn sin_cos_block(x: [f64; SIN_COS_BLOCK]) -> ([f64; SIN_COS_BLOCK], [f64; SIN_CO
 /// use exactly these operations, unfused): returns `(shifted, s, c)`, where the low two
 /// bits of `shifted` are the quadrant `n mod 4` and `(s, c)` are the sine and cosine of
 /// the reduced argument `r = x - n pi/2`, |r| <= pi/4. Cody-Waite reduction by pi/2
-/// (three-part constant, exact for |x| < 2^19 pi/2); Taylor kernels, sine to r^17,
-/// cosine to r^18 (truncation error below 1e-19). The quadrant is applied by
-/// [`sin_cos_kernel`] (bits of `f64`) or by the lane type (vector integer masks).
+/// (three-part constant, exact for |x| < 2^19 pi/2); the minimax kernels of fdlibm's
+/// `__kernel_sin` and `__kernel_cos` (sine to r^13, cosine to r^14, polynomial error below
+/// 2^-58 on |r| <= pi/4). The quadrant is applied by [`sin_cos_kernel`] (bits of `f64`)
+/// or by the lane type (vector integer masks).
 #[doc(hidden)]
 #[inline(always)]
 #[allow(clippy::excessive_precision)]
@@ -252,10 +253,18 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
     let n = shifted - k(ROUND);
     let r = ((x - n * k(P1)) - n * k(P2)) - n * k(P3);
     let z = r * r;
-    // sin r = r + r z P(z), cos r = 1 - z/2 + z^2 Q(z), P and Q of degree 7 in z,
-    // evaluated by Estrin's scheme (pairs, then pairs of pairs with z^2, then z^4):
-    // three dependent multiply-adds instead of Horner's eight. The sine's and cosine's
-    // chains are the first thing every generated function waits for.
+    // sin r = r + r z P(z), cos r = 1 - z/2 + z^2 Q(z), P and Q of degree 5 in z,
+    // evaluated by Estrin's scheme (pairs, then pairs with z^2, then z^4): three
+    // dependent multiply-adds instead of Horner's six. The sine's and cosine's chains are
+    // the first thing every generated function waits for. The coefficients are fdlibm's
+    // (k_sin.c S1-S6, k_cos.c C1-C6), which carry this notice:
+    //   Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+    //   Developed at SunPro, a Sun Microsystems, Inc. business.
+    //   Permission to use, copy, modify, and distribute this software is freely granted,
+    //   provided that this notice is preserved.
+    // They replace Taylor polynomials of degree 7 in z (truncation error below 1e-19),
+    // with the same accuracy against libm (within 2 ulps over +-1000 rad, 8 million
+    // points) and four fewer multiply-adds per sine and cosine pair.
     let z2 = z * z;
     let z4 = z2 * z2;
     let p = estrin(
@@ -263,14 +272,12 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
         z2,
         z4,
         [
-            -1.666_666_666_666_666_6e-1,
-            8.333_333_333_333_333e-3,
-            -1.984_126_984_126_984_1e-4,
-            2.755_731_922_398_589e-6,
-            -2.505_210_838_544_172e-8,
-            1.605_904_383_682_161_3e-10,
-            -7.647_163_731_819_816e-13,
-            2.811_457_254_345_520_6e-15,
+            -1.666_666_666_666_663_2e-1,
+            8.333_333_333_322_49e-3,
+            -1.984_126_982_985_795e-4,
+            2.755_731_370_707_006_8e-6,
+            -2.505_076_025_340_686_3e-8,
+            1.589_690_995_211_55e-10,
         ],
     );
     let q = estrin(
@@ -278,14 +285,12 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
         z2,
         z4,
         [
-            4.166_666_666_666_666_4e-2,
-            -1.388_888_888_888_888_9e-3,
-            2.480_158_730_158_730_2e-5,
-            -2.755_731_922_398_589e-7,
-            2.087_675_698_786_81e-9,
-            -1.147_074_559_772_972_5e-11,
-            4.779_477_332_387_385e-14,
-            -1.561_920_696_858_622_6e-16,
+            4.166_666_666_666_660_2e-2,
+            -1.388_888_888_887_411e-3,
+            2.480_158_728_947_673e-5,
+            -2.755_731_435_139_066_3e-7,
+            2.087_572_321_298_175e-9,
+            -1.135_964_755_778_819_5e-11,
         ],
     );
     let s = r + r * z * p;
@@ -293,17 +298,16 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
     (shifted, s, c)
 }
 
-/// `a0 + a1 z + ... + a7 z^7` by Estrin's scheme, given `z^2` and `z^4`. A function
+/// `a0 + a1 z + ... + a5 z^5` by Estrin's scheme, given `z^2` and `z^4`. A function
 /// inlined always, not a closure: a default build's lane kernels are compiled with
 /// target features that a closure would not have, and it would stay a call there.
 #[inline(always)]
-fn estrin<S: Scalar>(z: S, z2: S, z4: S, a: [f64; 8]) -> S {
+fn estrin<S: Scalar>(z: S, z2: S, z4: S, a: [f64; 6]) -> S {
     let k = S::from_f64;
     let b0 = k(a[0]) + z * k(a[1]);
     let b1 = k(a[2]) + z * k(a[3]);
     let b2 = k(a[4]) + z * k(a[5]);
-    let b3 = k(a[6]) + z * k(a[7]);
-    (b0 + z2 * b1) + z4 * (b2 + z2 * b3)
+    (b0 + z2 * b1) + z4 * b2
 }
 
 #[inline(always)]
