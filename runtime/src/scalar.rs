@@ -170,8 +170,9 @@ fn abs32(x: f32) -> f32 {
 /// `(sin x, cos x)` for `f64`: Cody-Waite reduction by pi/2 (three-part constant, exact
 /// for |x| < 2^19 pi/2) and fdlibm's minimax kernels on |r| <= pi/4 (sine to r^13, cosine
 /// to r^14: polynomial error below 2^-58 there), so the result is within 2 ulps of libm's
-/// (`lanes::tests::lane_sin_cos_within_ulps_of_libm`). About twice as fast as libm's separate `sin` and `cos`; used by
-/// every algorithm (generic and generated alike). Large or non-finite arguments go to libm.
+/// (`lanes::tests::lane_sin_cos_within_ulps_of_libm`). About twice as fast as libm's
+/// separate `sin` and `cos`; used by every algorithm (generic and generated alike). Large
+/// or non-finite arguments go to libm.
 #[inline]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     if abs64(x).partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
@@ -255,7 +256,7 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
     let z = r * r;
     // sin r = r + r z P(z), cos r = 1 - z/2 + z^2 Q(z), P and Q of degree 5 in z,
     // evaluated by Estrin's scheme (pairs, then pairs with z^2, then z^4): three
-    // dependent multiply-adds instead of Horner's six. The sine's and cosine's chains are
+    // dependent multiply-adds instead of Horner's five. The sine's and cosine's chains are
     // the first thing every generated function waits for. The coefficients are fdlibm's
     // (k_sin.c S1-S6, k_cos.c C1-C6), which carry this notice:
     //   Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
