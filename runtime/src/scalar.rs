@@ -264,8 +264,8 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
     //   Permission to use, copy, modify, and distribute this software is freely granted,
     //   provided that this notice is preserved.
     // They replace Taylor polynomials of degree 7 in z (truncation error below 1e-19),
-    // with the same accuracy against libm (within 2 ulps over +-1000 rad, 8 million
-    // points) and four fewer multiply-adds per sine and cosine pair.
+    // with the same accuracy against libm (within 2 ulps over +-3.2, +-20 and +-1000 rad,
+    // 4 million points each) and four fewer multiply-adds per sine and cosine pair.
     let z2 = z * z;
     let z4 = z2 * z2;
     let p = estrin(

@@ -147,8 +147,8 @@ fn state_error(
     (!finite).then_some(EvalError::Singular { what })
 }
 
-/// Whether every entry is finite: the group check of [`lane_rows`] (vectorised, no
-/// early exit: [`all_abs_below`](crate::scalar::all_abs_below)).
+/// Whether every entry is finite: the block and group checks of [`lane_rows`]
+/// (vectorised, no early exit: [`all_abs_below`](crate::scalar::all_abs_below)).
 #[inline]
 fn all_finite(x: &[f64]) -> bool {
     crate::scalar::all_abs_below(x, f64::INFINITY)
