@@ -408,3 +408,81 @@ fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
         }
     }
 }
+
+/// `mass_matrix_inverse` runs one of two algorithms by the joint count alone: the
+/// `L D L^T` inverse of CRBA's `M` up to `DENSE_INVERSE_MAX_DOF` joints, the
+/// articulated-body sweeps above. Both give `M^-1` (they agree, and `M^-1 M = I`) on the
+/// manifest robots and on chains just below and above the switch, the dispatch picks by
+/// `n` (bit for bit, also through the generic path's `eval`), and both turn a singular
+/// mass matrix into non-finite numbers.
+#[test]
+fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
+    use udq::runtime::dynamics::derivatives::{
+        mass_matrix_inverse, mass_matrix_inverse_articulated, mass_matrix_inverse_dense,
+        DENSE_INVERSE_MAX_DOF,
+    };
+    use udq::runtime::workspace::Workspace;
+    let long = |n: usize| {
+        udq::runtime::model::chain_from_urdf_str(&common::long_chain(n), "l0", &format!("l{n}"))
+            .unwrap()
+    };
+    let mut models = common::manifest_models();
+    for n in [DENSE_INVERSE_MAX_DOF, DENSE_INVERSE_MAX_DOF + 1] {
+        models.push((format!("long_chain({n})"), long(n)));
+    }
+    let mut rng = common::Rng::new(41);
+    for (name, model) in models {
+        let n = model.dof();
+        let p = &model.params;
+        let mut ws = Workspace::new(p);
+        let mut kd = GenericChain::new(model.clone());
+        for _ in 0..10 {
+            let (q, _, _) = rng.state(&model);
+            let (mut dense, mut art, mut picked, mut via_eval, mut m) = (
+                vec![0.0; n * n],
+                vec![0.0; n * n],
+                vec![0.0; n * n],
+                vec![0.0; n * n],
+                vec![0.0; n * n],
+            );
+            mass_matrix_inverse_dense(p, &mut ws, &q, &mut dense);
+            mass_matrix_inverse_articulated(p, &mut ws, &q, &mut art);
+            mass_matrix_inverse(p, &mut ws, &q, &mut picked);
+            kd.mass_matrix_inverse(&q, &mut via_eval).unwrap();
+            kd.mass_matrix(&q, &mut m).unwrap();
+            let expected = if n <= DENSE_INVERSE_MAX_DOF {
+                &dense
+            } else {
+                &art
+            };
+            assert_eq!(&picked, expected, "{name}");
+            assert_eq!(&via_eval, expected, "{name}");
+            let scale = norm(&art);
+            let e = common::max_abs_diff(&dense, &art);
+            assert!(e <= 1e-11 * scale, "{name}: {e:e} against {scale:e}");
+            let id: Vec<f64> = (0..n * n)
+                .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
+                .collect();
+            for (which, inv) in [("dense", &dense), ("articulated", &art)] {
+                let e = common::max_abs_diff(&matmul(inv, &m, n), &id);
+                assert!(e <= 1e-9, "{name} {which}: |M^-1 M - I| = {e:e}");
+            }
+        }
+    }
+    // a point mass on the UR5's last joint axis: no inertia about it, M singular
+    let mut model = common::model("ur5");
+    let last = model.params.joints.len() - 1;
+    model.params.joints[last].inertia = udq::runtime::algebra::RigidInertia::from_com(
+        1.0,
+        udq::runtime::algebra::Vec3::zeros(),
+        udq::runtime::algebra::Sym3::zeros(),
+    );
+    let n = model.dof();
+    let mut ws = Workspace::new(&model.params);
+    let q = vec![0.3; n];
+    let (mut dense, mut art) = (vec![0.0; n * n], vec![0.0; n * n]);
+    mass_matrix_inverse_dense(&model.params, &mut ws, &q, &mut dense);
+    mass_matrix_inverse_articulated(&model.params, &mut ws, &q, &mut art);
+    assert!(dense.iter().any(|x| !x.is_finite()), "{dense:?}");
+    assert!(art.iter().any(|x| !x.is_finite()), "{art:?}");
+}

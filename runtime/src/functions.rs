@@ -363,7 +363,7 @@ pub const FUNCTIONS: [Function; 15] = [
     Function {
         id: FunctionId::MassMatrixInverse,
         name: "mass_matrix_inverse",
-        doc: "The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).",
+        doc: "The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.",
         inputs: &[Q],
         outputs: &[out("minv", Shape::JointMatrix, Some("mass_matrix_inverse"))],
         singular: Some("the inverse mass matrix"),

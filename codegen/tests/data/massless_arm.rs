@@ -23,7 +23,7 @@
 //   aba                        16      20     1     0       1     0
 //   rnea_derivatives          337     347     0     7       1     0
 //   aba_derivatives            16      16     0     8       0     0
-//   mass_matrix_inverse         11       9     1     1       1     0
+//   mass_matrix_inverse          0       0     0     0       0     0
 
 /// The robot's name in the manifest.
 pub const NAME: &str = "massless_arm";
@@ -306,11 +306,11 @@ pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`mass_matrix_inverse`].
 pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 11usize,
-    muls: 9usize,
-    divs: 1usize,
-    negs: 1usize,
-    sincos: 1usize,
+    adds: 0usize,
+    muls: 0usize,
+    divs: 0usize,
+    negs: 0usize,
+    sincos: 0usize,
     sqrts: 0usize,
 };
 /// Operation count of every generated function.
@@ -1198,9 +1198,9 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
         S::from_f64(f64::NAN),
     ];
 }
-///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
+///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 ///
-///Operations: 11 adds, 9 muls, 1 divs, 1 negs, 1 sin_cos, 0 sqrt.
+///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
 pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
     mass_matrix_inverse_traced::<S>(q, minv);
@@ -1209,30 +1209,12 @@ pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]
 #[inline(always)]
 #[allow(clippy::all, unused_variables, non_snake_case)]
 fn mass_matrix_inverse_traced<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
-    let [_, q1] = *q;
-    let (
-        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
-    );
-    t1 = q1 * S::from_f64(0.5);
-    (t2, t3) = S::sin_cos(t1);
-    t4 = t2 * t2;
-    t5 = S::mul_add(t2, t2, t4);
-    t6 = S::from_f64(1.0) - t5;
-    t7 = t2 * t3;
-    t8 = S::mul_add(t2, t3, t7);
-    t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
-    t11 = t6 * t10;
-    t12 = S::mul_add(-t8, t10, t11);
-    t13 = S::mul_add(S::from_f64(0.4), t10, t12);
-    t14 = S::mul_add(S::from_f64(0.4), t10, t13);
-    t15 = t14 - S::from_f64(f64::NAN);
-    t16 = S::from_f64(1.0) / t15;
-    t17 = S::from_f64(f64::NAN) + t10;
-    t18 = S::from_f64(f64::NAN) + t17;
-    t19 = t18 * t16;
-    t20 = -t19;
-    *minv = [t16, t20, t20, S::from_f64(f64::NAN)];
+    *minv = [
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+        S::from_f64(f64::NAN),
+    ];
 }
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]

@@ -24,7 +24,7 @@
 //   aba                        14      27     0     0       1     0
 //   rnea_derivatives          532     548     0     3       1     0
 //   aba_derivatives           211     231     2    10       1     2
-//   mass_matrix_inverse          0       0     0     0       0     0
+//   mass_matrix_inverse         11       6     1     0       0     2
 
 /// The robot's name in the manifest.
 pub const NAME: &str = "two_link_tilted";
@@ -328,12 +328,12 @@ pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`mass_matrix_inverse`].
 pub const MASS_MATRIX_INVERSE_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 0usize,
-    muls: 0usize,
-    divs: 0usize,
+    adds: 11usize,
+    muls: 6usize,
+    divs: 1usize,
     negs: 0usize,
     sincos: 0usize,
-    sqrts: 0usize,
+    sqrts: 2usize,
 };
 /// Operation count of every generated function.
 pub const OP_COUNTS: [(&str, udq_runtime::OpCount); 15] = [
@@ -2201,9 +2201,9 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     *dqdd_dqd = [t297, t304, t310, S::from_f64(0.0)];
     *minv = [t146, t311, t311, t137];
 }
-///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
+///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 ///
-///Operations: 0 adds, 0 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
+///Operations: 11 adds, 6 muls, 1 divs, 0 negs, 0 sin_cos, 2 sqrt.
 #[inline]
 pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
     mass_matrix_inverse_traced::<S>(q, minv);
@@ -2212,12 +2212,24 @@ pub fn mass_matrix_inverse<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]
 #[inline(always)]
 #[allow(clippy::all, unused_variables, non_snake_case)]
 fn mass_matrix_inverse_traced<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S; 4]) {
-    *minv = [
-        S::from_f64(3.4598484586375116),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.25),
-    ];
+    let [_, q1] = *q;
+    let (t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15);
+    t1 = S::from_f64(0.8) * q1;
+    t2 = S::mul_add(q1, t1, S::from_f64(0.0020000000000000005));
+    t3 = t2 + S::from_f64(0.12800000000000003);
+    t4 = S::mul_add(-q1, t1, t3);
+    t5 = t4 + t4;
+    t6 = S::mul_add(S::from_f64(0.5), t5, S::from_f64(0.0008));
+    t7 = S::from_f64(0.15823) + t6;
+    t8 = S::from_f64(0.8) + t7;
+    t9 = S::mul_add(-t8, S::from_f64(1e-12), t7);
+    t10 = S::sqrt(t9);
+    t11 = S::from_f64(1.0) / t7;
+    t12 = S::mul_add(S::from_f64(1e-300), t10, t11);
+    t13 = S::mul_add(-t8, S::from_f64(1e-12), S::from_f64(0.8));
+    t14 = S::sqrt(t13);
+    t15 = S::mul_add(S::from_f64(1e-300), t14, S::from_f64(1.25));
+    *minv = [t12, S::from_f64(0.0), S::from_f64(0.0), t15];
 }
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]

@@ -34,7 +34,8 @@
 //! Forward dynamics follows from `M(q) ABA(q, qd, tau) + h(q, qd) = tau`:
 //! `d qdd/d(q, qd) = -M^-1 d tau/d(q, qd)` at `qdd = ABA(q, qd, tau)` ([`aba_derivatives`],
 //! which takes `M`, `h` and so `qdd` from the same passes). [`mass_matrix_inverse`] is
-//! `M^-1` on its own, by the articulated-body algorithm.
+//! `M^-1` on its own: the `L D L^T` inverse of the composite-rigid-body `M` up to
+//! [`DENSE_INVERSE_MAX_DOF`] joints, the articulated-body sweeps above.
 
 use super::sweep::wrench_to_array;
 pub use super::sweep::{derivative_sweep, TERMS_PER_JOINT};
@@ -217,9 +218,51 @@ pub(crate) fn articulated_step<S: Scalar>(
     Some(i_a)
 }
 
+/// Up to this many joints [`mass_matrix_inverse`] factors the mass matrix
+/// ([`mass_matrix_inverse_dense`]); above, it runs the articulated-body sweeps
+/// ([`mass_matrix_inverse_articulated`]), whose cost grows as `n^2` and not `n^3`.
+pub const DENSE_INVERSE_MAX_DOF: usize = 16;
+
+/// The inverse mass matrix `M(q)^-1`, row-major n x n, both triangles: for
+/// `n <=` [`DENSE_INVERSE_MAX_DOF`] the composite-rigid-body `M` and its `L D L^T`
+/// inverse ([`mass_matrix_inverse_dense`]), else the articulated-body sweeps
+/// ([`mass_matrix_inverse_articulated`]). The choice depends on `n` only, so both paths
+/// (and the traced code) run the same operations. A body with no inertia about its
+/// joint axis makes the result non-finite.
+#[inline]
+pub fn mass_matrix_inverse<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    minv: &mut [S],
+) {
+    if p.dof() <= DENSE_INVERSE_MAX_DOF {
+        mass_matrix_inverse_dense(p, ws, q, minv)
+    } else {
+        mass_matrix_inverse_articulated(p, ws, q, minv)
+    }
+}
+
+/// `M(q)^-1` as [`mass_matrix`](crate::dynamics::mass_matrix) (CRBA) followed by
+/// [`symmetric_inverse`]: on Baxter's right arm 1441 operations in straight-line code
+/// against the 3245 of [`mass_matrix_inverse_articulated`] (docs/generator.md), but
+/// `n^3 / 2` multiply-adds for the inverse.
+#[inline]
+pub fn mass_matrix_inverse_dense<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    minv: &mut [S],
+) {
+    let mut m = core::mem::take(&mut ws.mat_m);
+    super::crba::mass_matrix(p, ws, q, &mut m);
+    symmetric_inverse(ws, &m, minv);
+    ws.mat_m = m;
+}
+
 /// The inverse mass matrix `M(q)^-1`, row-major n x n, in one articulated-body sweep and
 /// one outward sweep, without forming or factoring `M` (Carpentier, "Analytical inverse
-/// of the joint space inertia matrix", 2018).
+/// of the joint space inertia matrix", 2018): `O(n^2)` operations.
 ///
 /// Column k of `M^-1` is ABA's `qdd` for `tau = e_k` with no velocity or gravity. Inward,
 /// with `F^k_i` the bias force that unit torque at joint k exerts on body i's articulated
@@ -229,7 +272,7 @@ pub(crate) fn articulated_step<S: Scalar>(
 /// `A^k_i = X_i A^k_{i-1} + S_i (M^-1)_ik`. The upper triangle is computed, the lower
 /// copied. A body with no inertia about its joint axis makes the result non-finite.
 #[inline]
-pub fn mass_matrix_inverse<S: Scalar>(
+pub fn mass_matrix_inverse_articulated<S: Scalar>(
     p: &ChainParams<S>,
     ws: &mut Workspace<S>,
     q: &[S],
@@ -379,7 +422,7 @@ pub fn aba_derivatives<S: Scalar>(
 ///
 /// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
 /// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
-/// and the articulated-body sweeps of [`mass_matrix_inverse`] took about 4500. The
+/// and the articulated-body sweeps of [`mass_matrix_inverse_articulated`] took about 4500. The
 /// passes tip to base are traced here too, unlike in `rnea_derivatives`: measured in
 /// docs/generator.md, "Derivatives of the dynamics".)
 #[inline]
