@@ -341,15 +341,16 @@ fn a_singular_mass_matrix_is_a_typed_error() {
 fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
     // What the generator traces (functions::evaluate_traced) leaves what the entries'
     // Epilogue says: for rnea_derivatives the passes' `terms`, on which derivative_sweep
-    // gives d tau/d(q, qd); for aba_derivatives d tau/d(q, qd) at qdd = ABA(q, qd, tau)
-    // and M^-1, on which the products (dense::neg_product) give what evaluate gives.
+    // gives d tau/d(q, qd); for aba_derivatives the same `terms` at qdd = ABA(q, qd, tau)
+    // and M^-1, on which the sweep and then the products (dense::neg_product) give what
+    // evaluate gives.
     use udq::runtime::algebra::dense::neg_product;
     use udq::runtime::dynamics::sweep::{derivative_sweep, TERMS_PER_JOINT};
     use udq::runtime::functions::{evaluate, evaluate_traced, Epilogue, FunctionId};
     use udq::runtime::Workspace;
     let (rd, ad) = (FunctionId::RneaDerivatives, FunctionId::AbaDerivatives);
     assert_eq!(rd.spec().epilogue, Some(Epilogue::DerivativeSweep));
-    assert_eq!(ad.spec().epilogue, Some(Epilogue::NegMinvProducts));
+    assert_eq!(ad.spec().epilogue, Some(Epilogue::SweepThenNegMinvProducts));
     assert!(udq::runtime::FUNCTIONS
         .iter()
         .all(|g| g.epilogue.is_none() || g.id == rd || g.id == ad));
@@ -360,7 +361,15 @@ fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
             Epilogue::DerivativeSweep.terms(n),
             Some(TERMS_PER_JOINT * n)
         );
-        assert_eq!(Epilogue::NegMinvProducts.terms(n), None);
+        assert_eq!(
+            Epilogue::SweepThenNegMinvProducts.terms(n),
+            Some(TERMS_PER_JOINT * n)
+        );
+        assert_eq!(Epilogue::DerivativeSweep.products(), (&[][..], 0));
+        assert_eq!(
+            Epilogue::SweepThenNegMinvProducts.products(),
+            (&[0, 1][..], 2)
+        );
         let mut ws = Workspace::new(&model.params);
         let mut generic = GenericChain::new(model.clone());
         for _ in 0..10 {
@@ -382,27 +391,26 @@ fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
             assert_eq!((&whole[0], &whole[1]), (&sq, &sqd), "{name}");
             assert_eq!((&sq, &sqd), (&dq, &dqd), "{name}");
 
-            // aba_derivatives: d tau/d(q, qd) at ABA's qdd and M^-1, then the products
+            // aba_derivatives: `terms` at ABA's qdd and M^-1, then the sweep (d tau/d(q,
+            // qd) at that qdd), then the products
             let (dq, dqd) = rnea_derivatives(&mut generic, &q, &qd, &qdd);
             let i: [&[f64]; 3] = [&q, &qd, &tau];
-            let mut traced = vec![vec![0.0; n * n]; 3];
+            let mut terms = vec![f64::NAN; TERMS_PER_JOINT * n];
+            let mut minv = vec![f64::NAN; n * n];
+            evaluate_traced(ad, &model.params, &mut ws, &i, &mut [&mut terms, &mut minv]);
+            let (mut sq, mut sqd) = (vec![f64::NAN; n * n], vec![f64::NAN; n * n]);
+            derivative_sweep(n, &mut terms, &mut sq, &mut sqd);
             let mut whole = vec![vec![0.0; n * n]; 3];
-            for (out, only_traced) in [(&mut traced, true), (&mut whole, false)] {
-                let mut o: Vec<&mut [f64]> = out.iter_mut().map(|v| &mut v[..]).collect();
-                if only_traced {
-                    evaluate_traced(ad, &model.params, &mut ws, &i, &mut o);
-                } else {
-                    evaluate(ad, &model.params, &mut ws, &i, &mut o);
-                }
-            }
-            for (t, d) in [(&traced[0], &dq), (&traced[1], &dqd)] {
+            let mut o: Vec<&mut [f64]> = whole.iter_mut().map(|v| &mut v[..]).collect();
+            evaluate(ad, &model.params, &mut ws, &i, &mut o);
+            for (t, d) in [(&sq, &dq), (&sqd, &dqd)] {
                 let e = common::max_abs_diff(t, d);
                 assert!(e <= 1e-10 * norm(d).max(1.0), "{name}: {e:e}");
             }
-            assert_eq!(traced[2], whole[2]);
-            for k in 0..2 {
+            assert_eq!(minv, whole[2]);
+            for (k, t) in [&sq, &sqd].into_iter().enumerate() {
                 let mut product = vec![0.0; n * n];
-                neg_product(n, &traced[2], &traced[k], &mut product);
+                neg_product(n, &minv, t, &mut product);
                 assert_eq!(product, whole[k], "{name}: output {k}");
             }
         }

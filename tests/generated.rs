@@ -279,7 +279,7 @@ fn emitted_source_is_straight_line_and_readable() {
         .any(|l| l.trim_start_matches("//").trim_start().starts_with("rnea")));
     // the function bodies: no loops, no allocation, no panics, no indexing; the calls out
     // are the epilogues of the two derivatives (functions::Epilogue), at their ends: the
-    // passes tip to base of rnea_derivatives, the two dense products of aba_derivatives
+    // passes tip to base of both, then aba_derivatives' two dense products
     // (compared without whitespace: prettyplease breaks a long call over lines, with a
     // trailing comma in its generic arguments)
     let squash = |s: &str| s.split_whitespace().collect::<String>().replace(",>", ">");
@@ -290,8 +290,11 @@ fn emitted_source_is_straight_line_and_readable() {
     };
     let (rnead, abad) = (body("rnea_derivatives"), body("aba_derivatives"));
     assert_eq!(code.matches("neg_product_n::<S,6>").count(), 2);
-    assert_eq!(code.matches("derivative_sweep_n::<S,6>").count(), 1);
+    assert_eq!(code.matches("derivative_sweep_n::<S,6>").count(), 2);
     assert_eq!(abad.matches("neg_product_n::<S,6>").count(), 2);
+    assert_eq!(abad.matches("derivative_sweep_n::<S,6>").count(), 1);
+    let sweep = abad.find("derivative_sweep_n::<S,6>(&mutterms,&mutterm0,&mutterm1);");
+    assert!(sweep.is_some_and(|k| k < abad.find("neg_product_n").unwrap()));
     assert!(abad.ends_with("neg_product_n::<S,6>(&*minv,&term1,dqdd_dqd);"));
     assert!(rnead.ends_with("derivative_sweep_n::<S,6>(&mutterms,dtau_dq,dtau_dqd);"));
     // the traced parts are straight-line code alone; the public functions call them

@@ -135,12 +135,13 @@ pub struct Function {
 /// for it, as [`evaluate`] does.
 ///
 /// Unrolled, such a step has no structure for the generator to exploit and only adds
-/// code: on Baxter the two products of [`Epilogue::NegMinvProducts`] were 1354 of
-/// `aba_derivatives`' 8878 operations, about 11 KB of machine code, which took the
+/// code: on Baxter the two products of [`Epilogue::SweepThenNegMinvProducts`] were 1354
+/// of `aba_derivatives`' 8878 operations, about 11 KB of machine code, which took the
 /// function past the 64 KB instruction cache and made it slower than the traced part
 /// followed by the call; the derivatives' passes tip to base (composite sums of dense
-/// inertias) halved `rnea_derivatives`' machine code when they left it (both measured in
-/// docs/generator.md, "Derivatives of the dynamics").
+/// inertias) halved `rnea_derivatives`' machine code when they left it, and took
+/// `aba_derivatives`' from 70 to 46 KB (all measured in docs/generator.md, "Derivatives
+/// of the dynamics").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Epilogue {
     /// The traced part leaves, in place of outputs 0 and 1, one array `terms`: the
@@ -149,23 +150,26 @@ pub enum Epilogue {
     /// the passes tip to base then write outputs 0 and 1
     /// ([`derivative_sweep`](crate::dynamics::sweep::derivative_sweep)).
     DerivativeSweep,
-    /// The traced part leaves `d tau / d q` and `d tau / d qd` (at the function's `qdd`)
-    /// in outputs 0 and 1 and `M^-1` in output 2; outputs 0 and 1 are then
-    /// `-M^-1 d tau / d q` and `-M^-1 d tau / d qd`
+    /// [`Self::DerivativeSweep`] followed by two products: the traced part leaves `terms`
+    /// in place of outputs 0 and 1 and `M^-1` in output 2
+    /// ([`aba_derivative_sweep_terms`](crate::dynamics::derivatives::aba_derivative_sweep_terms)),
+    /// the sweep writes `d tau / d q` and `d tau / d qd` (at the function's `qdd`) into
+    /// outputs 0 and 1, and these become `-M^-1 d tau / d q` and `-M^-1 d tau / d qd`
     /// ([`neg_product`](crate::algebra::dense::neg_product)).
-    NegMinvProducts,
+    SweepThenNegMinvProducts,
 }
 
 impl Epilogue {
     /// The length of the `terms` array the traced part writes in place of outputs 0 and
-    /// 1 for an `n`-joint chain, if it writes one ([`Epilogue::DerivativeSweep`]); else
-    /// it writes every output. Every place that runs or emits an epilogue (the generic
+    /// 1 for an `n`-joint chain, if it writes one (both epilogues do; without one the
+    /// traced part would write every output). Every place that runs or emits an epilogue (the generic
     /// path's [`evaluate`], the tracer, the generator's call, the operation counts) reads
     /// this and [`Self::products`].
     pub const fn terms(self, n: usize) -> Option<usize> {
         match self {
-            Epilogue::DerivativeSweep => Some(crate::dynamics::sweep::TERMS_PER_JOINT * n),
-            Epilogue::NegMinvProducts => None,
+            Epilogue::DerivativeSweep | Epilogue::SweepThenNegMinvProducts => {
+                Some(crate::dynamics::sweep::TERMS_PER_JOINT * n)
+            }
         }
     }
 
@@ -175,7 +179,7 @@ impl Epilogue {
     pub const fn products(self) -> (&'static [usize], usize) {
         match self {
             Epilogue::DerivativeSweep => (&[], 0),
-            Epilogue::NegMinvProducts => (&[0, 1], 2),
+            Epilogue::SweepThenNegMinvProducts => (&[0, 1], 2),
         }
     }
 
@@ -358,7 +362,7 @@ pub const FUNCTIONS: [Function; 15] = [
             out("minv", Shape::JointMatrix, None),
         ],
         singular: Some("the forward-dynamics derivatives"),
-        epilogue: Some(Epilogue::NegMinvProducts),
+        epilogue: Some(Epilogue::SweepThenNegMinvProducts),
     },
     Function {
         id: FunctionId::MassMatrixInverse,
@@ -547,10 +551,12 @@ mod evaluate {
             FunctionId::RneaDerivatives => {
                 dynamics::derivatives::rnea_derivative_terms(p, ws, i[0], i[1], i[2], o[0])
             }
-            // the traced part: what Epilogue::NegMinvProducts takes
+            // the traced part: what Epilogue::SweepThenNegMinvProducts takes
             FunctionId::AbaDerivatives => {
-                let [dq, dqd, minv] = o else { unreachable!() };
-                dynamics::aba_derivative_terms(p, ws, i[0], i[1], i[2], dq, dqd, minv)
+                let [terms, minv] = o else { unreachable!() };
+                dynamics::derivatives::aba_derivative_sweep_terms(
+                    p, ws, i[0], i[1], i[2], terms, minv,
+                )
             }
             FunctionId::MassMatrixInverse => dynamics::mass_matrix_inverse(p, ws, i[0], o[0]),
         }

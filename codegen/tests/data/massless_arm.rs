@@ -22,7 +22,7 @@
 //   gravity                     0       0     0     0       0     0
 //   aba                        16      20     1     0       1     0
 //   rnea_derivatives          337     347     0     7       1     0
-//   aba_derivatives            16      16     0     8       0     0
+//   aba_derivatives           354     365     0    15       1     0
 //   mass_matrix_inverse          0       0     0     0       0     0
 
 /// The robot's name in the manifest.
@@ -297,11 +297,11 @@ pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba_derivatives`].
 pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 16usize,
-    muls: 16usize,
+    adds: 354usize,
+    muls: 365usize,
     divs: 0usize,
-    negs: 8usize,
-    sincos: 0usize,
+    negs: 15usize,
+    sincos: 1usize,
     sqrts: 0usize,
 };
 ///Operation count of [`mass_matrix_inverse`].
@@ -1162,7 +1162,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 16 adds, 16 muls, 0 divs, 8 negs, 0 sin_cos, 0 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
+///Operations: 354 adds, 365 muls, 0 divs, 15 negs, 1 sin_cos, 0 sqrt. Of these, 343 adds, 340 muls and 8 negs are the runtime's `derivative_sweep_n` and `neg_product_n` at the end (`Epilogue::SweepThenNegMinvProducts`), the rest straight-line code.
 #[inline]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1174,7 +1174,12 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut term0 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
-    aba_derivatives_traced::<S>(q, qd, tau, &mut term0, &mut term1, minv);
+    let mut terms = [<S as udq_runtime::Scalar>::zero(); 100];
+    aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    udq_runtime::dynamics::sweep::derivative_sweep_n::<
+        S,
+        2,
+    >(&mut terms, &mut term0, &mut term1);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term0, dqdd_dq);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term1, dqdd_dqd);
 }
@@ -1185,12 +1190,154 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     tau: &[S; 2],
-    dqdd_dq: &mut [S; 4],
-    dqdd_dqd: &mut [S; 4],
+    terms: &mut [S; 100],
     minv: &mut [S; 4],
 ) {
-    *dqdd_dq = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
-    *dqdd_dqd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0)];
+    let [q0, _] = *q;
+    let [qd0, _] = *qd;
+    let [tau0, tau1] = *tau;
+    let (
+        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37,
+    );
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 * t3;
+    t5 = S::mul_add(t2, t3, t4);
+    t6 = -t5;
+    t7 = t2 * t2;
+    t8 = S::mul_add(t2, t2, t7);
+    t9 = S::from_f64(1.0) - t8;
+    t10 = S::from_f64(0.3) * t9;
+    t11 = -t10;
+    t12 = S::from_f64(0.3) * t5;
+    t13 = -t12;
+    t14 = S::from_f64(0.4) * t5;
+    t15 = S::from_f64(0.4) * t9;
+    t16 = t9 * t15;
+    t17 = S::mul_add(t5, t14, t16);
+    t18 = qd0 * t9;
+    t19 = -t18;
+    t20 = qd0 * t5;
+    t21 = -t20;
+    t22 = qd0 * t12;
+    t23 = qd0 * t10;
+    t24 = -t23;
+    t25 = tau0 * S::from_f64(f64::NAN);
+    t26 = S::mul_add(tau1, S::from_f64(f64::NAN), t25);
+    t27 = qd0 * t20;
+    t28 = S::mul_add(-t9, t26, t27);
+    t29 = qd0 * t18;
+    t30 = S::mul_add(t5, t26, t29);
+    t31 = -t30;
+    t32 = t12 * t26;
+    t33 = S::mul_add(-t9, S::from_f64(9.81), t32);
+    t34 = S::mul_add(qd0, t23, t33);
+    t35 = t5 * S::from_f64(9.81);
+    t36 = S::mul_add(t10, t26, t35);
+    t37 = S::mul_add(qd0, t22, -t36);
+    *terms = [
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(1.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t6,
+        t9,
+        S::from_f64(0.0),
+        t11,
+        t13,
+        t17,
+        t19,
+        t21,
+        S::from_f64(0.0),
+        t22,
+        t24,
+        S::from_f64(0.0),
+        t28,
+        t31,
+        S::from_f64(0.0),
+        t34,
+        t37,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+    ];
     *minv = [
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),
@@ -1893,7 +2040,9 @@ mod scalar_fma {
         let minv = V::cast_mut(minv);
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
         neg_product_n::<2>(&*minv, &term1, dqdd_dqd);
     }
@@ -2084,7 +2233,9 @@ mod lanes_avx2 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);
@@ -2312,7 +2463,9 @@ mod lanes_avx512 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);

@@ -22,7 +22,7 @@
 //   gravity                     6      11     0     1       1     0
 //   aba                         9      19     0     0       1     0
 //   rnea_derivatives          530     548     0     3       1     0
-//   aba_derivatives           199     224     2    11       1     2
+//   aba_derivatives           583     597     2    12       1     2
 //   mass_matrix_inverse         11       6     1     0       0     2
 
 /// The robot's name in the manifest.
@@ -318,10 +318,10 @@ pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba_derivatives`].
 pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 199usize,
-    muls: 224usize,
+    adds: 583usize,
+    muls: 597usize,
     divs: 2usize,
-    negs: 11usize,
+    negs: 12usize,
     sincos: 1usize,
     sqrts: 2usize,
 };
@@ -1786,7 +1786,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 199 adds, 224 muls, 2 divs, 11 negs, 1 sin_cos, 2 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
+///Operations: 583 adds, 597 muls, 2 divs, 12 negs, 1 sin_cos, 2 sqrt. Of these, 343 adds, 340 muls and 8 negs are the runtime's `derivative_sweep_n` and `neg_product_n` at the end (`Epilogue::SweepThenNegMinvProducts`), the rest straight-line code.
 #[inline]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1798,7 +1798,12 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut term0 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
-    aba_derivatives_traced::<S>(q, qd, tau, &mut term0, &mut term1, minv);
+    let mut terms = [<S as udq_runtime::Scalar>::zero(); 100];
+    aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    udq_runtime::dynamics::sweep::derivative_sweep_n::<
+        S,
+        2,
+    >(&mut terms, &mut term0, &mut term1);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term0, dqdd_dq);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term1, dqdd_dqd);
 }
@@ -1809,8 +1814,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     tau: &[S; 2],
-    dqdd_dq: &mut [S; 4],
-    dqdd_dqd: &mut [S; 4],
+    terms: &mut [S; 100],
     minv: &mut [S; 4],
 ) {
     let [q0, q1] = *q;
@@ -1826,141 +1830,141 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
         t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123,
         t124, t125, t126, t127, t128,
     );
-    t1 = q0 * S::from_f64(0.5);
-    (t2, t3) = S::sin_cos(t1);
-    t4 = t2 * t3;
-    t5 = S::mul_add(t2, t3, t4);
-    t6 = t2 * t2;
-    t7 = S::mul_add(t2, t2, t6);
-    t8 = S::from_f64(1.0) - t7;
-    t9 = S::from_f64(0.4) * t8;
-    t10 = S::mul_add(-S::from_f64(0.05), t5, t9);
-    t11 = S::from_f64(0.1) + t10;
-    t12 = S::from_f64(0.52) * t8;
-    t13 = S::mul_add(-S::from_f64(0.003), t5, t12);
-    t14 = t13 + S::from_f64(0.22999999999999998);
-    t15 = S::mul_add(S::from_f64(0.8), t11, t14);
-    t16 = S::mul_add(
+    t1 = qd0 * S::from_f64(0.029552020666133955);
+    t2 = S::from_f64(0.29552020666133955) * qd0;
+    t3 = q0 * S::from_f64(0.5);
+    (t4, t5) = S::sin_cos(t3);
+    t6 = t4 * t5;
+    t7 = S::mul_add(t4, t5, t6);
+    t8 = S::from_f64(0.29552020666133955) * t7;
+    t9 = t4 * t4;
+    t10 = S::mul_add(t4, t4, t9);
+    t11 = S::from_f64(1.0) - t10;
+    t12 = S::from_f64(0.29552020666133955) * t11;
+    t13 = S::from_f64(0.003) * t12;
+    t14 = S::mul_add(S::from_f64(0.52), t8, t13);
+    t15 = S::from_f64(0.955336489125606) * qd0;
+    t16 = S::from_f64(0.955336489125606) * t7;
+    t17 = S::from_f64(0.955336489125606) * t11;
+    t18 = S::from_f64(0.003) * t17;
+    t19 = S::mul_add(S::from_f64(0.52), t16, t18);
+    t20 = t15 * t19;
+    t21 = S::mul_add(t2, t14, t20);
+    t22 = S::from_f64(0.1582) * t12;
+    t23 = S::mul_add(-t8, S::from_f64(0.0012000000000000001), t22);
+    t24 = S::from_f64(0.00423) * t8;
+    t25 = S::mul_add(-t12, S::from_f64(0.0012000000000000001), t24);
+    t26 = t11 * t25;
+    t27 = S::mul_add(-t7, t23, t26);
+    t28 = S::mul_add(-S::from_f64(0.1), t14, t27);
+    t29 = S::from_f64(0.1582) * t17;
+    t30 = S::mul_add(-t16, S::from_f64(0.0012000000000000001), t29);
+    t31 = S::from_f64(0.00423) * t16;
+    t32 = S::mul_add(-t17, S::from_f64(0.0012000000000000001), t31);
+    t33 = t11 * t32;
+    t34 = S::mul_add(-t7, t30, t33);
+    t35 = S::mul_add(-S::from_f64(0.1), t19, t34);
+    t36 = t2 * t35;
+    t37 = S::mul_add(t15, t28, -t36);
+    t38 = qd0 * S::from_f64(0.09553364891256061);
+    t39 = t1 * t19;
+    t40 = S::mul_add(t38, t14, -t39);
+    t41 = t37 + t40;
+    t42 = t15 * t41;
+    t43 = S::mul_add(t1, t21, t42);
+    t44 = S::mul_add(t17, t30, S::from_f64(0.0138185728264208));
+    t45 = S::mul_add(t16, t32, t44);
+    t46 = S::from_f64(0.52) * t11;
+    t47 = S::mul_add(-S::from_f64(0.003), t7, t46);
+    t48 = S::from_f64(0.1) * t47;
+    t49 = S::mul_add(S::from_f64(0.1), t47, t48);
+    t50 = t45 + t49;
+    t51 = t50 + S::from_f64(0.023);
+    t52 = S::from_f64(0.4) * t11;
+    t53 = S::mul_add(-S::from_f64(0.05), t7, t52);
+    t54 = S::from_f64(0.1) + t53;
+    t55 = S::from_f64(0.8) * t54;
+    t56 = S::from_f64(0.955336489125606) * t55;
+    t57 = S::from_f64(0.29552020666133955) * t55;
+    t58 = S::from_f64(0.955336489125606) * t57;
+    t59 = S::mul_add(-S::from_f64(0.29552020666133955), t56, t58);
+    t60 = t47 + S::from_f64(0.22999999999999998);
+    t61 = S::mul_add(S::from_f64(0.8), t54, t60);
+    t62 = S::from_f64(0.05) * t17;
+    t63 = S::mul_add(S::from_f64(0.29552020666133955), q1, t62);
+    t64 = S::mul_add(S::from_f64(0.4), t16, t63);
+    t65 = S::from_f64(0.8) * t64;
+    t66 = S::from_f64(0.05) * t12;
+    t67 = S::mul_add(-S::from_f64(0.955336489125606), q1, t66);
+    t68 = S::mul_add(S::from_f64(0.4), t8, t67);
+    t69 = S::from_f64(0.8) * t68;
+    t70 = t68 * t69;
+    t71 = S::mul_add(t64, t65, t70);
+    t72 = S::mul_add(t54, t55, t71);
+    t73 = S::mul_add(-t64, t65, t72);
+    t74 = t73 + t73;
+    t75 = S::from_f64(0.0001) * t17;
+    t76 = S::mul_add(S::from_f64(0.012000000000000002), t16, t75);
+    t77 = S::from_f64(0.012000000000000002) * t17;
+    t78 = S::mul_add(S::from_f64(0.0001), t16, t77);
+    t79 = t17 * t78;
+    t80 = S::mul_add(t16, t76, t79);
+    t81 = t80 + S::from_f64(6.986575403612867e-5);
+    t82 = t68 * S::from_f64(0.0764269191300485);
+    t83 = S::mul_add(t64, S::from_f64(0.023641616532907167), -t82);
+    t84 = S::mul_add(-t64, S::from_f64(0.023641616532907167), t83);
+    t85 = t84 + t84;
+    t86 = t81 + t85;
+    t87 = S::mul_add(S::from_f64(0.5), t74, t86);
+    t88 = t51 + t87;
+    t89 = S::mul_add(t12, t30, S::from_f64(-0.04467168928264822));
+    t90 = S::mul_add(t8, t32, t89);
+    t91 = t64 * t69;
+    t92 = S::mul_add(t68, t65, t91);
+    t93 = t12 * t78;
+    t94 = S::mul_add(t8, t76, t93);
+    t95 = t94 + S::from_f64(-0.00022585698935801413);
+    t96 = t64 * S::from_f64(0.0764269191300485);
+    t97 = S::mul_add(-t68, S::from_f64(0.023641616532907167), t96);
+    t98 = t95 + t97;
+    t99 = S::mul_add(-S::from_f64(0.5), t92, t98);
+    t100 = t90 + t99;
+    t101 = S::from_f64(0.955336489125606) * t100;
+    t102 = S::mul_add(-S::from_f64(0.29552020666133955), t88, t101);
+    t103 = S::mul_add(S::from_f64(0.029552020666133955), t61, t102);
+    t104 = S::mul_add(t12, t23, S::from_f64(0.14441142717357922));
+    t105 = S::mul_add(t8, t25, t104);
+    t106 = t105 + t49;
+    t107 = t106 + S::from_f64(0.023);
+    t108 = S::mul_add(-t68, t69, t72);
+    t109 = t108 + t108;
+    t110 = S::from_f64(0.0001) * t12;
+    t111 = S::mul_add(S::from_f64(0.012000000000000002), t8, t110);
+    t112 = S::from_f64(0.012000000000000002) * t12;
+    t113 = S::mul_add(S::from_f64(0.0001), t8, t112);
+    t114 = t12 * t113;
+    t115 = S::mul_add(t8, t111, t114);
+    t116 = t115 + S::from_f64(0.0007301342459638712);
+    t117 = S::mul_add(t68, S::from_f64(0.0764269191300485), t83);
+    t118 = t117 + t117;
+    t119 = t116 + t118;
+    t120 = S::mul_add(S::from_f64(0.5), t109, t119);
+    t121 = t107 + t120;
+    t122 = S::from_f64(0.955336489125606) * t121;
+    t123 = S::mul_add(-S::from_f64(0.29552020666133955), t100, t122);
+    t124 = S::mul_add(-S::from_f64(0.09553364891256061), t61, t123);
+    t125 = S::from_f64(0.955336489125606) * t124;
+    t126 = S::mul_add(-S::from_f64(0.29552020666133955), t103, t125);
+    t127 = S::mul_add(
         S::from_f64(0.29552020666133955),
-        t15,
+        t61,
         S::from_f64(-0.09161126406501525),
     );
-    t17 = S::mul_add(
+    t128 = S::mul_add(
         S::from_f64(0.955336489125606),
-        t15,
+        t61,
         S::from_f64(-0.29615431162893785),
     );
-    t18 = t17 * S::from_f64(9.371850958322195);
-    t19 = S::mul_add(t16, S::from_f64(2.899053227347741), t18);
-    t20 = -t19;
-    t21 = S::from_f64(0.955336489125606) * qd0;
-    t22 = S::from_f64(0.29552020666133955) * qd0;
-    t23 = S::from_f64(0.955336489125606) * t22;
-    t24 = S::mul_add(-S::from_f64(0.29552020666133955), t21, t23);
-    t25 = S::mul_add(qd1, t24, S::from_f64(9.81));
-    t26 = S::from_f64(0.29552020666133955) * t5;
-    t27 = S::from_f64(0.29552020666133955) * t8;
-    t28 = S::from_f64(0.05) * t27;
-    t29 = S::mul_add(-S::from_f64(0.955336489125606), q1, t28);
-    t30 = S::mul_add(S::from_f64(0.4), t26, t29);
-    t31 = S::mul_add(S::from_f64(0.8), t30, S::from_f64(-0.0764269191300485));
-    t32 = S::from_f64(0.8) * t11;
-    t33 = S::from_f64(0.955336489125606) * t32;
-    t34 = S::from_f64(0.29552020666133955) * t32;
-    t35 = S::from_f64(0.955336489125606) * t34;
-    t36 = S::mul_add(-S::from_f64(0.29552020666133955), t33, t35);
-    t37 = S::from_f64(0.955336489125606) * t5;
-    t38 = S::from_f64(0.955336489125606) * t8;
-    t39 = S::from_f64(0.00423) * t37;
-    t40 = S::mul_add(-t38, S::from_f64(0.0012000000000000001), t39);
-    t41 = S::from_f64(0.1582) * t38;
-    t42 = S::mul_add(-t37, S::from_f64(0.0012000000000000001), t41);
-    t43 = S::mul_add(t38, t42, S::from_f64(0.0138185728264208));
-    t44 = S::mul_add(t37, t40, t43);
-    t45 = S::from_f64(0.1) * t13;
-    t46 = S::mul_add(S::from_f64(0.1), t13, t45);
-    t47 = t44 + t46;
-    t48 = t47 + S::from_f64(0.023);
-    t49 = S::from_f64(0.05) * t38;
-    t50 = S::mul_add(S::from_f64(0.29552020666133955), q1, t49);
-    t51 = S::mul_add(S::from_f64(0.4), t37, t50);
-    t52 = S::from_f64(0.8) * t51;
-    t53 = S::from_f64(0.8) * t30;
-    t54 = t30 * t53;
-    t55 = S::mul_add(t51, t52, t54);
-    t56 = S::mul_add(t11, t32, t55);
-    t57 = S::mul_add(-t51, t52, t56);
-    t58 = t57 + t57;
-    t59 = S::from_f64(0.0001) * t38;
-    t60 = S::mul_add(S::from_f64(0.012000000000000002), t37, t59);
-    t61 = S::from_f64(0.012000000000000002) * t38;
-    t62 = S::mul_add(S::from_f64(0.0001), t37, t61);
-    t63 = t38 * t62;
-    t64 = S::mul_add(t37, t60, t63);
-    t65 = t64 + S::from_f64(6.986575403612867e-5);
-    t66 = t30 * S::from_f64(0.0764269191300485);
-    t67 = S::mul_add(t51, S::from_f64(0.023641616532907167), -t66);
-    t68 = S::mul_add(-t51, S::from_f64(0.023641616532907167), t67);
-    t69 = t68 + t68;
-    t70 = t65 + t69;
-    t71 = S::mul_add(S::from_f64(0.5), t58, t70);
-    t72 = t48 + t71;
-    t73 = S::mul_add(t27, t42, S::from_f64(-0.04467168928264822));
-    t74 = S::mul_add(t26, t40, t73);
-    t75 = t51 * t53;
-    t76 = S::mul_add(t30, t52, t75);
-    t77 = t27 * t62;
-    t78 = S::mul_add(t26, t60, t77);
-    t79 = t78 + S::from_f64(-0.00022585698935801413);
-    t80 = t51 * S::from_f64(0.0764269191300485);
-    t81 = S::mul_add(-t30, S::from_f64(0.023641616532907167), t80);
-    t82 = t79 + t81;
-    t83 = S::mul_add(-S::from_f64(0.5), t76, t82);
-    t84 = t74 + t83;
-    t85 = S::from_f64(0.955336489125606) * t84;
-    t86 = S::mul_add(-S::from_f64(0.29552020666133955), t72, t85);
-    t87 = S::mul_add(S::from_f64(0.029552020666133955), t15, t86);
-    t88 = S::from_f64(0.00423) * t26;
-    t89 = S::mul_add(-t27, S::from_f64(0.0012000000000000001), t88);
-    t90 = S::from_f64(0.1582) * t27;
-    t91 = S::mul_add(-t26, S::from_f64(0.0012000000000000001), t90);
-    t92 = S::mul_add(t27, t91, S::from_f64(0.14441142717357922));
-    t93 = S::mul_add(t26, t89, t92);
-    t94 = t93 + t46;
-    t95 = t94 + S::from_f64(0.023);
-    t96 = S::mul_add(-t30, t53, t56);
-    t97 = t96 + t96;
-    t98 = S::from_f64(0.0001) * t27;
-    t99 = S::mul_add(S::from_f64(0.012000000000000002), t26, t98);
-    t100 = S::from_f64(0.012000000000000002) * t27;
-    t101 = S::mul_add(S::from_f64(0.0001), t26, t100);
-    t102 = t27 * t101;
-    t103 = S::mul_add(t26, t99, t102);
-    t104 = t103 + S::from_f64(0.0007301342459638712);
-    t105 = S::mul_add(t30, S::from_f64(0.0764269191300485), t67);
-    t106 = t105 + t105;
-    t107 = t104 + t106;
-    t108 = S::mul_add(S::from_f64(0.5), t97, t107);
-    t109 = t95 + t108;
-    t110 = S::from_f64(0.955336489125606) * t109;
-    t111 = S::mul_add(-S::from_f64(0.29552020666133955), t84, t110);
-    t112 = S::mul_add(-S::from_f64(0.09553364891256061), t15, t111);
-    t113 = S::from_f64(0.955336489125606) * t112;
-    t114 = S::mul_add(-S::from_f64(0.29552020666133955), t87, t113);
-    t115 = S::from_f64(0.09553364891256061) * t17;
-    t116 = S::mul_add(S::from_f64(0.029552020666133955), t16, t115);
-    t117 = t114 - t116;
-    t118 = S::from_f64(0.8) + t117;
-    t119 = S::mul_add(-t118, S::from_f64(1e-12), t117);
-    t120 = S::sqrt(t119);
-    t121 = S::from_f64(1.0) / t117;
-    t122 = S::mul_add(S::from_f64(1e-300), t120, t121);
-    t123 = t36 * t122;
-    t124 = S::mul_add(-t36, t123, S::from_f64(0.8));
-    t125 = S::mul_add(-t118, S::from_f64(1e-12), t124);
-    t126 = S::sqrt(t125);
-    t127 = S::from_f64(1.0) / t124;
-    t128 = S::mul_add(S::from_f64(1e-300), t126, t127);
     let (
         t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143,
         t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158,
@@ -1972,183 +1976,364 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
         t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247, t248,
         t249, t250, t251, t252, t253, t254, t255, t256,
     );
-    t129 = t123 * t128;
-    t130 = S::mul_add(S::from_f64(0.8), t51, S::from_f64(0.023641616532907167));
-    t131 = t21 * t130;
-    t132 = S::mul_add(t22, t31, t131);
-    t133 = t21 * t132;
-    t134 = t22 * t132;
-    t135 = S::from_f64(0.955336489125606) * t134;
-    t136 = S::mul_add(-S::from_f64(0.29552020666133955), t133, t135);
-    t137 = tau1 - t136;
-    t138 = S::mul_add(t123, t129, t122);
-    t139 = S::from_f64(0.003) * t27;
-    t140 = S::mul_add(S::from_f64(0.52), t26, t139);
-    t141 = qd0 * S::from_f64(0.029552020666133955);
-    t142 = S::from_f64(0.003) * t38;
-    t143 = S::mul_add(S::from_f64(0.52), t37, t142);
-    t144 = t21 * t143;
-    t145 = S::mul_add(t22, t140, t144);
-    t146 = t8 * t89;
-    t147 = S::mul_add(-t5, t91, t146);
-    t148 = S::mul_add(-S::from_f64(0.1), t140, t147);
-    t149 = t8 * t40;
-    t150 = S::mul_add(-t5, t42, t149);
-    t151 = S::mul_add(-S::from_f64(0.1), t143, t150);
-    t152 = t22 * t151;
-    t153 = S::mul_add(t21, t148, -t152);
-    t154 = qd0 * S::from_f64(0.09553364891256061);
-    t155 = t141 * t143;
-    t156 = S::mul_add(t154, t140, -t155);
-    t157 = t153 + t156;
-    t158 = t21 * t157;
-    t159 = S::mul_add(t141, t145, t158);
-    t160 = S::mul_add(t140, S::from_f64(9.81), t159);
-    t161 = S::mul_add(S::from_f64(0.955336489125606), qd1, t141);
-    t162 = t30 * t32;
-    t163 = S::mul_add(t11, t53, t162);
-    t164 = t8 * t99;
-    t165 = S::mul_add(-t5, t101, t164);
-    t166 = S::mul_add(t11, S::from_f64(0.0764269191300485), t165);
-    t167 = S::mul_add(-S::from_f64(0.5), t163, t166);
-    t168 = t51 * t32;
-    t169 = S::mul_add(t11, t52, t168);
-    t170 = t8 * t60;
-    t171 = S::mul_add(-t5, t62, t170);
-    t172 = S::mul_add(-t11, S::from_f64(0.023641616532907167), t171);
-    t173 = S::mul_add(-S::from_f64(0.5), t169, t172);
-    t174 = t22 * t173;
-    t175 = S::mul_add(t21, t167, -t174);
-    t176 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t154);
-    t177 = t176 * t31;
-    t178 = S::mul_add(t161, t130, t177);
-    t179 = t175 - t178;
-    t180 = t21 * t179;
-    t181 = S::mul_add(t161, t132, t180);
-    t182 = S::mul_add(t31, t25, t181);
-    t183 = t160 + t182;
-    t184 = t22 * t157;
-    t185 = S::mul_add(-t154, t145, t184);
-    t186 = S::mul_add(-t143, S::from_f64(9.81), t185);
-    t187 = t22 * t179;
-    t188 = S::mul_add(t176, t132, t187);
-    t189 = S::mul_add(-t130, t25, t188);
-    t190 = t186 + t189;
-    t191 = S::from_f64(0.955336489125606) * t190;
-    t192 = S::mul_add(-S::from_f64(0.29552020666133955), t183, t191);
-    t193 = S::mul_add(t22, t145, t134);
-    t194 = S::mul_add(t21, t145, t133);
-    t195 = S::from_f64(0.09553364891256061) * t194;
-    t196 = S::mul_add(S::from_f64(0.029552020666133955), t193, t195);
-    t197 = t192 + t196;
-    t198 = tau0 - t197;
-    t199 = t138 * t198;
-    t200 = S::mul_add(-t129, t137, t199);
-    t201 = S::from_f64(0.29552020666133955) * t200;
-    t202 = S::from_f64(0.955336489125606) * t200;
-    t203 = t130 * t202;
-    t204 = S::mul_add(t31, t201, t203);
-    t205 = S::mul_add(S::from_f64(0.8), t25, -t204);
-    t206 = S::from_f64(0.8) * t176;
-    t207 = S::mul_add(t21, t32, t206);
-    t208 = t22 * t32;
-    t209 = S::mul_add(-S::from_f64(0.8), t161, t208);
-    t210 = t22 * t209;
-    t211 = S::mul_add(t21, t207, t210);
-    t212 = t205 - t211;
-    t213 = t22 * t24;
-    t214 = S::from_f64(0.955336489125606) * t201;
-    t215 = S::mul_add(-S::from_f64(0.29552020666133955), t202, t214);
-    t216 = t31 * t215;
-    t217 = S::mul_add(-t32, t213, t216);
-    t218 = S::mul_add(-S::from_f64(0.955336489125606), t212, t217);
-    t219 = t21 * t24;
-    t220 = t32 * t219;
-    t221 = S::mul_add(-t130, t215, t220);
-    t222 = S::mul_add(-S::from_f64(0.29552020666133955), t212, t221);
-    t223 = S::from_f64(0.955336489125606) * t222;
-    t224 = S::mul_add(-S::from_f64(0.29552020666133955), t218, t223);
-    t225 = S::from_f64(0.8) * t213;
-    t226 = S::from_f64(0.8) * t219;
-    t227 = S::from_f64(0.09553364891256061) * t226;
-    t228 = S::mul_add(S::from_f64(0.029552020666133955), t225, t227);
-    t229 = t224 - t228;
-    t230 = S::from_f64(0.23641616532907164) * t219;
-    t231 = S::mul_add(-t213, S::from_f64(0.7642691913004849), t230);
-    t232 = t145 + t132;
-    t233 = t21 * t151;
-    t234 = S::mul_add(t21, t151, t233);
-    t235 = t141 * t140;
-    t236 = S::mul_add(t154, t143, t235);
-    t237 = S::mul_add(t154, t143, -t236);
-    t238 = t237 + t237;
-    t239 = t234 + t238;
-    t240 = t21 * t173;
-    t241 = S::mul_add(t21, t173, t240);
-    t242 = t161 * t31;
-    t243 = S::mul_add(t176, t130, -t242);
-    t244 = S::mul_add(-t176, t130, t243);
-    t245 = t244 + t244;
-    t246 = t241 + t245;
-    t247 = t239 + t246;
-    t248 = t21 * t148;
-    t249 = S::mul_add(t22, t151, t248);
-    t250 = t154 * t140;
-    t251 = S::mul_add(t141, t143, t250);
-    t252 = t249 + t251;
-    t253 = t21 * t167;
-    t254 = S::mul_add(t22, t173, t253);
-    t255 = S::mul_add(t161, t130, -t177);
-    t256 = t254 + t255;
+    t129 = S::from_f64(0.09553364891256061) * t128;
+    t130 = S::mul_add(S::from_f64(0.029552020666133955), t127, t129);
+    t131 = t126 - t130;
+    t132 = S::from_f64(0.8) + t131;
+    t133 = S::mul_add(-t132, S::from_f64(1e-12), t131);
+    t134 = S::sqrt(t133);
+    t135 = S::from_f64(1.0) / t131;
+    t136 = S::mul_add(S::from_f64(1e-300), t134, t135);
+    t137 = t59 * t136;
+    t138 = S::mul_add(-t59, t137, S::from_f64(0.8));
+    t139 = S::mul_add(-t132, S::from_f64(1e-12), t138);
+    t140 = S::sqrt(t139);
+    t141 = S::from_f64(1.0) / t138;
+    t142 = S::mul_add(S::from_f64(1e-300), t140, t141);
+    t143 = t137 * t142;
+    t144 = S::mul_add(S::from_f64(0.8), t68, S::from_f64(-0.0764269191300485));
+    t145 = S::mul_add(S::from_f64(0.8), t64, S::from_f64(0.023641616532907167));
+    t146 = t15 * t145;
+    t147 = S::mul_add(t2, t144, t146);
+    t148 = t15 * t147;
+    t149 = t2 * t147;
+    t150 = S::from_f64(0.955336489125606) * t149;
+    t151 = S::mul_add(-S::from_f64(0.29552020666133955), t148, t150);
+    t152 = tau1 - t151;
+    t153 = S::mul_add(t137, t143, t136);
+    t154 = S::mul_add(t14, S::from_f64(9.81), t43);
+    t155 = S::from_f64(0.955336489125606) * t2;
+    t156 = S::mul_add(-S::from_f64(0.29552020666133955), t15, t155);
+    t157 = S::mul_add(qd1, t156, S::from_f64(9.81));
+    t158 = S::mul_add(S::from_f64(0.955336489125606), qd1, t1);
+    t159 = t68 * t55;
+    t160 = S::mul_add(t54, t69, t159);
+    t161 = t11 * t111;
+    t162 = S::mul_add(-t7, t113, t161);
+    t163 = S::mul_add(t54, S::from_f64(0.0764269191300485), t162);
+    t164 = S::mul_add(-S::from_f64(0.5), t160, t163);
+    t165 = t64 * t55;
+    t166 = S::mul_add(t54, t65, t165);
+    t167 = t11 * t76;
+    t168 = S::mul_add(-t7, t78, t167);
+    t169 = S::mul_add(-t54, S::from_f64(0.023641616532907167), t168);
+    t170 = S::mul_add(-S::from_f64(0.5), t166, t169);
+    t171 = t2 * t170;
+    t172 = S::mul_add(t15, t164, -t171);
+    t173 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t38);
+    t174 = t173 * t144;
+    t175 = S::mul_add(t158, t145, t174);
+    t176 = t172 - t175;
+    t177 = t15 * t176;
+    t178 = S::mul_add(t158, t147, t177);
+    t179 = S::mul_add(t144, t157, t178);
+    t180 = t154 + t179;
+    t181 = t2 * t41;
+    t182 = S::mul_add(-t38, t21, t181);
+    t183 = S::mul_add(-t19, S::from_f64(9.81), t182);
+    t184 = t2 * t176;
+    t185 = S::mul_add(t173, t147, t184);
+    t186 = S::mul_add(-t145, t157, t185);
+    t187 = t183 + t186;
+    t188 = S::from_f64(0.955336489125606) * t187;
+    t189 = S::mul_add(-S::from_f64(0.29552020666133955), t180, t188);
+    t190 = S::mul_add(t2, t21, t149);
+    t191 = S::mul_add(t15, t21, t148);
+    t192 = S::from_f64(0.09553364891256061) * t191;
+    t193 = S::mul_add(S::from_f64(0.029552020666133955), t190, t192);
+    t194 = t189 + t193;
+    t195 = tau0 - t194;
+    t196 = t153 * t195;
+    t197 = S::mul_add(-t143, t152, t196);
+    t198 = S::from_f64(0.29552020666133955) * t197;
+    t199 = S::from_f64(0.955336489125606) * t197;
+    t200 = t90 * t199;
+    t201 = S::mul_add(-t51, t198, t200);
+    t202 = S::from_f64(0.029552020666133955) * t197;
+    t203 = t14 * S::from_f64(9.81);
+    t204 = S::mul_add(t60, t202, t203);
+    t205 = t201 + t204;
+    t206 = t43 + t205;
+    t207 = t107 * t199;
+    t208 = S::mul_add(-t90, t198, t207);
+    t209 = S::from_f64(0.09553364891256061) * t197;
+    t210 = t19 * S::from_f64(9.81);
+    t211 = S::mul_add(t60, t209, t210);
+    t212 = t208 - t211;
+    t213 = t182 + t212;
+    t214 = t2 * t60;
+    t215 = S::mul_add(-S::from_f64(2.3), t1, t214);
+    t216 = t15 * t60;
+    t217 = S::mul_add(-S::from_f64(2.3), t38, t216);
+    t218 = t1 * t217;
+    t219 = S::mul_add(-t38, t215, t218);
+    t220 = t15 * t90;
+    t221 = S::mul_add(-t2, t51, t220);
+    t222 = S::mul_add(t1, t60, t221);
+    t223 = t2 * t90;
+    t224 = S::mul_add(t15, t107, -t223);
+    t225 = S::mul_add(-t38, t60, t224);
+    t226 = t2 * t225;
+    t227 = S::mul_add(t15, t222, t226);
+    t228 = t219 - t227;
+    t229 = t28 * t199;
+    t230 = S::mul_add(-t35, t198, t229);
+    t231 = t14 * t209;
+    t232 = S::mul_add(-t19, t202, t231);
+    t233 = t230 + t232;
+    t234 = t228 + t233;
+    t235 = t60 * t199;
+    t236 = S::mul_add(-S::from_f64(2.3), t209, t235);
+    t237 = S::mul_add(-t15, t21, t236);
+    t238 = t60 * t198;
+    t239 = S::mul_add(-S::from_f64(2.3), t202, t238);
+    t240 = S::mul_add(-t2, t21, t239);
+    t241 = t19 * t199;
+    t242 = S::mul_add(t14, t198, t241);
+    t243 = S::from_f64(22.563) - t242;
+    t244 = t2 * t215;
+    t245 = S::mul_add(t15, t217, t244);
+    t246 = t243 - t245;
+    t247 = t7 * S::from_f64(0.0012000000000000001);
+    t248 = S::mul_add(S::from_f64(0.00423), t11, t247);
+    t249 = S::from_f64(0.1582) * t7;
+    t250 = S::mul_add(t11, S::from_f64(0.0012000000000000001), t249);
+    t251 = t7 * t250;
+    t252 = S::mul_add(t11, t248, t251);
+    t253 = -t21;
+    t254 = t15 * t35;
+    t255 = S::mul_add(t15, t35, t254);
+    t256 = t1 * t14;
     let (
         t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
         t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286,
-        t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297,
+        t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301,
+        t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316,
+        t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329, t330, t331,
+        t332, t333, t334, t335, t336, t337, t338, t339, t340, t341, t342, t343, t344, t345, t346,
+        t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359, t360, t361,
+        t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373,
     );
-    t257 = t252 + t256;
-    t258 = S::from_f64(0.955336489125606) * t257;
-    t259 = S::mul_add(-S::from_f64(0.29552020666133955), t247, t258);
-    t260 = S::mul_add(-S::from_f64(0.029552020666133955), t232, t259);
-    t261 = t157 + t179;
-    t262 = S::from_f64(0.029552020666133955) * t232;
-    t263 = S::mul_add(S::from_f64(0.955336489125606), t261, t262);
-    t264 = t260 - t263;
-    t265 = t22 * t148;
-    t266 = S::mul_add(t22, t148, t265);
-    t267 = S::mul_add(t141, t140, -t236);
-    t268 = t267 + t267;
-    t269 = t266 + t268;
-    t270 = t22 * t167;
-    t271 = S::mul_add(t22, t167, t270);
-    t272 = S::mul_add(t161, t31, t243);
-    t273 = t272 + t272;
-    t274 = t271 + t273;
-    t275 = t269 + t274;
-    t276 = S::from_f64(0.955336489125606) * t275;
-    t277 = S::mul_add(-S::from_f64(0.29552020666133955), t257, t276);
-    t278 = S::mul_add(S::from_f64(0.09553364891256061), t232, t277);
-    t279 = S::from_f64(0.09553364891256061) * t232;
-    t280 = S::mul_add(S::from_f64(0.29552020666133955), t261, -t279);
-    t281 = t278 - t280;
-    t282 = S::from_f64(0.955336489125606) * t281;
-    t283 = S::mul_add(-S::from_f64(0.29552020666133955), t264, t282);
-    t284 = t24 * t130;
-    t285 = S::mul_add(t24, t130, t284);
-    t286 = t24 * t31;
-    t287 = S::mul_add(t24, t31, t286);
-    t288 = S::from_f64(0.29552020666133955) * t287;
-    t289 = S::mul_add(S::from_f64(0.955336489125606), t285, t288);
-    t290 = -t289;
-    t291 = S::from_f64(0.29552020666133955) * t132;
-    t292 = S::mul_add(S::from_f64(0.29552020666133955), t132, t291);
-    t293 = S::from_f64(0.955336489125606) * t132;
-    t294 = S::mul_add(S::from_f64(0.955336489125606), t132, t293);
-    t295 = S::from_f64(0.29552020666133955) * t294;
-    t296 = S::mul_add(-S::from_f64(0.955336489125606), t292, t295);
-    t297 = -t129;
-    *dqdd_dq = [t20, t229, S::from_f64(0.0), t231];
-    *dqdd_dqd = [t283, t290, t296, S::from_f64(0.0)];
-    *minv = [t138, t297, t297, t128];
+    t257 = S::mul_add(t38, t19, t256);
+    t258 = S::mul_add(t38, t19, -t257);
+    t259 = t258 + t258;
+    t260 = t255 + t259;
+    t261 = t2 * t28;
+    t262 = S::mul_add(t2, t28, t261);
+    t263 = S::mul_add(t1, t14, -t257);
+    t264 = t263 + t263;
+    t265 = t262 + t264;
+    t266 = S::mul_add(t15, t35, t261);
+    t267 = t266 + t266;
+    t268 = t257 + t257;
+    t269 = t267 + t268;
+    t270 = -t269;
+    t271 = t15 * t28;
+    t272 = S::mul_add(t2, t35, t271);
+    t273 = t38 * t14;
+    t274 = S::mul_add(t1, t19, t273);
+    t275 = t272 + t274;
+    t276 = S::mul_add(t15, t51, t223);
+    t277 = S::mul_add(t15, t252, -t276);
+    t278 = S::mul_add(t38, t60, t277);
+    t279 = S::mul_add(t2, t107, t220);
+    t280 = S::mul_add(t2, t252, -t279);
+    t281 = S::mul_add(t1, t60, t280);
+    t282 = t15 * t156;
+    t283 = t2 * t156;
+    t284 = S::from_f64(0.955336489125606) * t198;
+    t285 = S::mul_add(-S::from_f64(0.29552020666133955), t199, t284);
+    t286 = t99 * t199;
+    t287 = S::mul_add(-t87, t198, t286);
+    t288 = t142 * t152;
+    t289 = S::mul_add(-t143, t195, t288);
+    t290 = S::mul_add(S::from_f64(0.955336489125606), t289, t202);
+    t291 = t144 * t157;
+    t292 = S::mul_add(t55, t290, t291);
+    t293 = t287 + t292;
+    t294 = t178 + t293;
+    t295 = t120 * t199;
+    t296 = S::mul_add(-t99, t198, t295);
+    t297 = S::mul_add(S::from_f64(0.29552020666133955), t289, -t209);
+    t298 = t145 * t157;
+    t299 = S::mul_add(t55, t297, -t298);
+    t300 = t296 + t299;
+    t301 = t185 + t300;
+    t302 = S::from_f64(0.8) * t173;
+    t303 = S::mul_add(t15, t55, t302);
+    t304 = t2 * t55;
+    t305 = S::mul_add(-S::from_f64(0.8), t158, t304);
+    t306 = t173 * t305;
+    t307 = S::mul_add(t158, t303, t306);
+    t308 = t15 * t99;
+    t309 = S::mul_add(-t2, t87, t308);
+    t310 = S::mul_add(t158, t55, t309);
+    t311 = t2 * t99;
+    t312 = S::mul_add(t15, t120, -t311);
+    t313 = S::mul_add(t173, t55, t312);
+    t314 = t2 * t313;
+    t315 = S::mul_add(t15, t310, t314);
+    t316 = t307 - t315;
+    t317 = t164 * t199;
+    t318 = S::mul_add(-t170, t198, t317);
+    t319 = t145 * t290;
+    t320 = S::mul_add(t144, t297, t319);
+    t321 = t318 - t320;
+    t322 = t316 + t321;
+    t323 = S::from_f64(0.8) * t297;
+    t324 = S::mul_add(t55, t199, t323);
+    t325 = S::mul_add(-t15, t147, t324);
+    t326 = t55 * t198;
+    t327 = S::mul_add(-S::from_f64(0.8), t290, t326);
+    t328 = S::mul_add(-t2, t147, t327);
+    t329 = t145 * t199;
+    t330 = S::mul_add(t144, t198, t329);
+    t331 = S::mul_add(S::from_f64(0.8), t157, -t330);
+    t332 = t2 * t305;
+    t333 = S::mul_add(t15, t303, t332);
+    t334 = t331 - t333;
+    t335 = S::mul_add(-t54, t55, t72);
+    t336 = t335 + t335;
+    t337 = S::from_f64(0.0001) * t11;
+    t338 = S::mul_add(-S::from_f64(0.012000000000000002), t7, t337);
+    t339 = S::from_f64(0.012000000000000002) * t11;
+    t340 = S::mul_add(-S::from_f64(0.0001), t7, t339);
+    t341 = t11 * t340;
+    t342 = S::mul_add(-t7, t338, t341);
+    t343 = t83 + t83;
+    t344 = t342 + t343;
+    t345 = S::mul_add(S::from_f64(0.5), t336, t344);
+    t346 = -t147;
+    t347 = t15 * t170;
+    t348 = S::mul_add(t15, t170, t347);
+    t349 = t158 * t144;
+    t350 = S::mul_add(t173, t145, -t349);
+    t351 = S::mul_add(-t173, t145, t350);
+    t352 = t351 + t351;
+    t353 = t348 + t352;
+    t354 = t2 * t164;
+    t355 = S::mul_add(t2, t164, t354);
+    t356 = S::mul_add(t158, t144, t350);
+    t357 = t356 + t356;
+    t358 = t355 + t357;
+    t359 = t350 + t350;
+    t360 = S::mul_add(t15, t170, t354);
+    t361 = t360 + t360;
+    t362 = t359 - t361;
+    t363 = t15 * t164;
+    t364 = S::mul_add(t2, t170, t363);
+    t365 = S::mul_add(t158, t145, -t174);
+    t366 = t364 + t365;
+    t367 = S::mul_add(t15, t87, t311);
+    t368 = S::mul_add(t15, t345, -t367);
+    t369 = S::mul_add(-t173, t55, t368);
+    t370 = S::mul_add(t2, t120, t308);
+    t371 = S::mul_add(t2, t345, -t370);
+    t372 = S::mul_add(t158, t55, t371);
+    t373 = -t143;
+    *terms = [
+        S::from_f64(-0.29552020666133955),
+        S::from_f64(0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(-0.09553364891256061),
+        S::from_f64(-0.029552020666133955),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(-9.371850958322195),
+        S::from_f64(-2.899053227347741),
+        S::from_f64(0.0),
+        t206,
+        t213,
+        t234,
+        t237,
+        t240,
+        t246,
+        S::from_f64(2.3),
+        t19,
+        t14,
+        t60,
+        t51,
+        t107,
+        t252,
+        t90,
+        t35,
+        t28,
+        S::from_f64(0.0),
+        t217,
+        t215,
+        t253,
+        t260,
+        t265,
+        t270,
+        t275,
+        t278,
+        t281,
+        t222,
+        t225,
+        t41,
+        t217,
+        t215,
+        t253,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.29552020666133955),
+        S::from_f64(-0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t156,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t282,
+        t283,
+        t285,
+        t294,
+        t301,
+        t322,
+        t325,
+        t328,
+        t334,
+        S::from_f64(0.8),
+        t145,
+        t144,
+        t55,
+        t87,
+        t120,
+        t345,
+        t99,
+        t170,
+        t164,
+        S::from_f64(0.0),
+        t303,
+        t305,
+        t346,
+        t353,
+        t358,
+        t362,
+        t366,
+        t369,
+        t372,
+        t310,
+        t313,
+        t176,
+        t303,
+        t305,
+        t346,
+    ];
+    *minv = [t153, t373, t373, t142];
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 ///
@@ -2857,7 +3042,9 @@ mod scalar_fma {
         let minv = V::cast_mut(minv);
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
         neg_product_n::<2>(&*minv, &term1, dqdd_dqd);
     }
@@ -3048,7 +3235,9 @@ mod lanes_avx2 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);
@@ -3276,7 +3465,9 @@ mod lanes_avx512 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);

@@ -23,7 +23,7 @@
 //   gravity                    10      19     0     0       1     0
 //   aba                        14      27     0     0       1     0
 //   rnea_derivatives          532     548     0     3       1     0
-//   aba_derivatives           211     231     2    10       1     2
+//   aba_derivatives           593     601     2    12       1     2
 //   mass_matrix_inverse         11       6     1     0       0     2
 
 /// The robot's name in the manifest.
@@ -319,10 +319,10 @@ pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba_derivatives`].
 pub const ABA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 211usize,
-    muls: 231usize,
+    adds: 593usize,
+    muls: 601usize,
     divs: 2usize,
-    negs: 10usize,
+    negs: 12usize,
     sincos: 1usize,
     sqrts: 2usize,
 };
@@ -1822,7 +1822,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
-///Operations: 211 adds, 231 muls, 2 divs, 10 negs, 1 sin_cos, 2 sqrt. Of these, 16 adds, 16 muls and 8 negs are the runtime's `neg_product_n` at the end (`Epilogue::NegMinvProducts`), the rest straight-line code.
+///Operations: 593 adds, 601 muls, 2 divs, 12 negs, 1 sin_cos, 2 sqrt. Of these, 343 adds, 340 muls and 8 negs are the runtime's `derivative_sweep_n` and `neg_product_n` at the end (`Epilogue::SweepThenNegMinvProducts`), the rest straight-line code.
 #[inline]
 pub fn aba_derivatives<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1834,7 +1834,12 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut term0 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
-    aba_derivatives_traced::<S>(q, qd, tau, &mut term0, &mut term1, minv);
+    let mut terms = [<S as udq_runtime::Scalar>::zero(); 100];
+    aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    udq_runtime::dynamics::sweep::derivative_sweep_n::<
+        S,
+        2,
+    >(&mut terms, &mut term0, &mut term1);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term0, dqdd_dq);
     udq_runtime::algebra::dense::neg_product_n::<S, 2>(&*minv, &term1, dqdd_dqd);
 }
@@ -1845,8 +1850,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     q: &[S; 2],
     qd: &[S; 2],
     tau: &[S; 2],
-    dqdd_dq: &mut [S; 4],
-    dqdd_dqd: &mut [S; 4],
+    terms: &mut [S; 100],
     minv: &mut [S; 4],
 ) {
     let [q0, q1] = *q;
@@ -1862,141 +1866,141 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
         t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123,
         t124, t125, t126, t127, t128,
     );
-    t1 = q0 * S::from_f64(0.5);
-    (t2, t3) = S::sin_cos(t1);
-    t4 = t2 * t3;
-    t5 = S::mul_add(t2, t3, t4);
-    t6 = S::from_f64(0.29552020666133955) * t5;
-    t7 = t2 * t2;
-    t8 = S::mul_add(t2, t2, t7);
-    t9 = S::from_f64(1.0) - t8;
-    t10 = S::from_f64(0.29552020666133955) * t9;
-    t11 = S::from_f64(0.003) * t10;
-    t12 = S::mul_add(S::from_f64(0.52), t6, t11);
-    t13 = S::from_f64(0.05) * t10;
-    t14 = S::mul_add(-S::from_f64(0.955336489125606), q1, t13);
-    t15 = S::mul_add(S::from_f64(0.4), t6, t14);
-    t16 = S::mul_add(S::from_f64(0.8), t15, S::from_f64(-0.0764269191300485));
-    t17 = t12 + t16;
-    t18 = S::from_f64(0.955336489125606) * t5;
-    t19 = S::from_f64(0.955336489125606) * t9;
-    t20 = S::from_f64(0.003) * t19;
-    t21 = S::mul_add(S::from_f64(0.52), t18, t20);
-    t22 = S::from_f64(0.05) * t19;
-    t23 = S::mul_add(S::from_f64(0.29552020666133955), q1, t22);
-    t24 = S::mul_add(S::from_f64(0.4), t18, t23);
-    t25 = S::mul_add(S::from_f64(0.8), t24, S::from_f64(0.023641616532907167));
-    t26 = t21 + t25;
-    t27 = S::from_f64(0.955336489125606) * t26;
-    t28 = S::mul_add(S::from_f64(0.29552020666133955), t17, t27);
-    t29 = S::from_f64(0.4) * t9;
-    t30 = S::mul_add(-S::from_f64(0.05), t5, t29);
-    t31 = S::from_f64(0.1) + t30;
-    t32 = S::from_f64(0.52) * t9;
-    t33 = S::mul_add(-S::from_f64(0.003), t5, t32);
-    t34 = t33 + S::from_f64(0.22999999999999998);
-    t35 = S::mul_add(S::from_f64(0.8), t31, t34);
-    t36 = S::mul_add(
+    t1 = qd0 * S::from_f64(0.029552020666133955);
+    t2 = S::from_f64(0.29552020666133955) * qd0;
+    t3 = q0 * S::from_f64(0.5);
+    (t4, t5) = S::sin_cos(t3);
+    t6 = t4 * t5;
+    t7 = S::mul_add(t4, t5, t6);
+    t8 = S::from_f64(0.29552020666133955) * t7;
+    t9 = t4 * t4;
+    t10 = S::mul_add(t4, t4, t9);
+    t11 = S::from_f64(1.0) - t10;
+    t12 = S::from_f64(0.29552020666133955) * t11;
+    t13 = S::from_f64(0.003) * t12;
+    t14 = S::mul_add(S::from_f64(0.52), t8, t13);
+    t15 = S::from_f64(0.955336489125606) * qd0;
+    t16 = S::from_f64(0.955336489125606) * t7;
+    t17 = S::from_f64(0.955336489125606) * t11;
+    t18 = S::from_f64(0.003) * t17;
+    t19 = S::mul_add(S::from_f64(0.52), t16, t18);
+    t20 = t15 * t19;
+    t21 = S::mul_add(t2, t14, t20);
+    t22 = S::from_f64(0.1582) * t12;
+    t23 = S::mul_add(-t8, S::from_f64(0.0012000000000000001), t22);
+    t24 = S::from_f64(0.00423) * t8;
+    t25 = S::mul_add(-t12, S::from_f64(0.0012000000000000001), t24);
+    t26 = t11 * t25;
+    t27 = S::mul_add(-t7, t23, t26);
+    t28 = S::mul_add(-S::from_f64(0.1), t14, t27);
+    t29 = S::from_f64(0.1582) * t17;
+    t30 = S::mul_add(-t16, S::from_f64(0.0012000000000000001), t29);
+    t31 = S::from_f64(0.00423) * t16;
+    t32 = S::mul_add(-t17, S::from_f64(0.0012000000000000001), t31);
+    t33 = t11 * t32;
+    t34 = S::mul_add(-t7, t30, t33);
+    t35 = S::mul_add(-S::from_f64(0.1), t19, t34);
+    t36 = t2 * t35;
+    t37 = S::mul_add(t15, t28, -t36);
+    t38 = qd0 * S::from_f64(0.09553364891256061);
+    t39 = t1 * t19;
+    t40 = S::mul_add(t38, t14, -t39);
+    t41 = t37 + t40;
+    t42 = t15 * t41;
+    t43 = S::mul_add(t1, t21, t42);
+    t44 = S::mul_add(t17, t30, S::from_f64(0.0138185728264208));
+    t45 = S::mul_add(t16, t32, t44);
+    t46 = S::from_f64(0.52) * t11;
+    t47 = S::mul_add(-S::from_f64(0.003), t7, t46);
+    t48 = S::from_f64(0.1) * t47;
+    t49 = S::mul_add(S::from_f64(0.1), t47, t48);
+    t50 = t45 + t49;
+    t51 = t50 + S::from_f64(0.023);
+    t52 = S::from_f64(0.4) * t11;
+    t53 = S::mul_add(-S::from_f64(0.05), t7, t52);
+    t54 = S::from_f64(0.1) + t53;
+    t55 = S::from_f64(0.8) * t54;
+    t56 = S::from_f64(0.955336489125606) * t55;
+    t57 = S::from_f64(0.29552020666133955) * t55;
+    t58 = S::from_f64(0.955336489125606) * t57;
+    t59 = S::mul_add(-S::from_f64(0.29552020666133955), t56, t58);
+    t60 = t47 + S::from_f64(0.22999999999999998);
+    t61 = S::mul_add(S::from_f64(0.8), t54, t60);
+    t62 = S::from_f64(0.05) * t17;
+    t63 = S::mul_add(S::from_f64(0.29552020666133955), q1, t62);
+    t64 = S::mul_add(S::from_f64(0.4), t16, t63);
+    t65 = S::from_f64(0.8) * t64;
+    t66 = S::from_f64(0.05) * t12;
+    t67 = S::mul_add(-S::from_f64(0.955336489125606), q1, t66);
+    t68 = S::mul_add(S::from_f64(0.4), t8, t67);
+    t69 = S::from_f64(0.8) * t68;
+    t70 = t68 * t69;
+    t71 = S::mul_add(t64, t65, t70);
+    t72 = S::mul_add(t54, t55, t71);
+    t73 = S::mul_add(-t64, t65, t72);
+    t74 = t73 + t73;
+    t75 = S::from_f64(0.0001) * t17;
+    t76 = S::mul_add(S::from_f64(0.012000000000000002), t16, t75);
+    t77 = S::from_f64(0.012000000000000002) * t17;
+    t78 = S::mul_add(S::from_f64(0.0001), t16, t77);
+    t79 = t17 * t78;
+    t80 = S::mul_add(t16, t76, t79);
+    t81 = t80 + S::from_f64(6.986575403612867e-5);
+    t82 = t68 * S::from_f64(0.0764269191300485);
+    t83 = S::mul_add(t64, S::from_f64(0.023641616532907167), -t82);
+    t84 = S::mul_add(-t64, S::from_f64(0.023641616532907167), t83);
+    t85 = t84 + t84;
+    t86 = t81 + t85;
+    t87 = S::mul_add(S::from_f64(0.5), t74, t86);
+    t88 = t51 + t87;
+    t89 = S::mul_add(t12, t30, S::from_f64(-0.04467168928264822));
+    t90 = S::mul_add(t8, t32, t89);
+    t91 = t64 * t69;
+    t92 = S::mul_add(t68, t65, t91);
+    t93 = t12 * t78;
+    t94 = S::mul_add(t8, t76, t93);
+    t95 = t94 + S::from_f64(-0.00022585698935801413);
+    t96 = t64 * S::from_f64(0.0764269191300485);
+    t97 = S::mul_add(-t68, S::from_f64(0.023641616532907167), t96);
+    t98 = t95 + t97;
+    t99 = S::mul_add(-S::from_f64(0.5), t92, t98);
+    t100 = t90 + t99;
+    t101 = S::from_f64(0.955336489125606) * t100;
+    t102 = S::mul_add(-S::from_f64(0.29552020666133955), t88, t101);
+    t103 = S::mul_add(S::from_f64(0.029552020666133955), t61, t102);
+    t104 = S::mul_add(t12, t23, S::from_f64(0.14441142717357922));
+    t105 = S::mul_add(t8, t25, t104);
+    t106 = t105 + t49;
+    t107 = t106 + S::from_f64(0.023);
+    t108 = S::mul_add(-t68, t69, t72);
+    t109 = t108 + t108;
+    t110 = S::from_f64(0.0001) * t12;
+    t111 = S::mul_add(S::from_f64(0.012000000000000002), t8, t110);
+    t112 = S::from_f64(0.012000000000000002) * t12;
+    t113 = S::mul_add(S::from_f64(0.0001), t8, t112);
+    t114 = t12 * t113;
+    t115 = S::mul_add(t8, t111, t114);
+    t116 = t115 + S::from_f64(0.0007301342459638712);
+    t117 = S::mul_add(t68, S::from_f64(0.0764269191300485), t83);
+    t118 = t117 + t117;
+    t119 = t116 + t118;
+    t120 = S::mul_add(S::from_f64(0.5), t109, t119);
+    t121 = t107 + t120;
+    t122 = S::from_f64(0.955336489125606) * t121;
+    t123 = S::mul_add(-S::from_f64(0.29552020666133955), t100, t122);
+    t124 = S::mul_add(-S::from_f64(0.09553364891256061), t61, t123);
+    t125 = S::from_f64(0.955336489125606) * t124;
+    t126 = S::mul_add(-S::from_f64(0.29552020666133955), t103, t125);
+    t127 = S::mul_add(
         S::from_f64(0.29552020666133955),
-        t35,
+        t61,
         S::from_f64(-0.09161126406501525),
     );
-    t37 = S::mul_add(
+    t128 = S::mul_add(
         S::from_f64(0.955336489125606),
-        t35,
+        t61,
         S::from_f64(-0.29615431162893785),
     );
-    t38 = t37 * S::from_f64(8.120360157567651);
-    t39 = S::mul_add(t36, S::from_f64(2.511921756621386), t38);
-    t40 = S::mul_add(t28, S::from_f64(1.2062603961686567), -t39);
-    t41 = S::from_f64(0.955336489125606) * qd0;
-    t42 = S::from_f64(0.29552020666133955) * qd0;
-    t43 = S::from_f64(0.955336489125606) * t42;
-    t44 = S::mul_add(-S::from_f64(0.29552020666133955), t41, t43);
-    t45 = S::mul_add(qd1, t44, S::from_f64(8.5));
-    t46 = S::from_f64(0.8) * t31;
-    t47 = S::from_f64(0.955336489125606) * t46;
-    t48 = S::from_f64(0.29552020666133955) * t46;
-    t49 = S::from_f64(0.955336489125606) * t48;
-    t50 = S::mul_add(-S::from_f64(0.29552020666133955), t47, t49);
-    t51 = S::from_f64(0.00423) * t18;
-    t52 = S::mul_add(-t19, S::from_f64(0.0012000000000000001), t51);
-    t53 = S::from_f64(0.1582) * t19;
-    t54 = S::mul_add(-t18, S::from_f64(0.0012000000000000001), t53);
-    t55 = S::mul_add(t19, t54, S::from_f64(0.0138185728264208));
-    t56 = S::mul_add(t18, t52, t55);
-    t57 = S::from_f64(0.1) * t33;
-    t58 = S::mul_add(S::from_f64(0.1), t33, t57);
-    t59 = t56 + t58;
-    t60 = t59 + S::from_f64(0.023);
-    t61 = S::from_f64(0.8) * t24;
-    t62 = S::from_f64(0.8) * t15;
-    t63 = t15 * t62;
-    t64 = S::mul_add(t24, t61, t63);
-    t65 = S::mul_add(t31, t46, t64);
-    t66 = S::mul_add(-t24, t61, t65);
-    t67 = t66 + t66;
-    t68 = S::from_f64(0.0001) * t19;
-    t69 = S::mul_add(S::from_f64(0.012000000000000002), t18, t68);
-    t70 = S::from_f64(0.012000000000000002) * t19;
-    t71 = S::mul_add(S::from_f64(0.0001), t18, t70);
-    t72 = t19 * t71;
-    t73 = S::mul_add(t18, t69, t72);
-    t74 = t73 + S::from_f64(6.986575403612867e-5);
-    t75 = t15 * S::from_f64(0.0764269191300485);
-    t76 = S::mul_add(t24, S::from_f64(0.023641616532907167), -t75);
-    t77 = S::mul_add(-t24, S::from_f64(0.023641616532907167), t76);
-    t78 = t77 + t77;
-    t79 = t74 + t78;
-    t80 = S::mul_add(S::from_f64(0.5), t67, t79);
-    t81 = t60 + t80;
-    t82 = S::mul_add(t10, t54, S::from_f64(-0.04467168928264822));
-    t83 = S::mul_add(t6, t52, t82);
-    t84 = t24 * t62;
-    t85 = S::mul_add(t15, t61, t84);
-    t86 = t10 * t71;
-    t87 = S::mul_add(t6, t69, t86);
-    t88 = t87 + S::from_f64(-0.00022585698935801413);
-    t89 = t24 * S::from_f64(0.0764269191300485);
-    t90 = S::mul_add(-t15, S::from_f64(0.023641616532907167), t89);
-    t91 = t88 + t90;
-    t92 = S::mul_add(-S::from_f64(0.5), t85, t91);
-    t93 = t83 + t92;
-    t94 = S::from_f64(0.955336489125606) * t93;
-    t95 = S::mul_add(-S::from_f64(0.29552020666133955), t81, t94);
-    t96 = S::mul_add(S::from_f64(0.029552020666133955), t35, t95);
-    t97 = S::from_f64(0.00423) * t6;
-    t98 = S::mul_add(-t10, S::from_f64(0.0012000000000000001), t97);
-    t99 = S::from_f64(0.1582) * t10;
-    t100 = S::mul_add(-t6, S::from_f64(0.0012000000000000001), t99);
-    t101 = S::mul_add(t10, t100, S::from_f64(0.14441142717357922));
-    t102 = S::mul_add(t6, t98, t101);
-    t103 = t102 + t58;
-    t104 = t103 + S::from_f64(0.023);
-    t105 = S::mul_add(-t15, t62, t65);
-    t106 = t105 + t105;
-    t107 = S::from_f64(0.0001) * t10;
-    t108 = S::mul_add(S::from_f64(0.012000000000000002), t6, t107);
-    t109 = S::from_f64(0.012000000000000002) * t10;
-    t110 = S::mul_add(S::from_f64(0.0001), t6, t109);
-    t111 = t10 * t110;
-    t112 = S::mul_add(t6, t108, t111);
-    t113 = t112 + S::from_f64(0.0007301342459638712);
-    t114 = S::mul_add(t15, S::from_f64(0.0764269191300485), t76);
-    t115 = t114 + t114;
-    t116 = t113 + t115;
-    t117 = S::mul_add(S::from_f64(0.5), t106, t116);
-    t118 = t104 + t117;
-    t119 = S::from_f64(0.955336489125606) * t118;
-    t120 = S::mul_add(-S::from_f64(0.29552020666133955), t93, t119);
-    t121 = S::mul_add(-S::from_f64(0.09553364891256061), t35, t120);
-    t122 = S::from_f64(0.955336489125606) * t121;
-    t123 = S::mul_add(-S::from_f64(0.29552020666133955), t96, t122);
-    t124 = S::from_f64(0.09553364891256061) * t37;
-    t125 = S::mul_add(S::from_f64(0.029552020666133955), t36, t124);
-    t126 = t123 - t125;
-    t127 = S::from_f64(0.8) + t126;
-    t128 = S::mul_add(-t127, S::from_f64(1e-12), t126);
     let (
         t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143,
         t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158,
@@ -2008,198 +2012,371 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
         t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247, t248,
         t249, t250, t251, t252, t253, t254, t255, t256,
     );
-    t129 = S::sqrt(t128);
-    t130 = S::from_f64(1.0) / t126;
-    t131 = S::mul_add(S::from_f64(1e-300), t129, t130);
-    t132 = t50 * t131;
-    t133 = S::mul_add(-t50, t132, S::from_f64(0.8));
-    t134 = S::mul_add(-t127, S::from_f64(1e-12), t133);
-    t135 = S::sqrt(t134);
-    t136 = S::from_f64(1.0) / t133;
-    t137 = S::mul_add(S::from_f64(1e-300), t135, t136);
-    t138 = t132 * t137;
-    t139 = t41 * t25;
-    t140 = S::mul_add(t42, t16, t139);
-    t141 = S::mul_add(-t42, t140, S::from_f64(3.2));
-    t142 = S::mul_add(-t41, t140, S::from_f64(-2.0));
-    t143 = S::from_f64(0.29552020666133955) * t142;
-    t144 = S::mul_add(-S::from_f64(0.955336489125606), t141, t143);
-    t145 = tau1 - t144;
-    t146 = S::mul_add(t132, t138, t131);
-    t147 = t12 * S::from_f64(8.5);
-    t148 = S::mul_add(-t34, S::from_f64(4.0), t147);
-    t149 = qd0 * S::from_f64(0.029552020666133955);
-    t150 = t41 * t21;
-    t151 = S::mul_add(t42, t12, t150);
-    t152 = t9 * t98;
-    t153 = S::mul_add(-t5, t100, t152);
-    t154 = S::mul_add(-S::from_f64(0.1), t12, t153);
-    t155 = t9 * t52;
-    t156 = S::mul_add(-t5, t54, t155);
-    t157 = S::mul_add(-S::from_f64(0.1), t21, t156);
-    t158 = t42 * t157;
-    t159 = S::mul_add(t41, t154, -t158);
-    t160 = qd0 * S::from_f64(0.09553364891256061);
-    t161 = t149 * t21;
-    t162 = S::mul_add(t160, t12, -t161);
-    t163 = t159 + t162;
-    t164 = t41 * t163;
-    t165 = S::mul_add(t149, t151, t164);
-    t166 = t148 + t165;
-    t167 = t16 * t45;
-    t168 = S::mul_add(-t46, S::from_f64(4.0), t167);
-    t169 = S::mul_add(S::from_f64(0.955336489125606), qd1, t149);
-    t170 = t15 * t46;
-    t171 = S::mul_add(t31, t62, t170);
-    t172 = t9 * t108;
-    t173 = S::mul_add(-t5, t110, t172);
-    t174 = S::mul_add(t31, S::from_f64(0.0764269191300485), t173);
-    t175 = S::mul_add(-S::from_f64(0.5), t171, t174);
-    t176 = t24 * t46;
-    t177 = S::mul_add(t31, t61, t176);
-    t178 = t9 * t69;
-    t179 = S::mul_add(-t5, t71, t178);
-    t180 = S::mul_add(-t31, S::from_f64(0.023641616532907167), t179);
-    t181 = S::mul_add(-S::from_f64(0.5), t177, t180);
-    t182 = t42 * t181;
-    t183 = S::mul_add(t41, t175, -t182);
-    t184 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t160);
-    t185 = t184 * t16;
-    t186 = S::mul_add(t169, t25, t185);
-    t187 = t183 - t186;
-    t188 = t41 * t187;
-    t189 = S::mul_add(t169, t140, t188);
-    t190 = t168 + t189;
-    t191 = t166 + t190;
-    t192 = t42 * t163;
-    t193 = S::mul_add(-t160, t151, t192);
-    t194 = S::from_f64(2.5) * t34;
-    t195 = S::mul_add(t21, S::from_f64(8.5), t194);
-    t196 = t193 - t195;
-    t197 = t42 * t187;
-    t198 = S::mul_add(t184, t140, t197);
-    t199 = S::from_f64(2.5) * t46;
-    t200 = S::mul_add(t25, t45, t199);
-    t201 = t198 - t200;
-    t202 = t196 + t201;
-    t203 = S::from_f64(0.955336489125606) * t202;
-    t204 = S::mul_add(-S::from_f64(0.29552020666133955), t191, t203);
-    t205 = S::mul_add(-t42, t151, S::from_f64(9.2));
-    t206 = t205 + t141;
-    t207 = S::mul_add(-t41, t151, S::from_f64(-5.75));
-    t208 = t207 + t142;
-    t209 = S::from_f64(0.09553364891256061) * t208;
-    t210 = S::mul_add(S::from_f64(0.029552020666133955), t206, t209);
-    t211 = t204 - t210;
-    t212 = tau0 - t211;
-    t213 = t146 * t212;
-    t214 = S::mul_add(-t138, t145, t213);
-    t215 = S::from_f64(0.29552020666133955) * t214;
-    t216 = S::from_f64(0.955336489125606) * t214;
-    t217 = t25 * t216;
-    t218 = S::mul_add(t16, t215, t217);
-    t219 = S::mul_add(S::from_f64(0.8), t45, -t218);
-    t220 = S::from_f64(0.8) * t184;
-    t221 = S::mul_add(t41, t46, t220);
-    t222 = t42 * t46;
-    t223 = S::mul_add(-S::from_f64(0.8), t169, t222);
-    t224 = t42 * t223;
-    t225 = S::mul_add(t41, t221, t224);
-    t226 = t219 - t225;
-    t227 = t42 * t44;
-    t228 = S::from_f64(0.955336489125606) * t215;
-    t229 = S::mul_add(-S::from_f64(0.29552020666133955), t216, t228);
-    t230 = t16 * t229;
-    t231 = S::mul_add(-t46, t227, t230);
-    t232 = S::mul_add(-S::from_f64(0.955336489125606), t226, t231);
-    t233 = t41 * t44;
-    t234 = t46 * t233;
-    t235 = S::mul_add(-t25, t229, t234);
-    t236 = S::mul_add(-S::from_f64(0.29552020666133955), t226, t235);
-    t237 = S::from_f64(0.955336489125606) * t236;
-    t238 = S::mul_add(-S::from_f64(0.29552020666133955), t232, t237);
-    t239 = S::from_f64(0.8) * t227;
-    t240 = S::from_f64(0.8) * t233;
-    t241 = S::from_f64(0.09553364891256061) * t240;
-    t242 = S::mul_add(S::from_f64(0.029552020666133955), t239, t241);
-    t243 = t238 - t242;
-    t244 = S::from_f64(0.23641616532907164) * t233;
-    t245 = S::mul_add(-t227, S::from_f64(0.7642691913004849), t244);
-    t246 = t151 + t140;
-    t247 = t41 * t157;
-    t248 = S::mul_add(t41, t157, t247);
-    t249 = t149 * t12;
-    t250 = S::mul_add(t160, t21, t249);
-    t251 = S::mul_add(t160, t21, -t250);
-    t252 = t251 + t251;
-    t253 = t248 + t252;
-    t254 = t41 * t181;
-    t255 = S::mul_add(t41, t181, t254);
-    t256 = t169 * t16;
+    t129 = S::from_f64(0.09553364891256061) * t128;
+    t130 = S::mul_add(S::from_f64(0.029552020666133955), t127, t129);
+    t131 = t126 - t130;
+    t132 = S::from_f64(0.8) + t131;
+    t133 = S::mul_add(-t132, S::from_f64(1e-12), t131);
+    t134 = S::sqrt(t133);
+    t135 = S::from_f64(1.0) / t131;
+    t136 = S::mul_add(S::from_f64(1e-300), t134, t135);
+    t137 = t59 * t136;
+    t138 = S::mul_add(-t59, t137, S::from_f64(0.8));
+    t139 = S::mul_add(-t132, S::from_f64(1e-12), t138);
+    t140 = S::sqrt(t139);
+    t141 = S::from_f64(1.0) / t138;
+    t142 = S::mul_add(S::from_f64(1e-300), t140, t141);
+    t143 = t137 * t142;
+    t144 = S::mul_add(S::from_f64(0.8), t68, S::from_f64(-0.0764269191300485));
+    t145 = S::mul_add(S::from_f64(0.8), t64, S::from_f64(0.023641616532907167));
+    t146 = t15 * t145;
+    t147 = S::mul_add(t2, t144, t146);
+    t148 = S::mul_add(-t2, t147, S::from_f64(3.2));
+    t149 = S::mul_add(-t15, t147, S::from_f64(-2.0));
+    t150 = S::from_f64(0.29552020666133955) * t149;
+    t151 = S::mul_add(-S::from_f64(0.955336489125606), t148, t150);
+    t152 = tau1 - t151;
+    t153 = S::mul_add(t137, t143, t136);
+    t154 = t14 * S::from_f64(8.5);
+    t155 = S::mul_add(-t60, S::from_f64(4.0), t154);
+    t156 = t155 + t43;
+    t157 = S::from_f64(0.955336489125606) * t2;
+    t158 = S::mul_add(-S::from_f64(0.29552020666133955), t15, t157);
+    t159 = S::mul_add(qd1, t158, S::from_f64(8.5));
+    t160 = t144 * t159;
+    t161 = S::mul_add(-t55, S::from_f64(4.0), t160);
+    t162 = S::mul_add(S::from_f64(0.955336489125606), qd1, t1);
+    t163 = t68 * t55;
+    t164 = S::mul_add(t54, t69, t163);
+    t165 = t11 * t111;
+    t166 = S::mul_add(-t7, t113, t165);
+    t167 = S::mul_add(t54, S::from_f64(0.0764269191300485), t166);
+    t168 = S::mul_add(-S::from_f64(0.5), t164, t167);
+    t169 = t64 * t55;
+    t170 = S::mul_add(t54, t65, t169);
+    t171 = t11 * t76;
+    t172 = S::mul_add(-t7, t78, t171);
+    t173 = S::mul_add(-t54, S::from_f64(0.023641616532907167), t172);
+    t174 = S::mul_add(-S::from_f64(0.5), t170, t173);
+    t175 = t2 * t174;
+    t176 = S::mul_add(t15, t168, -t175);
+    t177 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t38);
+    t178 = t177 * t144;
+    t179 = S::mul_add(t162, t145, t178);
+    t180 = t176 - t179;
+    t181 = t15 * t180;
+    t182 = S::mul_add(t162, t147, t181);
+    t183 = t161 + t182;
+    t184 = t156 + t183;
+    t185 = t2 * t41;
+    t186 = S::mul_add(-t38, t21, t185);
+    t187 = t19 * S::from_f64(8.5);
+    t188 = S::mul_add(S::from_f64(2.5), t60, t187);
+    t189 = t186 - t188;
+    t190 = t2 * t180;
+    t191 = S::mul_add(t177, t147, t190);
+    t192 = t145 * t159;
+    t193 = S::mul_add(S::from_f64(2.5), t55, t192);
+    t194 = t191 - t193;
+    t195 = t189 + t194;
+    t196 = S::from_f64(0.955336489125606) * t195;
+    t197 = S::mul_add(-S::from_f64(0.29552020666133955), t184, t196);
+    t198 = S::mul_add(-t2, t21, S::from_f64(9.2));
+    t199 = t198 + t148;
+    t200 = S::mul_add(-t15, t21, S::from_f64(-5.75));
+    t201 = t200 + t149;
+    t202 = S::from_f64(0.09553364891256061) * t201;
+    t203 = S::mul_add(S::from_f64(0.029552020666133955), t199, t202);
+    t204 = t197 - t203;
+    t205 = tau0 - t204;
+    t206 = t153 * t205;
+    t207 = S::mul_add(-t143, t152, t206);
+    t208 = S::from_f64(0.29552020666133955) * t207;
+    t209 = S::from_f64(0.955336489125606) * t207;
+    t210 = t90 * t209;
+    t211 = S::mul_add(-t51, t208, t210);
+    t212 = S::mul_add(-S::from_f64(0.029552020666133955), t207, S::from_f64(4.0));
+    t213 = S::mul_add(-t60, t212, t154);
+    t214 = t211 + t213;
+    t215 = t43 + t214;
+    t216 = t107 * t209;
+    t217 = S::mul_add(-t90, t208, t216);
+    t218 = S::mul_add(-S::from_f64(0.09553364891256061), t207, S::from_f64(-2.5));
+    t219 = S::mul_add(t60, t218, -t187);
+    t220 = t217 + t219;
+    t221 = t186 + t220;
+    t222 = t2 * t60;
+    t223 = S::mul_add(-S::from_f64(2.3), t1, t222);
+    t224 = t15 * t60;
+    t225 = S::mul_add(-S::from_f64(2.3), t38, t224);
+    t226 = t1 * t225;
+    t227 = S::mul_add(-t38, t223, t226);
+    t228 = t15 * t90;
+    t229 = S::mul_add(-t2, t51, t228);
+    t230 = S::mul_add(t1, t60, t229);
+    t231 = t2 * t90;
+    t232 = S::mul_add(t15, t107, -t231);
+    t233 = S::mul_add(-t38, t60, t232);
+    t234 = t2 * t233;
+    t235 = S::mul_add(t15, t230, t234);
+    t236 = t227 - t235;
+    t237 = t28 * t209;
+    t238 = S::mul_add(-t35, t208, t237);
+    t239 = t19 * t212;
+    t240 = S::mul_add(-t14, t218, t239);
+    t241 = t238 + t240;
+    t242 = t236 + t241;
+    t243 = S::from_f64(2.3) * t218;
+    t244 = S::mul_add(t60, t209, t243);
+    t245 = S::mul_add(-t15, t21, t244);
+    t246 = S::from_f64(2.3) * t212;
+    t247 = S::mul_add(t60, t208, t246);
+    t248 = S::mul_add(-t2, t21, t247);
+    t249 = t19 * t209;
+    t250 = S::mul_add(t14, t208, t249);
+    t251 = S::from_f64(19.549999999999997) - t250;
+    t252 = t2 * t223;
+    t253 = S::mul_add(t15, t225, t252);
+    t254 = t251 - t253;
+    t255 = t7 * S::from_f64(0.0012000000000000001);
+    t256 = S::mul_add(S::from_f64(0.00423), t11, t255);
     let (
         t257, t258, t259, t260, t261, t262, t263, t264, t265, t266, t267, t268, t269, t270, t271,
         t272, t273, t274, t275, t276, t277, t278, t279, t280, t281, t282, t283, t284, t285, t286,
         t287, t288, t289, t290, t291, t292, t293, t294, t295, t296, t297, t298, t299, t300, t301,
-        t302, t303, t304, t305, t306, t307, t308, t309, t310, t311,
+        t302, t303, t304, t305, t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316,
+        t317, t318, t319, t320, t321, t322, t323, t324, t325, t326, t327, t328, t329, t330, t331,
+        t332, t333, t334, t335, t336, t337, t338, t339, t340, t341, t342, t343, t344, t345, t346,
+        t347, t348, t349, t350, t351, t352, t353, t354, t355, t356, t357, t358, t359, t360, t361,
+        t362, t363, t364, t365, t366, t367, t368, t369, t370, t371, t372, t373, t374, t375, t376,
+        t377, t378, t379,
     );
-    t257 = S::mul_add(t184, t25, -t256);
-    t258 = S::mul_add(-t184, t25, t257);
-    t259 = t258 + t258;
-    t260 = t255 + t259;
-    t261 = t253 + t260;
-    t262 = t41 * t154;
-    t263 = S::mul_add(t42, t157, t262);
-    t264 = t160 * t12;
-    t265 = S::mul_add(t149, t21, t264);
-    t266 = t263 + t265;
-    t267 = t41 * t175;
-    t268 = S::mul_add(t42, t181, t267);
-    t269 = S::mul_add(t169, t25, -t185);
-    t270 = t268 + t269;
-    t271 = t266 + t270;
-    t272 = S::from_f64(0.955336489125606) * t271;
-    t273 = S::mul_add(-S::from_f64(0.29552020666133955), t261, t272);
-    t274 = S::mul_add(-S::from_f64(0.029552020666133955), t246, t273);
-    t275 = t163 + t187;
-    t276 = S::from_f64(0.029552020666133955) * t246;
-    t277 = S::mul_add(S::from_f64(0.955336489125606), t275, t276);
-    t278 = t274 - t277;
-    t279 = t42 * t154;
-    t280 = S::mul_add(t42, t154, t279);
-    t281 = S::mul_add(t149, t12, -t250);
-    t282 = t281 + t281;
+    t257 = S::from_f64(0.1582) * t7;
+    t258 = S::mul_add(t11, S::from_f64(0.0012000000000000001), t257);
+    t259 = t7 * t258;
+    t260 = S::mul_add(t11, t256, t259);
+    t261 = -t21;
+    t262 = t15 * t35;
+    t263 = S::mul_add(t15, t35, t262);
+    t264 = t1 * t14;
+    t265 = S::mul_add(t38, t19, t264);
+    t266 = S::mul_add(t38, t19, -t265);
+    t267 = t266 + t266;
+    t268 = t263 + t267;
+    t269 = t2 * t28;
+    t270 = S::mul_add(t2, t28, t269);
+    t271 = S::mul_add(t1, t14, -t265);
+    t272 = t271 + t271;
+    t273 = t270 + t272;
+    t274 = S::mul_add(t15, t35, t269);
+    t275 = t274 + t274;
+    t276 = t265 + t265;
+    t277 = t275 + t276;
+    t278 = -t277;
+    t279 = t15 * t28;
+    t280 = S::mul_add(t2, t35, t279);
+    t281 = t38 * t14;
+    t282 = S::mul_add(t1, t19, t281);
     t283 = t280 + t282;
-    t284 = t42 * t175;
-    t285 = S::mul_add(t42, t175, t284);
-    t286 = S::mul_add(t169, t16, t257);
-    t287 = t286 + t286;
-    t288 = t285 + t287;
-    t289 = t283 + t288;
-    t290 = S::from_f64(0.955336489125606) * t289;
-    t291 = S::mul_add(-S::from_f64(0.29552020666133955), t271, t290);
-    t292 = S::mul_add(S::from_f64(0.09553364891256061), t246, t291);
-    t293 = S::from_f64(0.09553364891256061) * t246;
-    t294 = S::mul_add(S::from_f64(0.29552020666133955), t275, -t293);
-    t295 = t292 - t294;
-    t296 = S::from_f64(0.955336489125606) * t295;
-    t297 = S::mul_add(-S::from_f64(0.29552020666133955), t278, t296);
-    t298 = t44 * t25;
-    t299 = S::mul_add(t44, t25, t298);
-    t300 = t44 * t16;
-    t301 = S::mul_add(t44, t16, t300);
-    t302 = S::from_f64(0.29552020666133955) * t301;
-    t303 = S::mul_add(S::from_f64(0.955336489125606), t299, t302);
-    t304 = -t303;
-    t305 = S::from_f64(0.29552020666133955) * t140;
-    t306 = S::mul_add(S::from_f64(0.29552020666133955), t140, t305);
-    t307 = S::from_f64(0.955336489125606) * t140;
-    t308 = S::mul_add(S::from_f64(0.955336489125606), t140, t307);
-    t309 = S::from_f64(0.29552020666133955) * t308;
-    t310 = S::mul_add(-S::from_f64(0.955336489125606), t306, t309);
-    t311 = -t138;
-    *dqdd_dq = [t40, t243, S::from_f64(0.0), t245];
-    *dqdd_dqd = [t297, t304, t310, S::from_f64(0.0)];
-    *minv = [t146, t311, t311, t137];
+    t284 = S::mul_add(t15, t51, t231);
+    t285 = S::mul_add(t15, t260, -t284);
+    t286 = S::mul_add(t38, t60, t285);
+    t287 = S::mul_add(t2, t107, t228);
+    t288 = S::mul_add(t2, t260, -t287);
+    t289 = S::mul_add(t1, t60, t288);
+    t290 = t15 * t158;
+    t291 = t2 * t158;
+    t292 = S::from_f64(0.955336489125606) * t208;
+    t293 = S::mul_add(-S::from_f64(0.29552020666133955), t209, t292);
+    t294 = t99 * t209;
+    t295 = S::mul_add(-t87, t208, t294);
+    t296 = t142 * t152;
+    t297 = S::mul_add(-t143, t205, t296);
+    t298 = S::mul_add(-S::from_f64(0.955336489125606), t297, t212);
+    t299 = S::mul_add(-t55, t298, t160);
+    t300 = t295 + t299;
+    t301 = t182 + t300;
+    t302 = t120 * t209;
+    t303 = S::mul_add(-t99, t208, t302);
+    t304 = S::mul_add(S::from_f64(0.29552020666133955), t297, t218);
+    t305 = S::mul_add(t55, t304, -t192);
+    t306 = t303 + t305;
+    t307 = t191 + t306;
+    t308 = S::from_f64(0.8) * t177;
+    t309 = S::mul_add(t15, t55, t308);
+    t310 = t2 * t55;
+    t311 = S::mul_add(-S::from_f64(0.8), t162, t310);
+    t312 = t177 * t311;
+    t313 = S::mul_add(t162, t309, t312);
+    t314 = t15 * t99;
+    t315 = S::mul_add(-t2, t87, t314);
+    t316 = S::mul_add(t162, t55, t315);
+    t317 = t2 * t99;
+    t318 = S::mul_add(t15, t120, -t317);
+    t319 = S::mul_add(t177, t55, t318);
+    t320 = t2 * t319;
+    t321 = S::mul_add(t15, t316, t320);
+    t322 = t313 - t321;
+    t323 = t168 * t209;
+    t324 = S::mul_add(-t174, t208, t323);
+    t325 = t145 * t298;
+    t326 = S::mul_add(-t144, t304, t325);
+    t327 = t324 + t326;
+    t328 = t322 + t327;
+    t329 = S::from_f64(0.8) * t304;
+    t330 = S::mul_add(t55, t209, t329);
+    t331 = S::mul_add(-t15, t147, t330);
+    t332 = S::from_f64(0.8) * t298;
+    t333 = S::mul_add(t55, t208, t332);
+    t334 = S::mul_add(-t2, t147, t333);
+    t335 = t145 * t209;
+    t336 = S::mul_add(t144, t208, t335);
+    t337 = S::mul_add(S::from_f64(0.8), t159, -t336);
+    t338 = t2 * t311;
+    t339 = S::mul_add(t15, t309, t338);
+    t340 = t337 - t339;
+    t341 = S::mul_add(-t54, t55, t72);
+    t342 = t341 + t341;
+    t343 = S::from_f64(0.0001) * t11;
+    t344 = S::mul_add(-S::from_f64(0.012000000000000002), t7, t343);
+    t345 = S::from_f64(0.012000000000000002) * t11;
+    t346 = S::mul_add(-S::from_f64(0.0001), t7, t345);
+    t347 = t11 * t346;
+    t348 = S::mul_add(-t7, t344, t347);
+    t349 = t83 + t83;
+    t350 = t348 + t349;
+    t351 = S::mul_add(S::from_f64(0.5), t342, t350);
+    t352 = -t147;
+    t353 = t15 * t174;
+    t354 = S::mul_add(t15, t174, t353);
+    t355 = t162 * t144;
+    t356 = S::mul_add(t177, t145, -t355);
+    t357 = S::mul_add(-t177, t145, t356);
+    t358 = t357 + t357;
+    t359 = t354 + t358;
+    t360 = t2 * t168;
+    t361 = S::mul_add(t2, t168, t360);
+    t362 = S::mul_add(t162, t144, t356);
+    t363 = t362 + t362;
+    t364 = t361 + t363;
+    t365 = t356 + t356;
+    t366 = S::mul_add(t15, t174, t360);
+    t367 = t366 + t366;
+    t368 = t365 - t367;
+    t369 = t15 * t168;
+    t370 = S::mul_add(t2, t174, t369);
+    t371 = S::mul_add(t162, t145, -t178);
+    t372 = t370 + t371;
+    t373 = S::mul_add(t15, t87, t317);
+    t374 = S::mul_add(t15, t351, -t373);
+    t375 = S::mul_add(-t177, t55, t374);
+    t376 = S::mul_add(t2, t120, t314);
+    t377 = S::mul_add(t2, t351, -t376);
+    t378 = S::mul_add(t162, t55, t377);
+    t379 = -t143;
+    *terms = [
+        S::from_f64(-0.29552020666133955),
+        S::from_f64(0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(-0.09553364891256061),
+        S::from_f64(-0.029552020666133955),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(-8.120360157567651),
+        S::from_f64(-2.511921756621386),
+        S::from_f64(-1.2062603961686567),
+        t215,
+        t221,
+        t242,
+        t245,
+        t248,
+        t254,
+        S::from_f64(2.3),
+        t19,
+        t14,
+        t60,
+        t51,
+        t107,
+        t260,
+        t90,
+        t35,
+        t28,
+        S::from_f64(0.0),
+        t225,
+        t223,
+        t261,
+        t268,
+        t273,
+        t278,
+        t283,
+        t286,
+        t289,
+        t230,
+        t233,
+        t41,
+        t225,
+        t223,
+        t261,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.29552020666133955),
+        S::from_f64(-0.955336489125606),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t158,
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        S::from_f64(0.0),
+        t290,
+        t291,
+        t293,
+        t301,
+        t307,
+        t328,
+        t331,
+        t334,
+        t340,
+        S::from_f64(0.8),
+        t145,
+        t144,
+        t55,
+        t87,
+        t120,
+        t351,
+        t99,
+        t174,
+        t168,
+        S::from_f64(0.0),
+        t309,
+        t311,
+        t352,
+        t359,
+        t364,
+        t368,
+        t372,
+        t375,
+        t378,
+        t316,
+        t319,
+        t180,
+        t309,
+        t311,
+        t352,
+    ];
+    *minv = [t153, t379, t379, t142];
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 ///
@@ -2908,7 +3085,9 @@ mod scalar_fma {
         let minv = V::cast_mut(minv);
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
         neg_product_n::<2>(&*minv, &term1, dqdd_dqd);
     }
@@ -3099,7 +3278,9 @@ mod lanes_avx2 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);
@@ -3327,7 +3508,9 @@ mod lanes_avx512 {
         let minv_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term0 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
-        aba_derivatives_traced::<V>(q, qd, tau, &mut term0, &mut term1, minv_lanes);
+        let mut terms = [<V as udq_runtime::Scalar>::zero(); 100];
+        aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        derivative_sweep_n::<2>(&mut terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
             V,
         >(2, &*minv_lanes, &term0, dqdd_dq_lanes);

@@ -413,18 +413,15 @@ pub fn aba_derivatives<S: Scalar>(
     ws.mat_b = dtau_dqd;
 }
 
-/// The robot-specific part of [`aba_derivatives`], which the code generator traces:
-/// `d tau / d q`, `d tau / d qd` of RNEA at `(q, qd, qdd)` with `qdd = ABA(q, qd, tau)`,
-/// and `M(q)^-1`, row-major n x n, all from the passes of [`rnea_derivatives`]:
-/// `M_ij = (I^c_i S_i) . S_j` from its composite inertias, `M^-1` from the `L D L^T`
-/// factors of that ([`symmetric_inverse`]), `h` from its forces at `qdd = 0`, and
-/// `qdd = M^-1 (tau - h)` (the value ABA computes).
+/// [`aba_derivatives`] before its products: `d tau / d q`, `d tau / d qd` of RNEA at
+/// `(q, qd, qdd)` with `qdd = ABA(q, qd, tau)`, and `M(q)^-1`, row-major n x n, all from
+/// the passes of [`rnea_derivatives`]: [`aba_derivative_sweep_terms`] (what the code
+/// generator traces), then [`derivative_sweep`].
 ///
 /// (Straight-line code pays for every operation: on Baxter the mass matrix, its factors
 /// and `h` take about 1000 operations on top of the RNEA derivatives this way, where ABA
-/// and the articulated-body sweeps of [`mass_matrix_inverse_articulated`] took about 4500. The
-/// passes tip to base are traced here too, unlike in `rnea_derivatives`: measured in
-/// docs/generator.md, "Derivatives of the dynamics".)
+/// and the articulated-body sweeps of [`mass_matrix_inverse_articulated`] took about
+/// 4500.)
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn aba_derivative_terms<S: Scalar>(
@@ -437,6 +434,28 @@ pub fn aba_derivative_terms<S: Scalar>(
     dtau_dqd: &mut [S],
     minv: &mut [S],
 ) {
+    let mut terms = core::mem::take(&mut ws.terms);
+    aba_derivative_sweep_terms(p, ws, q, qd, tau, &mut terms, minv);
+    derivative_sweep(p.dof(), &mut terms, dtau_dq, dtau_dqd);
+    ws.terms = terms;
+}
+
+/// The traced part of [`aba_derivatives`] (before its `Epilogue`): `M^-1` into `minv`
+/// and, at `qdd = M^-1 (tau - h)`, the per-joint results of the passes base to tip into
+/// `terms` (as [`rnea_derivative_terms`] writes them), for [`derivative_sweep`] to turn
+/// into `d tau / d(q, qd)`. `M_ij = (I^c_i S_i) . S_j` from the composite inertias,
+/// `M^-1` from the `L D L^T` factors of that ([`symmetric_inverse`]), `h` from the
+/// base-frame forces at `qdd = 0`, and `qdd = M^-1 (tau - h)` (the value ABA computes).
+#[inline]
+pub fn aba_derivative_sweep_terms<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    qd: &[S],
+    tau: &[S],
+    terms: &mut [S],
+    minv: &mut [S],
+) {
     let n = p.dof();
     let mut qdd = core::mem::take(&mut ws.qdd);
     let mut m = core::mem::take(&mut ws.mat_m);
@@ -445,26 +464,23 @@ pub fn aba_derivative_terms<S: Scalar>(
     mass_matrix_of_composites(ws, &mut m);
     symmetric_inverse(ws, &m, minv);
     // h = C qd + g from the base-frame forces at qdd = 0 (in `qdd` first), then
-    // qdd = M^-1 (tau - h) (`tau - h` in the first row of `dtau_dq` meanwhile)
+    // qdd = M^-1 (tau - h) (`tau - h` in the first entries of `terms` meanwhile)
     let zeros = core::mem::take(&mut ws.zeros);
     base_frame_forces(p, ws, qd, &zeros);
     ws.zeros = zeros;
     base_frame_torques(ws, &mut qdd);
-    for ((d, &t), &h) in dtau_dq[..n].iter_mut().zip(tau).zip(qdd.iter()) {
+    for ((d, &t), &h) in terms[..n].iter_mut().zip(tau).zip(qdd.iter()) {
         *d = t - h;
     }
     for i in 0..n {
         let mut v = S::zero();
         for k in 0..n {
-            v += minv[i * n + k] * dtau_dq[k];
+            v += minv[i * n + k] * terms[k];
         }
         qdd[i] = v;
     }
     base_frame_forces(p, ws, qd, &qdd);
-    let mut terms = core::mem::take(&mut ws.terms);
-    write_terms(ws, &mut terms);
-    derivative_sweep(n, &mut terms, dtau_dq, dtau_dqd);
-    ws.terms = terms;
+    write_terms(ws, terms);
     ws.qdd = qdd;
     ws.mat_m = m;
 }
