@@ -162,9 +162,9 @@ pub enum Epilogue {
 impl Epilogue {
     /// The length of the `terms` array the traced part writes in place of outputs 0 and
     /// 1 for an `n`-joint chain, if it writes one (both epilogues do; without one the
-    /// traced part would write every output). Every place that runs or emits an epilogue (the generic
-    /// path's [`evaluate`], the tracer, the generator's call, the operation counts) reads
-    /// this and [`Self::products`].
+    /// traced part would write every output). Every place that runs or emits an
+    /// epilogue (the generic path's [`evaluate`], the tracer, the generator's call, the
+    /// operation counts) reads this and [`Self::products`].
     pub const fn terms(self, n: usize) -> Option<usize> {
         match self {
             Epilogue::DerivativeSweep | Epilogue::SweepThenNegMinvProducts => {
