@@ -410,7 +410,7 @@ class Arm:
             In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
         """
     def mass_matrix_inverse(self, q: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
-        """The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n, in one articulated-body pass (no factorisation of `M`).
+        """The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 
         Parameters
         ----------
