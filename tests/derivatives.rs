@@ -236,10 +236,7 @@ fn forward_dynamics_derivatives_are_minus_minv_times_inverse_dynamics_derivative
                     }
                 }
                 // M^-1 M = I
-                let id: Vec<f64> = (0..n * n)
-                    .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
-                    .collect();
-                let e = common::max_abs_diff(&matmul(&minv_direct, &m, n), &id);
+                let e = distance_from_identity(&minv_direct, &m, n);
                 assert!(e <= 1e-9, "{name} {path}: |M^-1 M - I| = {e:e}");
                 // d qdd = -M^-1 d tau
                 for (a, d) in [(&aq, &dq), (&aqd, &dqd)] {
@@ -250,6 +247,27 @@ fn forward_dynamics_derivatives_are_minus_minv_times_inverse_dynamics_derivative
             }
         }
     }
+}
+
+/// `max |a b - I|` for n x n row-major `a`, `b`.
+fn distance_from_identity(a: &[f64], b: &[f64], n: usize) -> f64 {
+    let id: Vec<f64> = (0..n * n)
+        .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
+        .collect();
+    common::max_abs_diff(&matmul(a, b, n), &id)
+}
+
+/// The UR5 with a point mass on its last joint axis: no inertia about that axis, so its
+/// mass matrix is singular although every body has mass.
+fn ur5_with_singular_mass_matrix() -> udq::runtime::ChainModel {
+    let mut model = common::model("ur5");
+    let last = model.params.joints.len() - 1;
+    model.params.joints[last].inertia = udq::runtime::algebra::RigidInertia::from_com(
+        1.0,
+        udq::runtime::algebra::Vec3::zeros(),
+        udq::runtime::algebra::Sym3::zeros(),
+    );
+    model
 }
 
 fn norm(a: &[f64]) -> f64 {
@@ -307,15 +325,7 @@ fn a_massless_chain_has_inverse_dynamics_derivatives_and_refuses_the_inverse() {
 /// answered with non-finite numbers.
 #[test]
 fn a_singular_mass_matrix_is_a_typed_error() {
-    let mut model = common::model("ur5");
-    let last = model.params.joints.len() - 1;
-    let j = &mut model.params.joints[last];
-    // a point mass on the joint axis: no inertia about it
-    j.inertia = udq::runtime::algebra::RigidInertia::from_com(
-        1.0,
-        udq::runtime::algebra::Vec3::zeros(),
-        udq::runtime::algebra::Sym3::zeros(),
-    );
+    let model = ur5_with_singular_mass_matrix();
     let n = model.dof();
     let mut kd = GenericChain::new(model);
     let q = vec![0.3; n];
@@ -468,23 +478,13 @@ fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
             let scale = norm(&art);
             let e = common::max_abs_diff(&dense, &art);
             assert!(e <= 1e-11 * scale, "{name}: {e:e} against {scale:e}");
-            let id: Vec<f64> = (0..n * n)
-                .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
-                .collect();
             for (which, inv) in [("dense", &dense), ("articulated", &art)] {
-                let e = common::max_abs_diff(&matmul(inv, &m, n), &id);
+                let e = distance_from_identity(inv, &m, n);
                 assert!(e <= 1e-9, "{name} {which}: |M^-1 M - I| = {e:e}");
             }
         }
     }
-    // a point mass on the UR5's last joint axis: no inertia about it, M singular
-    let mut model = common::model("ur5");
-    let last = model.params.joints.len() - 1;
-    model.params.joints[last].inertia = udq::runtime::algebra::RigidInertia::from_com(
-        1.0,
-        udq::runtime::algebra::Vec3::zeros(),
-        udq::runtime::algebra::Sym3::zeros(),
-    );
+    let model = ur5_with_singular_mass_matrix();
     let n = model.dof();
     let mut ws = Workspace::new(&model.params);
     let q = vec![0.3; n];
