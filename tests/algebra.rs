@@ -160,3 +160,90 @@ fn normalize_makes_unit_and_rejects_zero() {
     )
     .is_err());
 }
+
+/// `I^a = I^A - U U^T / D` with `U = I^A S`, `D = S^T U` has `I^a S = 0`: for `S = +-e_k`
+/// its row and column `k` are rounding residues, which `zero_row_column(k)` replaces by
+/// exact zeros, leaving every other entry as it was.
+#[test]
+fn the_articulated_inertia_update_annihilates_the_joint_axis() {
+    use udq::runtime::algebra::{ArticulatedInertia, Motion, RigidInertia, Sym3, Transform};
+    let body = RigidInertia::from_com(
+        1.3,
+        Vec3::new(0.05, -0.02, 0.11),
+        Sym3 {
+            xx: 0.02,
+            yy: 0.03,
+            zz: 0.025,
+            xy: 0.001,
+            xz: -0.002,
+            yz: 0.0005,
+        },
+    );
+    let child = RigidInertia::from_com(
+        0.7,
+        Vec3::new(-0.03, 0.04, 0.02),
+        Sym3 {
+            xx: 0.004,
+            yy: 0.006,
+            zz: 0.005,
+            xy: 0.0,
+            xz: 0.0002,
+            yz: 0.0,
+        },
+    );
+    let q: Quat<f64> = Quat::new(0.8, 0.3, -0.4, 0.5);
+    let q = q.scale(1.0 / q.norm_squared().sqrt());
+    let x = Transform {
+        rot: q.to_rotation_matrix(),
+        trans: Vec3::new(0.1, 0.2, -0.05),
+    };
+    // an articulated inertia with full blocks: a body plus another carried through `x`
+    let ia = ArticulatedInertia::from_rigid(&body)
+        .add(&ArticulatedInertia::from_rigid(&child).to_parent(&x));
+    let entries = |m: &ArticulatedInertia<f64>| -> [[f64; 6]; 6] {
+        let mut e = [[0.0; 6]; 6];
+        for c in 0..6 {
+            let mut v = [0.0; 6];
+            v[c] = 1.0;
+            let s = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+            let f = m.mul_motion(&s);
+            for (r, x) in [f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z]
+                .into_iter()
+                .enumerate()
+            {
+                e[r][c] = x;
+            }
+        }
+        e
+    };
+    let scale = entries(&ia)
+        .iter()
+        .flatten()
+        .fold(0.0f64, |s, x| s.max(x.abs()));
+    for k in 0..6 {
+        for sign in [1.0, -1.0] {
+            let mut v = [0.0; 6];
+            v[k] = sign;
+            let s = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+            let u = ia.mul_motion(&s);
+            let i_a = ia.sub_outer(&u, 1.0 / u.dot_motion(&s));
+            let mut zeroed = i_a;
+            zeroed.zero_row_column(k);
+            let (before, after) = (entries(&i_a), entries(&zeroed));
+            for r in 0..6 {
+                for c in 0..6 {
+                    if r == k || c == k {
+                        assert!(
+                            before[r][c].abs() <= 1e-15 * scale,
+                            "k {k}: ({r}, {c}) = {:e}",
+                            before[r][c]
+                        );
+                        assert_eq!(after[r][c], 0.0, "k {k}: ({r}, {c})");
+                    } else {
+                        assert_eq!(after[r][c], before[r][c], "k {k}: ({r}, {c})");
+                    }
+                }
+            }
+        }
+    }
+}

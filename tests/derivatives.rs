@@ -494,3 +494,75 @@ fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
     assert!(dense.iter().any(|x| !x.is_finite()), "{dense:?}");
     assert!(art.iter().any(|x| !x.is_finite()), "{art:?}");
 }
+
+/// A turntable about z, a slide along x and an elbow about a tilted axis: one joint of
+/// each kind that `JointParams::subspace_index` tells apart.
+const MIXED_AXES: &str = r#"<robot name="mixed">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0.02 0.01 0.05" rpy="0.3 -0.2 0.9"/><mass value="1.5"/>
+    <inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0005" izz="0.025"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.1 0 0.02" rpy="1.2 0.4 -0.7"/><mass value="0.8"/>
+    <inertia ixx="0.004" ixy="0" ixz="0.0002" iyy="0.006" iyz="0" izz="0.005"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0 0 0.15" rpy="0 0.5 0"/><mass value="0.6"/>
+    <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.0008"/></inertial></link>
+  <joint name="spin" type="continuous"><parent link="base"/><child link="a"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0.3"/><axis xyz="0 0 -1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0.05 0 0.2" rpy="0.1 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-0.2" upper="0.3" effort="50" velocity="0.5"/></joint>
+  <joint name="elbow" type="revolute"><parent link="b"/><child link="c"/>
+    <origin xyz="0.2 0 0" rpy="0 0 -0.4"/><axis xyz="0 0.6 0.8"/>
+    <limit lower="-2" upper="2" effort="10" velocity="2"/></joint>
+</robot>"#;
+
+/// ABA sets row and column `k` of `I^a` to zero where the subspace is `+-e_k` (k = 2 for
+/// the turntable about -z, 3 for the slide along x, none for the tilted elbow). With or
+/// without those zeros it inverts RNEA and agrees with `M^-1 (tau - h)`, on the mixed
+/// chain and on every manifest robot (whose axes all lie on coordinate axes).
+#[test]
+fn aba_with_the_joint_rows_of_the_articulated_inertia_zeroed() {
+    use udq::runtime::model::chain_from_urdf_str;
+    let mixed = chain_from_urdf_str(MIXED_AXES, "base", "c").unwrap();
+    let idx: Vec<_> = mixed
+        .params
+        .joints
+        .iter()
+        .map(|j| j.subspace_index)
+        .collect();
+    assert_eq!(idx, [Some(2), Some(3), None]);
+    let mut rng = common::Rng::new(11);
+    let mut models = vec![("mixed".to_string(), mixed)];
+    for name in ["baxter_right", "panda", "ur5"] {
+        let m = common::model(name);
+        assert!(
+            m.params.joints.iter().all(|j| j.subspace_index.is_some()),
+            "{name}"
+        );
+        models.push((name.to_string(), m));
+    }
+    for (name, model) in models {
+        let n = model.dof();
+        let mut kd = GenericChain::new(model.clone());
+        for _ in 0..20 {
+            let (q, qd, qdd) = rng.state(&model);
+            let mut tau = vec![0.0; n];
+            kd.rnea(&q, &qd, &qdd, &mut tau).unwrap();
+            let mut back = vec![0.0; n];
+            kd.aba(&q, &qd, &tau, &mut back).unwrap();
+            let scale = qdd.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+            let e = common::max_abs_diff(&back, &qdd);
+            assert!(e <= 1e-10 * scale, "{name}: ABA(RNEA(qdd)) off by {e:e}");
+            let (mut minv, mut h) = (vec![0.0; n * n], vec![0.0; n]);
+            kd.mass_matrix_inverse(&q, &mut minv).unwrap();
+            kd.nonlinear(&q, &qd, &mut h).unwrap();
+            let dense: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| minv[i * n + j] * (tau[j] - h[j])).sum())
+                .collect();
+            let e = common::max_abs_diff(&back, &dense);
+            assert!(
+                e <= 1e-10 * scale,
+                "{name}: ABA against M^-1 (tau - h): {e:e}"
+            );
+        }
+    }
+}

@@ -20,7 +20,7 @@
 //   mass_matrix                 0       0     0     0       0     0
 //   nonlinear                   0       0     0     0       0     0
 //   gravity                     0       0     0     0       0     0
-//   aba                        16      20     1     0       1     0
+//   aba                        17      21     1     0       1     0
 //   rnea_derivatives          337     347     0     7       1     0
 //   aba_derivatives           354     365     0    15       1     0
 //   mass_matrix_inverse          0       0     0     0       0     0
@@ -279,8 +279,8 @@ pub const GRAVITY_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba`].
 pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 16usize,
-    muls: 20usize,
+    adds: 17usize,
+    muls: 21usize,
     divs: 1usize,
     negs: 0usize,
     sincos: 1usize,
@@ -932,7 +932,7 @@ fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
 }
 ///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
 ///
-///Operations: 16 adds, 20 muls, 1 divs, 0 negs, 1 sin_cos, 0 sqrt.
+///Operations: 17 adds, 21 muls, 1 divs, 0 negs, 1 sin_cos, 0 sqrt.
 #[inline]
 pub fn aba<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -956,7 +956,7 @@ fn aba_traced<S: udq_runtime::Scalar>(
     let [tau0, tau1] = *tau;
     let (
         t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
-        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
     );
     t1 = q1 * S::from_f64(0.5);
     (t2, t3) = S::sin_cos(t1);
@@ -965,29 +965,32 @@ fn aba_traced<S: udq_runtime::Scalar>(
     t6 = S::from_f64(1.0) - t5;
     t7 = t2 * t3;
     t8 = S::mul_add(t2, t3, t7);
-    t9 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    t10 = S::mul_add(t6, S::from_f64(f64::NAN), t9);
+    t9 = t8 * S::from_f64(f64::NAN);
+    t10 = S::mul_add(t6, S::from_f64(f64::NAN), -t9);
     t11 = t6 * t10;
     t12 = S::mul_add(-t8, t10, t11);
     t13 = S::mul_add(S::from_f64(0.4), t10, t12);
     t14 = S::mul_add(S::from_f64(0.4), t10, t13);
     t15 = t14 - S::from_f64(f64::NAN);
     t16 = S::from_f64(1.0) / t15;
-    t17 = qd0 * t8;
-    t18 = qd1 * t17;
-    t19 = qd0 * t6;
-    t20 = qd1 * t19;
-    t21 = S::mul_add(-t20, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    t22 = S::mul_add(-t18, S::from_f64(f64::NAN), t21);
-    t23 = S::from_f64(f64::NAN) + t22;
-    t24 = t6 * t23;
-    t25 = S::mul_add(-t8, t23, t24);
-    t26 = S::mul_add(S::from_f64(0.4), t23, t25);
-    t27 = tau0 - t26;
-    t28 = S::mul_add(-t13, S::from_f64(9.81), t27);
-    t29 = t16 * t28;
-    t30 = tau1 * S::from_f64(f64::INFINITY);
-    *qdd = [t29, t30];
+    t17 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
+    t18 = S::mul_add(t6, S::from_f64(f64::NAN), t17);
+    t19 = S::mul_add(S::from_f64(0.4), t18, t12);
+    t20 = qd0 * t8;
+    t21 = qd1 * t20;
+    t22 = qd0 * t6;
+    t23 = qd1 * t22;
+    t24 = t23 * S::from_f64(f64::NAN);
+    t25 = S::mul_add(t21, S::from_f64(f64::NAN), t24);
+    t26 = S::from_f64(f64::NAN) - t25;
+    t27 = t6 * t26;
+    t28 = S::mul_add(-t8, t26, t27);
+    t29 = S::mul_add(S::from_f64(0.4), t26, t28);
+    t30 = tau0 - t29;
+    t31 = S::mul_add(-t19, S::from_f64(9.81), t30);
+    t32 = t16 * t31;
+    t33 = tau1 * S::from_f64(f64::INFINITY);
+    *qdd = [t32, t33];
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///

@@ -286,6 +286,31 @@ impl<S: Scalar> ArticulatedInertia<S> {
             c: self.c.sub(&sym(uf, u.f)),
         }
     }
+    /// Row and column `k` of the 6 x 6 matrix (`k < 3`: the angular `w_k`, else the
+    /// linear `v_(k-3)`) set to exact zeros: what `I^a S = 0` says of `I^a = I^A -
+    /// U U^T / D` when the subspace `S` is `+-e_k`, so that the zeros fold in the
+    /// generated code instead of being rounding residues.
+    #[inline(always)]
+    pub fn zero_row_column(&mut self, k: usize) {
+        let z = S::zero();
+        match k {
+            0 => (self.a.xx, self.a.xy, self.a.xz, self.b.m[0]) = (z, z, z, [z; 3]),
+            1 => (self.a.xy, self.a.yy, self.a.yz, self.b.m[1]) = (z, z, z, [z; 3]),
+            2 => (self.a.xz, self.a.yz, self.a.zz, self.b.m[2]) = (z, z, z, [z; 3]),
+            3 => {
+                (self.c.xx, self.c.xy, self.c.xz) = (z, z, z);
+                (self.b.m[0][0], self.b.m[1][0], self.b.m[2][0]) = (z, z, z);
+            }
+            4 => {
+                (self.c.xy, self.c.yy, self.c.yz) = (z, z, z);
+                (self.b.m[0][1], self.b.m[1][1], self.b.m[2][1]) = (z, z, z);
+            }
+            _ => {
+                (self.c.xz, self.c.yz, self.c.zz) = (z, z, z);
+                (self.b.m[0][2], self.b.m[1][2], self.b.m[2][2]) = (z, z, z);
+            }
+        }
+    }
     /// This inertia, given in child coordinates, expressed in the parent frame of `x`
     /// (`X^* I X`): with `A', B', C'` rotated by `E`, `A_p = A' - B'[r]x + [r]x B'^T -
     /// [r]x C' [r]x`, `B_p = B' + [r]x C'`, `C_p = C'`.

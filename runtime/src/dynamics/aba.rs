@@ -15,6 +15,11 @@ use crate::workspace::Workspace;
 /// `X^*(p^A + I^a c + U u / D)`. Pass 3: `a_i = X_i a_{i-1} + c_i`,
 /// `qdd_i = (u_i - U_i^T a_i) / D_i`, `a_i += S_i qdd_i`, from `a_0 = -gravity`.
 ///
+/// Where the joint axis lies on a coordinate axis `k` of the joint frame, row and column
+/// `k` of `I^a = I^A - U U^T / D` are set to the zeros that `I^a S = 0` makes them
+/// ([`crate::algebra::ArticulatedInertia::zero_row_column`]), so that they fold in the
+/// generated code.
+///
 /// A body with no inertia about its joint axis (`D_i = 0`) makes the result non-finite;
 /// callers that take outside models check for that (`crate::generic`).
 #[inline]

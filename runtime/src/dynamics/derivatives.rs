@@ -212,7 +212,10 @@ pub(crate) fn articulated_step<S: Scalar>(
     if i == 0 {
         return None;
     }
-    let i_a = ia.sub_outer(&u, d_inv);
+    let mut i_a = ia.sub_outer(&u, d_inv);
+    if let Some(k) = p.joints[i].subspace_index {
+        i_a.zero_row_column(k);
+    }
     let up = i_a.to_parent(&ws.x[i]);
     ws.ia[i - 1] = ws.ia[i - 1].add(&up);
     Some(i_a)

@@ -21,6 +21,11 @@ pub struct JointParams<S> {
     pub axis: Vec3<S>,
     /// Motion subspace in the joint frame: `(axis, 0)` revolute, `(0, axis)` prismatic.
     pub subspace: Motion<S>,
+    /// `Some(k)` when the subspace is a signed unit vector `+-e_k` of the 6-vector
+    /// `(w, v)` (`k < 3` angular, `k >= 3` linear): the joint axis lies on a coordinate
+    /// axis of the joint frame, as in most URDFs. The articulated-body algorithm then
+    /// knows row and column `k` of `I^a = I^A - U U^T / D` to be exactly zero.
+    pub subspace_index: Option<usize>,
     /// The joint screw `s_i0` in the base frame at `q = 0` (eq 17): `(a, p x a)` for a
     /// revolute joint through point `p` with axis `a`, `(0, a)` for a prismatic joint.
     pub screw0: PureDualQuat<S>,
@@ -49,6 +54,16 @@ impl<S: Scalar> ChainParams<S> {
     }
 }
 
+/// `Some(k)` when `m` is `+-e_k` of `(w, v)` exactly.
+fn unit_index(m: &Motion<f64>) -> Option<usize> {
+    let c = [m.re.x, m.re.y, m.re.z, m.du.x, m.du.y, m.du.z];
+    let nonzero: Vec<usize> = (0..6).filter(|&k| c[k] != 0.0).collect();
+    match nonzero[..] {
+        [k] if c[k].abs() == 1.0 => Some(k),
+        _ => None,
+    }
+}
+
 /// What [`ChainParams::new`] takes per joint: kind, origin, unit axis, lumped inertia.
 pub type JointSpec = (JointKind, Transform<f64>, Vec3<f64>, RigidInertia<f64>);
 
@@ -67,6 +82,7 @@ impl ChainParams<f64> {
                     origin_rot: j.origin_rot.map(c),
                     axis: j.axis.map(c),
                     subspace: j.subspace.map(c),
+                    subspace_index: j.subspace_index,
                     screw0: j.screw0.map(c),
                     inertia: j.inertia.map(c),
                 })
@@ -103,6 +119,7 @@ impl ChainParams<f64> {
                 origin,
                 origin_rot: Quat::from_rotation_matrix(&origin.rot),
                 axis,
+                subspace_index: unit_index(&subspace),
                 subspace,
                 screw0,
                 inertia,
