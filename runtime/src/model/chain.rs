@@ -24,7 +24,9 @@ pub struct JointParams<S> {
     /// `Some(k)` when the subspace is a signed unit vector `+-e_k` of the 6-vector
     /// `(w, v)` (`k < 3` angular, `k >= 3` linear): the joint axis lies on a coordinate
     /// axis of the joint frame, as in most URDFs. The articulated-body algorithm then
-    /// knows row and column `k` of `I^a = I^A - U U^T / D` to be exactly zero.
+    /// knows row and column `k` of `I^a = I^A - U U^T / D` to be exactly zero. Derived
+    /// from `subspace` by [`ChainParams::new`], like `origin_rot` and `screw0` from their
+    /// sources: parameters edited by hand must keep it in step.
     pub subspace_index: Option<usize>,
     /// The joint screw `s_i0` in the base frame at `q = 0` (eq 17): `(a, p x a)` for a
     /// revolute joint through point `p` with axis `a`, `(0, a)` for a prismatic joint.
@@ -57,9 +59,9 @@ impl<S: Scalar> ChainParams<S> {
 /// `Some(k)` when `m` is `+-e_k` of `(w, v)` exactly.
 fn unit_index(m: &Motion<f64>) -> Option<usize> {
     let c = [m.re.x, m.re.y, m.re.z, m.du.x, m.du.y, m.du.z];
-    let nonzero: Vec<usize> = (0..6).filter(|&k| c[k] != 0.0).collect();
-    match nonzero[..] {
-        [k] if c[k].abs() == 1.0 => Some(k),
+    let mut nonzero = (0..6).filter(|&k| c[k] != 0.0);
+    match (nonzero.next(), nonzero.next()) {
+        (Some(k), None) if c[k].abs() == 1.0 => Some(k),
         _ => None,
     }
 }
