@@ -495,43 +495,24 @@ fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
     assert!(art.iter().any(|x| !x.is_finite()), "{art:?}");
 }
 
-/// A turntable about z, a slide along x and an elbow about a tilted axis: one joint of
-/// each kind that `JointParams::subspace_index` tells apart.
-const MIXED_AXES: &str = r#"<robot name="mixed">
-  <link name="base"/>
-  <link name="a"><inertial><origin xyz="0.02 0.01 0.05" rpy="0.3 -0.2 0.9"/><mass value="1.5"/>
-    <inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0005" izz="0.025"/></inertial></link>
-  <link name="b"><inertial><origin xyz="0.1 0 0.02" rpy="1.2 0.4 -0.7"/><mass value="0.8"/>
-    <inertia ixx="0.004" ixy="0" ixz="0.0002" iyy="0.006" iyz="0" izz="0.005"/></inertial></link>
-  <link name="c"><inertial><origin xyz="0 0 0.15" rpy="0 0.5 0"/><mass value="0.6"/>
-    <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.0008"/></inertial></link>
-  <joint name="spin" type="continuous"><parent link="base"/><child link="a"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0.3"/><axis xyz="0 0 -1"/></joint>
-  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
-    <origin xyz="0.05 0 0.2" rpy="0.1 0 0"/><axis xyz="1 0 0"/>
-    <limit lower="-0.2" upper="0.3" effort="50" velocity="0.5"/></joint>
-  <joint name="elbow" type="revolute"><parent link="b"/><child link="c"/>
-    <origin xyz="0.2 0 0" rpy="0 0 -0.4"/><axis xyz="0 0.6 0.8"/>
-    <limit lower="-2" upper="2" effort="10" velocity="2"/></joint>
-</robot>"#;
-
-/// ABA sets row and column `k` of `I^a` to zero where the subspace is `+-e_k` (k = 2 for
-/// the turntable about -z, 3 for the slide along x, none for the tilted elbow). With or
-/// without those zeros it inverts RNEA and agrees with `M^-1 (tau - h)`, on the mixed
-/// chain and on every manifest robot (whose axes all lie on coordinate axes).
+/// ABA sets row and column `k` of `I^a` to zero where the subspace is `+-e_k` (on
+/// `common::MY_ARM`, k = 2 for the turntable about z, also turned to -z, 3 for the slide
+/// along x, none for the tilted elbow). With or without those zeros it inverts RNEA and
+/// agrees with `M^-1 (tau - h)`, on that arm and on every manifest robot (whose axes all
+/// lie on coordinate axes).
 #[test]
 fn aba_with_the_joint_rows_of_the_articulated_inertia_zeroed() {
     use udq::runtime::model::chain_from_urdf_str;
-    let mixed = chain_from_urdf_str(MIXED_AXES, "base", "c").unwrap();
-    let idx: Vec<_> = mixed
-        .params
-        .joints
-        .iter()
-        .map(|j| j.subspace_index)
-        .collect();
-    assert_eq!(idx, [Some(2), Some(3), None]);
+    let turned = common::MY_ARM.replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 -1"/>"#);
+    assert_ne!(turned, common::MY_ARM);
+    let mut models = vec![];
+    for (name, urdf) in [("my_arm", common::MY_ARM), ("my_arm about -z", &turned)] {
+        let arm = chain_from_urdf_str(urdf, "world", "tool").unwrap();
+        let idx: Vec<_> = arm.params.joints.iter().map(|j| j.subspace_index).collect();
+        assert_eq!(idx, [Some(2), Some(3), None], "{name}");
+        models.push((name.to_string(), arm));
+    }
     let mut rng = common::Rng::new(11);
-    let mut models = vec![("mixed".to_string(), mixed)];
     for name in ["baxter_right", "panda", "ur5"] {
         let m = common::model(name);
         assert!(

@@ -8,42 +8,6 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="my_arm">
-  <link name="world"/>
-  <link name="base"><inertial><mass value="3"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
-  <link name="turntable">
-    <inertial><origin xyz="0.02 0.01 0.05" rpy="0.3 -0.2 0.9"/><mass value="1.5"/>
-      <inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0005" izz="0.025"/></inertial>
-  </link>
-  <link name="slider">
-    <inertial><origin xyz="0.1 0 0.02" rpy="1.2 0.4 -0.7"/><mass value="0.8"/>
-      <inertia ixx="0.004" ixy="0" ixz="0.0002" iyy="0.006" iyz="0" izz="0.005"/></inertial>
-  </link>
-  <link name="forearm">
-    <inertial><origin xyz="0 0 0.15" rpy="0 0.5 0"/><mass value="0.6"/>
-      <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.0008"/></inertial>
-  </link>
-  <link name="camera"><inertial><mass value="0.1"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
-  <link name="tool"/>
-  <joint name="mount" type="fixed"><parent link="world"/><child link="base"/><origin xyz="0 0 0.5"/></joint>
-  <joint name="spin" type="continuous">
-    <parent link="base"/><child link="turntable"/><origin xyz="0 0 0.1" rpy="0 0 0.3"/><axis xyz="0 0 1"/>
-    <limit effort="20" velocity="2"/>
-  </joint>
-  <joint name="slide" type="prismatic">
-    <parent link="turntable"/><child link="slider"/><origin xyz="0.05 0 0.2" rpy="0.1 0 0"/><axis xyz="1 0 0"/>
-    <limit lower="-0.2" upper="0.3" effort="50" velocity="0.5"/>
-  </joint>
-  <joint name="elbow" type="revolute">
-    <parent link="slider"/><child link="forearm"/><origin xyz="0.2 0 0" rpy="0 0 -0.4"/><axis xyz="0 0.6 0.8"/>
-    <limit lower="-2" upper="2" effort="10" velocity="2"/>
-  </joint>
-  <joint name="camera_mount" type="fixed"><parent link="slider"/><child link="camera"/><origin xyz="0 0.05 0" rpy="0.2 0 0"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="forearm"/><child link="tool"/><origin xyz="0 0 0.3" rpy="0 1.5707963267948966 0"/></joint>
-</robot>
-"#;
-
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
@@ -74,7 +38,7 @@ fn a_manifest_of_your_own_arm_builds_and_runs() {
     let work = repo.join("target").join("swap-urdf-test");
     let target = work.join("target");
     std::fs::create_dir_all(&work).unwrap();
-    std::fs::write(work.join("my_arm.urdf"), ARM).unwrap();
+    std::fs::write(work.join("my_arm.urdf"), common::MY_ARM).unwrap();
     let manifest = work.join("robots.toml");
     // your own arm, and the UR5 with its quarter turns snapped (the opt-in snap_angles;
     // the UR5 rather than Baxter: the smallest manifest arm with quarter turns; most of
