@@ -374,16 +374,34 @@ fn emitted_source_is_straight_line_and_readable() {
 }
 
 /// `ident[digits]` anywhere (an index expression), ignoring types like `[S; 6]`.
+/// The first indexing expression in `s` other than a statement writing one entry of an
+/// output array at a literal index (`jacobian[11] = t17;`, bounds-checked when compiled:
+/// an index out of a fixed array's range is a compile error).
 fn regex_like_indexing(s: &str) -> Option<String> {
     let b = s.as_bytes();
     for i in 1..b.len() {
         if b[i] == b'['
             && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b')')
+            && !is_output_entry_write(s, i)
         {
             return Some(s[i.saturating_sub(20)..(i + 10).min(s.len())].to_string());
         }
     }
     None
+}
+
+/// Whether the `[` at `at` opens `NAME[DIGITS] = ` at the start of a line, `NAME` an
+/// output of the function table or the derivatives' `terms`.
+fn is_output_entry_write(s: &str, at: usize) -> bool {
+    let line_start = s[..at].rfind('\n').map_or(0, |k| k + 1);
+    let name = s[line_start..at].trim_start();
+    let is_output = name == "terms"
+        || udq::runtime::FUNCTIONS
+            .iter()
+            .any(|f| f.outputs.iter().any(|o| o.name == name));
+    let rest = &s[at + 1..];
+    let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+    is_output && digits > 0 && rest[digits..].starts_with("] = ")
 }
 
 #[test]

@@ -173,10 +173,12 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
 
 /// The body of a generated function: destructured inputs, one assignment per live
 /// operation in `emission_order` (its locals declared in groups, [`declared_in_groups`]),
-/// and the outputs written as whole arrays; then, for a function with an
+/// each output entry written right after the assignment of its value (the rest, constants
+/// and inputs, at the end); then, for a function with an
 /// [`Epilogue`](udq_runtime::functions::Epilogue), the one call into the runtime for it
-/// (the operation counts include the epilogue's). No loops, no indexing, no allocation,
-/// no panics in the body.
+/// (the operation counts include the epilogue's). No loops, no indexing but an output
+/// array's at a constant index (checked when compiled), no allocation, no panics in the
+/// body.
 pub fn function_tokens(
     t: &Traced,
     n: usize,
@@ -270,6 +272,26 @@ pub fn function_tokens(
     }
 
     let order = emission_order(g, &live, &fused, &all);
+    // each output entry by the value it holds: written right after the statement that
+    // computes that value (an entry computed early and written at the end would be live,
+    // and so spilled, in between)
+    let mut slots: HashMap<u32, Vec<(Ident, usize)>> = HashMap::new();
+    for o in &t.outputs {
+        for (k, &v) in o.values.iter().enumerate() {
+            slots
+                .entry(v)
+                .or_default()
+                .push((format_ident!("{}", o.name), k));
+        }
+    }
+    let mut written = vec![false; g.nodes.len()];
+    let mut write_now = |id: u32, name: &Ident, body: &mut Vec<(Vec<Ident>, TokenStream)>| {
+        for (out, k) in slots.get(&id).into_iter().flatten() {
+            let k = proc_macro2::Literal::usize_unsuffixed(*k);
+            body.push((Vec::new(), quote!(#out[#k] = #name;)));
+        }
+        written[id as usize] = true;
+    };
     // the straight-line body: the names each statement assigns, and the assignment
     let mut body: Vec<(Vec<Ident>, TokenStream)> = Vec::new();
     for i in order {
@@ -291,16 +313,20 @@ pub fn function_tokens(
                             vec![sn.clone(), cn.clone()],
                             quote!((#sn, #cn) = S::sin_cos(#x);),
                         ));
+                        write_now(s, &sn, &mut body);
+                        write_now(c, &cn, &mut body);
                     }
                     (Some(s), None) => {
                         let sn = fresh();
                         names.insert(s, sn.clone());
                         body.push((vec![sn.clone()], quote!(#sn = S::sin(#x);)));
+                        write_now(s, &sn, &mut body);
                     }
                     (None, Some(c)) => {
                         let cn = fresh();
                         names.insert(c, cn.clone());
                         body.push((vec![cn.clone()], quote!(#cn = S::cos(#x);)));
+                        write_now(c, &cn, &mut body);
                     }
                     (None, None) => {}
                 }
@@ -347,6 +373,7 @@ pub fn function_tokens(
                 let name = fresh();
                 names.insert(i, name.clone());
                 body.push((vec![name.clone()], quote!(#name = #expr;)));
+                write_now(i, &name, &mut body);
             }
         }
     }
@@ -387,8 +414,19 @@ pub fn function_tokens(
         let vals: Vec<TokenStream> = o.values.iter().map(|&v| operand(v, &names)).collect();
         values.push((name, len, vals));
     }
-    for (name, _, vals) in &values {
-        writes.push(quote!(*#name = [#(#vals),*];));
+    // the entries not written in the body (constants, inputs, the sines and cosines of
+    // `sin_cos_array`): a whole array at once where none was, else entry by entry
+    for ((name, _, vals), o) in values.iter().zip(&t.outputs) {
+        if o.values.iter().all(|&v| !written[v as usize]) {
+            writes.push(quote!(*#name = [#(#vals),*];));
+            continue;
+        }
+        for (k, (&v, val)) in o.values.iter().zip(vals).enumerate() {
+            if !written[v as usize] {
+                let k = proc_macro2::Literal::usize_unsuffixed(k);
+                writes.push(quote!(#name[#k] = #val;));
+            }
+        }
     }
     let mut epilogue_note = String::new();
     if let Some(e) = t.epilogue {

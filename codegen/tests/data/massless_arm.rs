@@ -357,25 +357,32 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
         t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20, t21, t22, t23, t24, t25,
     );
     t7 = t4 * t6;
+    pose[0] = t7;
     t8 = t3 * t5;
     t9 = -t8;
+    pose[1] = t9;
     t10 = t4 * t5;
+    pose[2] = t10;
     t11 = t3 * t6;
+    pose[3] = t11;
     t12 = S::from_f64(0.4) * t5;
     t13 = S::from_f64(0.35) * t8;
     t14 = S::mul_add(-S::from_f64(0.15), t11, t13);
     t15 = S::mul_add(-t3, t12, t14);
+    pose[4] = t15;
     t16 = S::from_f64(0.3) * t5;
     t17 = S::from_f64(0.35) * t7;
     t18 = S::mul_add(S::from_f64(0.15), t10, t17);
     t19 = S::mul_add(-t4, t16, t18);
+    pose[5] = t19;
     t20 = S::from_f64(0.35) * t11;
     t21 = S::mul_add(S::from_f64(0.15), t8, t20);
     t22 = S::mul_add(-t3, t16, t21);
+    pose[6] = t22;
     t23 = S::from_f64(0.15) * t7;
     t24 = S::mul_add(-S::from_f64(0.35), t10, t23);
     t25 = S::mul_add(t4, t12, t24);
-    *pose = [t7, t9, t10, t11, t15, t19, t22, t25];
+    pose[7] = t25;
 }
 ///The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i.
 ///
@@ -395,31 +402,29 @@ fn jacobian_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
     t4 = t2 + t2;
     t5 = t3 * t4;
     t6 = -t5;
+    jacobian[6] = t6;
     t7 = S::mul_add(-t2, t4, S::from_f64(1.0));
+    jacobian[7] = t7;
     t8 = S::from_f64(0.3) * t7;
     t9 = -t8;
+    jacobian[9] = t9;
     t10 = S::from_f64(0.3) * t5;
     t11 = -t10;
+    jacobian[10] = t11;
     t12 = S::from_f64(0.4) * t2;
     t13 = S::mul_add(S::from_f64(0.4), t2, t12);
     t14 = t3 * t13;
     t15 = S::mul_add(-t2, t13, S::from_f64(0.4));
     t16 = t15 * t7;
     t17 = S::mul_add(t14, t5, t16);
-    *jacobian = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t6,
-        t7,
-        S::from_f64(0.0),
-        t9,
-        t11,
-        t17,
-    ];
+    jacobian[11] = t17;
+    jacobian[0] = S::from_f64(0.0);
+    jacobian[1] = S::from_f64(0.0);
+    jacobian[2] = S::from_f64(1.0);
+    jacobian[3] = S::from_f64(0.0);
+    jacobian[4] = S::from_f64(0.0);
+    jacobian[5] = S::from_f64(0.0);
+    jacobian[8] = S::from_f64(0.0);
 }
 ///The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`.
 ///
@@ -449,28 +454,26 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
     t5 = S::mul_add(-t2, t4, S::from_f64(1.0));
     t6 = qd0 * t5;
     t7 = -t6;
+    jacobian_dot[6] = t7;
     t8 = t3 * t4;
     t9 = qd0 * t8;
     t10 = -t9;
+    jacobian_dot[7] = t10;
     t11 = S::from_f64(0.3) * t8;
     t12 = qd0 * t11;
+    jacobian_dot[9] = t12;
     t13 = S::from_f64(0.3) * t5;
     t14 = qd0 * t13;
     t15 = -t14;
-    *jacobian_dot = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t7,
-        t10,
-        S::from_f64(0.0),
-        t12,
-        t15,
-        S::from_f64(0.0),
-    ];
+    jacobian_dot[10] = t15;
+    jacobian_dot[0] = S::from_f64(0.0);
+    jacobian_dot[1] = S::from_f64(0.0);
+    jacobian_dot[2] = S::from_f64(0.0);
+    jacobian_dot[3] = S::from_f64(0.0);
+    jacobian_dot[4] = S::from_f64(0.0);
+    jacobian_dot[5] = S::from_f64(0.0);
+    jacobian_dot[8] = S::from_f64(0.0);
+    jacobian_dot[11] = S::from_f64(0.0);
 }
 ///The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).
 ///
@@ -536,16 +539,20 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t47 = t38 + t46;
     t48 = t47 + t47;
     t49 = -t48;
+    jacobian_tip[3] = t49;
     t50 = t7 * t41;
     t51 = S::mul_add(-t10, t36, t50);
     t52 = t11 * t44;
     t53 = S::mul_add(-t14, t33, t52);
     t54 = t51 + t53;
     t55 = t54 + t54;
+    jacobian_tip[4] = t55;
     t56 = t3 + t3;
     t57 = t4 * t56;
     t58 = -t57;
+    jacobian_tip[6] = t58;
     t59 = S::mul_add(-t3, t56, S::from_f64(1.0));
+    jacobian_tip[7] = t59;
     t60 = t14 * t36;
     t61 = S::mul_add(t7, t44, t60);
     t62 = t11 * t41;
@@ -554,28 +561,22 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t65 = t64 + t64;
     t66 = t59 * t65;
     t67 = S::mul_add(-S::from_f64(0.3), t59, t66);
+    jacobian_tip[9] = t67;
     t68 = t57 * t65;
     t69 = S::mul_add(-S::from_f64(0.3), t57, t68);
+    jacobian_tip[10] = t69;
     t70 = t4 * t9;
     t71 = t21 * t59;
     t72 = S::mul_add(t70, t57, t71);
     t73 = t57 * t48;
     t74 = S::mul_add(t59, t55, t73);
     t75 = t72 - t74;
-    *jacobian_tip = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.0),
-        t49,
-        t55,
-        S::from_f64(0.0),
-        t58,
-        t59,
-        S::from_f64(0.0),
-        t67,
-        t69,
-        t75,
-    ];
+    jacobian_tip[11] = t75;
+    jacobian_tip[0] = S::from_f64(0.0);
+    jacobian_tip[1] = S::from_f64(0.0);
+    jacobian_tip[2] = S::from_f64(1.0);
+    jacobian_tip[5] = S::from_f64(0.0);
+    jacobian_tip[8] = S::from_f64(0.0);
 }
 ///The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.
 ///
@@ -663,6 +664,7 @@ fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
     t59 = qd0 * t58;
     t60 = S::mul_add(t10, t52, t59);
     t61 = S::mul_add(qd1, t9, -t60);
+    jacobian_tip_dot[3] = t61;
     t62 = S::mul_add(-t3, t7, S::from_f64(1.0));
     t63 = S::from_f64(0.3) * t62;
     t64 = t16 * t40;
@@ -675,10 +677,13 @@ fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
     t71 = t70 * t52;
     t72 = S::mul_add(-qd0, t69, t71);
     t73 = S::mul_add(-qd1, t63, t72);
+    jacobian_tip_dot[4] = t73;
     t74 = qd0 * t62;
     t75 = -t74;
+    jacobian_tip_dot[6] = t75;
     t76 = qd0 * t8;
     t77 = -t76;
+    jacobian_tip_dot[7] = t77;
     t78 = t4 * t24;
     t79 = t29 * t62;
     t80 = S::mul_add(t78, t8, t79);
@@ -688,29 +693,23 @@ fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
     t84 = qd0 * t9;
     t85 = S::mul_add(-t76, t52, t84);
     t86 = S::mul_add(t62, t83, t85);
+    jacobian_tip_dot[9] = t86;
     t87 = t74 * t52;
     t88 = S::mul_add(-qd0, t63, t87);
     t89 = S::mul_add(t8, t83, t88);
+    jacobian_tip_dot[10] = t89;
     t90 = t76 * t58;
     t91 = S::mul_add(-t74, t69, t90);
     t92 = S::mul_add(-qd1, t9, t60);
     t93 = t8 * t92;
     t94 = S::mul_add(t62, t73, t93);
     t95 = t91 - t94;
-    *jacobian_tip_dot = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t61,
-        t73,
-        S::from_f64(0.0),
-        t75,
-        t77,
-        S::from_f64(0.0),
-        t86,
-        t89,
-        t95,
-    ];
+    jacobian_tip_dot[11] = t95;
+    jacobian_tip_dot[0] = S::from_f64(0.0);
+    jacobian_tip_dot[1] = S::from_f64(0.0);
+    jacobian_tip_dot[2] = S::from_f64(0.0);
+    jacobian_tip_dot[5] = S::from_f64(0.0);
+    jacobian_tip_dot[8] = S::from_f64(0.0);
 }
 ///`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.
 ///
@@ -739,18 +738,23 @@ fn jdot_qd_traced<S: udq_runtime::Scalar>(
     t6 = qd1 * t5;
     t7 = qd0 * t6;
     t8 = -t7;
+    jdot_qd[0] = t8;
     t9 = t3 * t4;
     t10 = qd1 * t9;
     t11 = qd0 * t10;
     t12 = -t11;
+    jdot_qd[1] = t12;
     t13 = S::from_f64(0.3) * t9;
     t14 = qd1 * t13;
     t15 = qd0 * t14;
+    jdot_qd[3] = t15;
     t16 = S::from_f64(0.3) * t5;
     t17 = qd1 * t16;
     t18 = qd0 * t17;
     t19 = -t18;
-    *jdot_qd = [t8, t12, S::from_f64(0.0), t15, t19, S::from_f64(0.0)];
+    jdot_qd[4] = t19;
+    jdot_qd[2] = S::from_f64(0.0);
+    jdot_qd[5] = S::from_f64(0.0);
 }
 ///Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work.
 ///
@@ -787,10 +791,14 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
         t62, t63, t64, t65, t66,
     );
     t7 = t4 * t6;
+    pose[0] = t7;
     t8 = t3 * t5;
     t9 = -t8;
+    pose[1] = t9;
     t10 = t4 * t5;
+    pose[2] = t10;
     t11 = t3 * t6;
+    pose[3] = t11;
     t12 = S::from_f64(0.3) * t11;
     t13 = S::mul_add(S::from_f64(0.3), t11, t12);
     t14 = S::from_f64(0.3) * t10;
@@ -815,53 +823,59 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t33 = S::mul_add(-t8, t27, t32);
     t34 = S::mul_add(t11, t19, t33);
     t35 = -t34;
+    pose[4] = t35;
     t36 = t11 * t31;
     t37 = S::mul_add(-t10, t19, t36);
     t38 = S::mul_add(t7, t27, t37);
+    pose[5] = t38;
     t39 = t8 * t19;
     t40 = S::mul_add(t11, t27, t39);
     t41 = S::mul_add(t7, t31, -t40);
+    pose[6] = t41;
     t42 = t10 * t27;
     t43 = S::mul_add(t8, t31, t42);
     t44 = S::mul_add(t7, t19, t43);
+    pose[7] = t44;
     t45 = t3 + t3;
     t46 = t4 * t45;
     t47 = -t46;
+    jacobian[6] = t47;
     t48 = S::mul_add(-t3, t45, S::from_f64(1.0));
+    jacobian[7] = t48;
     t49 = S::from_f64(0.3) * t48;
     t50 = -t49;
+    jacobian[9] = t50;
     t51 = S::from_f64(0.3) * t46;
     t52 = -t51;
+    jacobian[10] = t52;
     t53 = t4 * t21;
     t54 = t22 * t48;
     t55 = S::mul_add(t53, t46, t54);
+    jacobian[11] = t55;
     t56 = qd1 * t48;
     t57 = qd0 * t56;
     t58 = -t57;
+    jdot_qd[0] = t58;
     t59 = qd1 * t46;
     t60 = qd0 * t59;
     t61 = -t60;
+    jdot_qd[1] = t61;
     t62 = qd1 * t51;
     t63 = qd0 * t62;
+    jdot_qd[3] = t63;
     t64 = qd1 * t49;
     t65 = qd0 * t64;
     t66 = -t65;
-    *pose = [t7, t9, t10, t11, t35, t38, t41, t44];
-    *jacobian = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t47,
-        t48,
-        S::from_f64(0.0),
-        t50,
-        t52,
-        t55,
-    ];
-    *jdot_qd = [t58, t61, S::from_f64(0.0), t63, t66, S::from_f64(0.0)];
+    jdot_qd[4] = t66;
+    jacobian[0] = S::from_f64(0.0);
+    jacobian[1] = S::from_f64(0.0);
+    jacobian[2] = S::from_f64(1.0);
+    jacobian[3] = S::from_f64(0.0);
+    jacobian[4] = S::from_f64(0.0);
+    jacobian[5] = S::from_f64(0.0);
+    jacobian[8] = S::from_f64(0.0);
+    jdot_qd[2] = S::from_f64(0.0);
+    jdot_qd[5] = S::from_f64(0.0);
 }
 ///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).
 ///
@@ -989,8 +1003,9 @@ fn aba_traced<S: udq_runtime::Scalar>(
     t30 = tau0 - t29;
     t31 = S::mul_add(-t19, S::from_f64(9.81), t30);
     t32 = t16 * t31;
+    qdd[0] = t32;
     t33 = tau1 * S::from_f64(f64::INFINITY);
-    *qdd = [t32, t33];
+    qdd[1] = t33;
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -1031,137 +1046,135 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t4 = t2 * t3;
     t5 = S::mul_add(t2, t3, t4);
     t6 = -t5;
+    terms[50] = t6;
     t7 = t2 * t2;
     t8 = S::mul_add(t2, t2, t7);
     t9 = S::from_f64(1.0) - t8;
+    terms[51] = t9;
     t10 = S::from_f64(0.3) * t9;
     t11 = -t10;
+    terms[53] = t11;
     t12 = S::from_f64(0.3) * t5;
     t13 = -t12;
+    terms[54] = t13;
     t14 = S::from_f64(0.4) * t5;
     t15 = S::from_f64(0.4) * t9;
     t16 = t9 * t15;
     t17 = S::mul_add(t5, t14, t16);
+    terms[55] = t17;
     t18 = qd0 * t9;
     t19 = -t18;
+    terms[56] = t19;
     t20 = qd0 * t5;
     t21 = -t20;
+    terms[57] = t21;
     t22 = qd0 * t12;
+    terms[59] = t22;
     t23 = qd0 * t10;
     t24 = -t23;
+    terms[60] = t24;
     t25 = qd0 * t20;
     t26 = S::mul_add(-qdd0, t9, t25);
+    terms[62] = t26;
     t27 = qdd0 * t5;
     t28 = S::mul_add(qd0, t18, t27);
     t29 = -t28;
+    terms[63] = t29;
     t30 = qdd0 * t12;
     t31 = S::mul_add(-t9, S::from_f64(9.81), t30);
     t32 = S::mul_add(qd0, t23, t31);
+    terms[65] = t32;
     t33 = qdd0 * t10;
     t34 = S::mul_add(t5, S::from_f64(9.81), t33);
     t35 = S::mul_add(qd0, t22, -t34);
-    *terms = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t6,
-        t9,
-        S::from_f64(0.0),
-        t11,
-        t13,
-        t17,
-        t19,
-        t21,
-        S::from_f64(0.0),
-        t22,
-        t24,
-        S::from_f64(0.0),
-        t26,
-        t29,
-        S::from_f64(0.0),
-        t32,
-        t35,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-    ];
+    terms[66] = t35;
+    terms[0] = S::from_f64(0.0);
+    terms[1] = S::from_f64(0.0);
+    terms[2] = S::from_f64(1.0);
+    terms[3] = S::from_f64(0.0);
+    terms[4] = S::from_f64(0.0);
+    terms[5] = S::from_f64(0.0);
+    terms[6] = S::from_f64(0.0);
+    terms[7] = S::from_f64(0.0);
+    terms[8] = S::from_f64(0.0);
+    terms[9] = S::from_f64(0.0);
+    terms[10] = S::from_f64(0.0);
+    terms[11] = S::from_f64(0.0);
+    terms[12] = S::from_f64(0.0);
+    terms[13] = S::from_f64(0.0);
+    terms[14] = S::from_f64(0.0);
+    terms[15] = S::from_f64(0.0);
+    terms[16] = S::from_f64(0.0);
+    terms[17] = S::from_f64(0.0);
+    terms[18] = S::from_f64(0.0);
+    terms[19] = S::from_f64(0.0);
+    terms[20] = S::from_f64(0.0);
+    terms[21] = S::from_f64(0.0);
+    terms[22] = S::from_f64(0.0);
+    terms[23] = S::from_f64(0.0);
+    terms[24] = S::from_f64(0.0);
+    terms[25] = S::from_f64(0.0);
+    terms[26] = S::from_f64(0.0);
+    terms[27] = S::from_f64(0.0);
+    terms[28] = S::from_f64(0.0);
+    terms[29] = S::from_f64(0.0);
+    terms[30] = S::from_f64(0.0);
+    terms[31] = S::from_f64(0.0);
+    terms[32] = S::from_f64(0.0);
+    terms[33] = S::from_f64(0.0);
+    terms[34] = S::from_f64(0.0);
+    terms[35] = S::from_f64(0.0);
+    terms[36] = S::from_f64(0.0);
+    terms[37] = S::from_f64(0.0);
+    terms[38] = S::from_f64(0.0);
+    terms[39] = S::from_f64(0.0);
+    terms[40] = S::from_f64(0.0);
+    terms[41] = S::from_f64(0.0);
+    terms[42] = S::from_f64(0.0);
+    terms[43] = S::from_f64(0.0);
+    terms[44] = S::from_f64(0.0);
+    terms[45] = S::from_f64(0.0);
+    terms[46] = S::from_f64(0.0);
+    terms[47] = S::from_f64(0.0);
+    terms[48] = S::from_f64(0.0);
+    terms[49] = S::from_f64(0.0);
+    terms[52] = S::from_f64(0.0);
+    terms[58] = S::from_f64(0.0);
+    terms[61] = S::from_f64(0.0);
+    terms[64] = S::from_f64(0.0);
+    terms[67] = S::from_f64(0.0);
+    terms[68] = S::from_f64(0.0);
+    terms[69] = S::from_f64(0.0);
+    terms[70] = S::from_f64(0.0);
+    terms[71] = S::from_f64(0.0);
+    terms[72] = S::from_f64(0.0);
+    terms[73] = S::from_f64(0.0);
+    terms[74] = S::from_f64(0.0);
+    terms[75] = S::from_f64(0.0);
+    terms[76] = S::from_f64(0.0);
+    terms[77] = S::from_f64(0.0);
+    terms[78] = S::from_f64(0.0);
+    terms[79] = S::from_f64(0.0);
+    terms[80] = S::from_f64(0.0);
+    terms[81] = S::from_f64(0.0);
+    terms[82] = S::from_f64(0.0);
+    terms[83] = S::from_f64(0.0);
+    terms[84] = S::from_f64(0.0);
+    terms[85] = S::from_f64(0.0);
+    terms[86] = S::from_f64(0.0);
+    terms[87] = S::from_f64(0.0);
+    terms[88] = S::from_f64(0.0);
+    terms[89] = S::from_f64(0.0);
+    terms[90] = S::from_f64(0.0);
+    terms[91] = S::from_f64(0.0);
+    terms[92] = S::from_f64(0.0);
+    terms[93] = S::from_f64(0.0);
+    terms[94] = S::from_f64(0.0);
+    terms[95] = S::from_f64(0.0);
+    terms[96] = S::from_f64(0.0);
+    terms[97] = S::from_f64(0.0);
+    terms[98] = S::from_f64(0.0);
+    terms[99] = S::from_f64(0.0);
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
@@ -1208,139 +1221,137 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t4 = t2 * t3;
     t5 = S::mul_add(t2, t3, t4);
     t6 = -t5;
+    terms[50] = t6;
     t7 = t2 * t2;
     t8 = S::mul_add(t2, t2, t7);
     t9 = S::from_f64(1.0) - t8;
+    terms[51] = t9;
     t10 = S::from_f64(0.3) * t9;
     t11 = -t10;
+    terms[53] = t11;
     t12 = S::from_f64(0.3) * t5;
     t13 = -t12;
+    terms[54] = t13;
     t14 = S::from_f64(0.4) * t5;
     t15 = S::from_f64(0.4) * t9;
     t16 = t9 * t15;
     t17 = S::mul_add(t5, t14, t16);
+    terms[55] = t17;
     t18 = qd0 * t9;
     t19 = -t18;
+    terms[56] = t19;
     t20 = qd0 * t5;
     t21 = -t20;
+    terms[57] = t21;
     t22 = qd0 * t12;
+    terms[59] = t22;
     t23 = qd0 * t10;
     t24 = -t23;
+    terms[60] = t24;
     t25 = tau0 * S::from_f64(f64::NAN);
     t26 = S::mul_add(tau1, S::from_f64(f64::NAN), t25);
     t27 = qd0 * t20;
     t28 = S::mul_add(-t9, t26, t27);
+    terms[62] = t28;
     t29 = qd0 * t18;
     t30 = S::mul_add(t5, t26, t29);
     t31 = -t30;
+    terms[63] = t31;
     t32 = t12 * t26;
     t33 = S::mul_add(-t9, S::from_f64(9.81), t32);
     t34 = S::mul_add(qd0, t23, t33);
+    terms[65] = t34;
     t35 = t5 * S::from_f64(9.81);
     t36 = S::mul_add(t10, t26, t35);
     t37 = S::mul_add(qd0, t22, -t36);
-    *terms = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(1.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t6,
-        t9,
-        S::from_f64(0.0),
-        t11,
-        t13,
-        t17,
-        t19,
-        t21,
-        S::from_f64(0.0),
-        t22,
-        t24,
-        S::from_f64(0.0),
-        t28,
-        t31,
-        S::from_f64(0.0),
-        t34,
-        t37,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-    ];
+    terms[66] = t37;
+    terms[0] = S::from_f64(0.0);
+    terms[1] = S::from_f64(0.0);
+    terms[2] = S::from_f64(1.0);
+    terms[3] = S::from_f64(0.0);
+    terms[4] = S::from_f64(0.0);
+    terms[5] = S::from_f64(0.0);
+    terms[6] = S::from_f64(0.0);
+    terms[7] = S::from_f64(0.0);
+    terms[8] = S::from_f64(0.0);
+    terms[9] = S::from_f64(0.0);
+    terms[10] = S::from_f64(0.0);
+    terms[11] = S::from_f64(0.0);
+    terms[12] = S::from_f64(0.0);
+    terms[13] = S::from_f64(0.0);
+    terms[14] = S::from_f64(0.0);
+    terms[15] = S::from_f64(0.0);
+    terms[16] = S::from_f64(0.0);
+    terms[17] = S::from_f64(0.0);
+    terms[18] = S::from_f64(0.0);
+    terms[19] = S::from_f64(0.0);
+    terms[20] = S::from_f64(0.0);
+    terms[21] = S::from_f64(0.0);
+    terms[22] = S::from_f64(0.0);
+    terms[23] = S::from_f64(0.0);
+    terms[24] = S::from_f64(0.0);
+    terms[25] = S::from_f64(0.0);
+    terms[26] = S::from_f64(0.0);
+    terms[27] = S::from_f64(0.0);
+    terms[28] = S::from_f64(0.0);
+    terms[29] = S::from_f64(0.0);
+    terms[30] = S::from_f64(0.0);
+    terms[31] = S::from_f64(0.0);
+    terms[32] = S::from_f64(0.0);
+    terms[33] = S::from_f64(0.0);
+    terms[34] = S::from_f64(0.0);
+    terms[35] = S::from_f64(0.0);
+    terms[36] = S::from_f64(0.0);
+    terms[37] = S::from_f64(0.0);
+    terms[38] = S::from_f64(0.0);
+    terms[39] = S::from_f64(0.0);
+    terms[40] = S::from_f64(0.0);
+    terms[41] = S::from_f64(0.0);
+    terms[42] = S::from_f64(0.0);
+    terms[43] = S::from_f64(0.0);
+    terms[44] = S::from_f64(0.0);
+    terms[45] = S::from_f64(0.0);
+    terms[46] = S::from_f64(0.0);
+    terms[47] = S::from_f64(0.0);
+    terms[48] = S::from_f64(0.0);
+    terms[49] = S::from_f64(0.0);
+    terms[52] = S::from_f64(0.0);
+    terms[58] = S::from_f64(0.0);
+    terms[61] = S::from_f64(0.0);
+    terms[64] = S::from_f64(0.0);
+    terms[67] = S::from_f64(0.0);
+    terms[68] = S::from_f64(0.0);
+    terms[69] = S::from_f64(0.0);
+    terms[70] = S::from_f64(0.0);
+    terms[71] = S::from_f64(0.0);
+    terms[72] = S::from_f64(0.0);
+    terms[73] = S::from_f64(0.0);
+    terms[74] = S::from_f64(0.0);
+    terms[75] = S::from_f64(0.0);
+    terms[76] = S::from_f64(0.0);
+    terms[77] = S::from_f64(0.0);
+    terms[78] = S::from_f64(0.0);
+    terms[79] = S::from_f64(0.0);
+    terms[80] = S::from_f64(0.0);
+    terms[81] = S::from_f64(0.0);
+    terms[82] = S::from_f64(0.0);
+    terms[83] = S::from_f64(0.0);
+    terms[84] = S::from_f64(0.0);
+    terms[85] = S::from_f64(0.0);
+    terms[86] = S::from_f64(0.0);
+    terms[87] = S::from_f64(0.0);
+    terms[88] = S::from_f64(0.0);
+    terms[89] = S::from_f64(0.0);
+    terms[90] = S::from_f64(0.0);
+    terms[91] = S::from_f64(0.0);
+    terms[92] = S::from_f64(0.0);
+    terms[93] = S::from_f64(0.0);
+    terms[94] = S::from_f64(0.0);
+    terms[95] = S::from_f64(0.0);
+    terms[96] = S::from_f64(0.0);
+    terms[97] = S::from_f64(0.0);
+    terms[98] = S::from_f64(0.0);
+    terms[99] = S::from_f64(0.0);
     *minv = [
         S::from_f64(f64::NAN),
         S::from_f64(f64::NAN),

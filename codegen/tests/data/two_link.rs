@@ -384,14 +384,18 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     t6 = S::from_f64(0.6851245437674768) * t5;
     t7 = S::mul_add(S::from_f64(0.17494101728127345), t4, -t6);
     t8 = S::mul_add(S::from_f64(0.6851245437674768), t3, -t7);
+    pose[0] = t8;
     t9 = S::mul_add(S::from_f64(0.6851245437674768), t3, -t6);
     t10 = S::mul_add(S::from_f64(0.17494101728127345), t4, t9);
+    pose[1] = t10;
     t11 = S::from_f64(0.6851245437674768) * t4;
     t12 = S::mul_add(S::from_f64(0.17494101728127345), t3, t11);
     t13 = S::mul_add(S::from_f64(0.17494101728127345), t5, t12);
+    pose[2] = t13;
     t14 = S::from_f64(0.17494101728127345) * t5;
     t15 = S::mul_add(S::from_f64(0.6851245437674768), t4, t14);
     t16 = S::mul_add(S::from_f64(0.17494101728127345), t3, -t15);
+    pose[3] = t16;
     t17 = q1 * S::from_f64(0.5);
     t18 = S::from_f64(0.955336489125606) * t17;
     t19 = S::from_f64(0.29552020666133955) * t17;
@@ -411,6 +415,7 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     t33 = S::mul_add(S::from_f64(0.08388676594996451), t4, t32);
     t34 = S::mul_add(t3, S::from_f64(0.065808407554917), t33);
     t35 = t31 - t34;
+    pose[4] = t35;
     t36 = t5 * S::from_f64(0.065808407554917);
     t37 = S::mul_add(-t3, S::from_f64(0.02166210108571972), t36);
     t38 = S::mul_add(S::from_f64(0.25867550593377386), t4, t37);
@@ -420,6 +425,7 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     t42 = S::mul_add(S::from_f64(0.17494101728127345), t27, t41);
     t43 = t40 - t42;
     t44 = t38 + t43;
+    pose[5] = t44;
     t45 = S::from_f64(0.08388676594996451) * t3;
     t46 = S::mul_add(-t4, S::from_f64(0.065808407554917), t45);
     t47 = S::mul_add(S::from_f64(0.25867550593377386), t5, t46);
@@ -429,6 +435,7 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     t51 = S::mul_add(S::from_f64(0.6851245437674768), t23, -t50);
     t52 = t49 + t51;
     t53 = t47 + t52;
+    pose[6] = t53;
     t54 = t4 * S::from_f64(0.02166210108571972);
     t55 = S::mul_add(-S::from_f64(0.08388676594996451), t5, t54);
     t56 = S::mul_add(S::from_f64(0.25867550593377386), t3, t55);
@@ -437,7 +444,7 @@ fn fk_traced<S: udq_runtime::Scalar>(q: &[S; 2], pose: &mut [S; 8]) {
     t59 = S::mul_add(S::from_f64(0.6851245437674768), t27, t50);
     t60 = t58 + t59;
     t61 = t56 + t60;
-    *pose = [t8, t10, t13, t16, t35, t44, t53, t61];
+    pose[7] = t61;
 }
 ///The screw Jacobian (eq 19-21), 6 x n column-major: `jacobian[6 i + k]` is row k (`wx wy wz v0x v0y v0z`) of column i.
 ///
@@ -473,27 +480,25 @@ fn jacobian_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian: &mut [S; 12]) {
     t17 = t16 + t16;
     t18 = t14 * t17;
     t19 = S::mul_add(-t7, t12, t18);
+    jacobian[9] = t19;
     t20 = t14 * t12;
     t21 = S::mul_add(t7, t17, t20);
+    jacobian[10] = t21;
     t22 = S::from_f64(0.7071067811865476) * t8;
     t23 = S::mul_add(S::from_f64(0.7071067811865475), t9, -t22);
     t24 = t23 * t12;
     t25 = S::mul_add(-t16, t17, t24);
     t26 = S::from_f64(1.0) + t25;
-    *jacobian = [
-        S::from_f64(-0.29552020666133966),
-        S::from_f64(0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(-0.09553364891256061),
-        S::from_f64(-0.029552020666133966),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t19,
-        t21,
-        t26,
-    ];
+    jacobian[11] = t26;
+    jacobian[0] = S::from_f64(-0.29552020666133966);
+    jacobian[1] = S::from_f64(0.955336489125606);
+    jacobian[2] = S::from_f64(0.0);
+    jacobian[3] = S::from_f64(-0.09553364891256061);
+    jacobian[4] = S::from_f64(-0.029552020666133966);
+    jacobian[5] = S::from_f64(0.0);
+    jacobian[6] = S::from_f64(0.0);
+    jacobian[7] = S::from_f64(0.0);
+    jacobian[8] = S::from_f64(0.0);
 }
 ///The time derivative of the screw Jacobian along `qd` (eq 38), layout of `jacobian`.
 ///
@@ -539,8 +544,10 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
     t18 = S::from_f64(1.0) + t17;
     t19 = S::from_f64(0.955336489125606) * qd0;
     t20 = t18 * t19;
+    jacobian_dot[9] = t20;
     t21 = qd0 * S::from_f64(0.29552020666133966);
     t22 = t18 * t21;
+    jacobian_dot[10] = t22;
     t23 = S::from_f64(0.7071067811865476) * t4;
     t24 = S::mul_add(-S::from_f64(0.7071067811865475), t5, t23);
     t25 = S::from_f64(0.7071067811865476) * t9;
@@ -552,20 +559,16 @@ fn jacobian_dot_traced<S: udq_runtime::Scalar>(
     t31 = t30 * t21;
     t32 = S::mul_add(t28, t19, t31);
     t33 = -t32;
-    *jacobian_dot = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t20,
-        t22,
-        t33,
-    ];
+    jacobian_dot[11] = t33;
+    jacobian_dot[0] = S::from_f64(0.0);
+    jacobian_dot[1] = S::from_f64(0.0);
+    jacobian_dot[2] = S::from_f64(0.0);
+    jacobian_dot[3] = S::from_f64(0.0);
+    jacobian_dot[4] = S::from_f64(0.0);
+    jacobian_dot[5] = S::from_f64(0.0);
+    jacobian_dot[6] = S::from_f64(0.0);
+    jacobian_dot[7] = S::from_f64(0.0);
+    jacobian_dot[8] = S::from_f64(0.0);
 }
 ///The tip Jacobian, world-aligned at the tip (Pinocchio's `LOCAL_WORLD_ALIGNED`), layout of `jacobian`: rows `wx wy wz vx vy vz`, `v` the velocity of the tip origin (`v = v0 + w x p`, `p` the tip position; eq 23).
 ///
@@ -609,6 +612,7 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t20 = t16 * t19;
     t21 = S::mul_add(-t7, t14, t20);
     t22 = S::from_f64(1.0) + t21;
+    jacobian_tip[11] = t22;
     t23 = S::from_f64(0.05) * t5;
     t24 = S::mul_add(S::from_f64(0.05), t5, t23);
     t25 = S::mul_add(-t9, t24, S::from_f64(0.4));
@@ -637,6 +641,7 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t48 = S::mul_add(S::from_f64(0.9950041652780259), t16, -t47);
     t49 = t11 * t19;
     t50 = S::mul_add(t46, t14, t49);
+    jacobian_tip[10] = t50;
     t51 = t4 * t27;
     t52 = S::mul_add(-t8, t24, t51);
     t53 = S::mul_add(t9, t30, t52);
@@ -649,6 +654,7 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t60 = S::mul_add(S::from_f64(0.9950041652780259), t7, t59);
     t61 = t11 * t14;
     t62 = S::mul_add(-t46, t19, t61);
+    jacobian_tip[9] = t62;
     t63 = S::mul_add(t9, t27, S::from_f64(0.05));
     t64 = t5 * t24;
     t65 = S::mul_add(t4, t30, t64);
@@ -685,11 +691,13 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
         t93,
         S::from_f64(-0.09553364891256061),
     );
+    jacobian_tip[3] = t94;
     t95 = S::mul_add(
         t93,
         S::from_f64(0.29552020666133966),
         S::from_f64(-0.029552020666133966),
     );
+    jacobian_tip[4] = t95;
     t96 = t13 * t89;
     t97 = S::mul_add(-t79, t86, t96);
     t98 = t60 * t74;
@@ -705,20 +713,13 @@ fn jacobian_tip_traced<S: udq_runtime::Scalar>(q: &[S; 2], jacobian_tip: &mut [S
     t108 = t107 * S::from_f64(0.29552020666133966);
     t109 = S::mul_add(S::from_f64(0.955336489125606), t101, t108);
     t110 = -t109;
-    *jacobian_tip = [
-        S::from_f64(-0.29552020666133966),
-        S::from_f64(0.955336489125606),
-        S::from_f64(0.0),
-        t94,
-        t95,
-        t110,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t62,
-        t50,
-        t22,
-    ];
+    jacobian_tip[5] = t110;
+    jacobian_tip[0] = S::from_f64(-0.29552020666133966);
+    jacobian_tip[1] = S::from_f64(0.955336489125606);
+    jacobian_tip[2] = S::from_f64(0.0);
+    jacobian_tip[6] = S::from_f64(0.0);
+    jacobian_tip[7] = S::from_f64(0.0);
+    jacobian_tip[8] = S::from_f64(0.0);
 }
 ///The time derivative of `jacobian_tip` along `qd`, layout of `jacobian`; `jacobian_tip qdd + jacobian_tip_dot qd` is the tip origin's conventional acceleration (eq 24) under the angular one.
 ///
@@ -855,7 +856,9 @@ fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
     t103 = S::mul_add(t19, t94, t102);
     t104 = S::mul_add(qd1, t18, -t103);
     t105 = S::from_f64(0.955336489125606) * t104;
+    jacobian_tip_dot[3] = t105;
     t106 = S::from_f64(0.29552020666133966) * t104;
+    jacobian_tip_dot[4] = t106;
     t107 = t23 * t75;
     t108 = S::mul_add(t79, t90, t107);
     t109 = t49 * t82;
@@ -871,25 +874,21 @@ fn jacobian_tip_dot_traced<S: udq_runtime::Scalar>(
     t119 = S::from_f64(0.29552020666133966) * t118;
     t120 = S::mul_add(S::from_f64(0.955336489125606), t115, t119);
     t121 = -t120;
+    jacobian_tip_dot[5] = t121;
     t122 = t18 * t19;
+    jacobian_tip_dot[9] = t122;
     t123 = t18 * t95;
+    jacobian_tip_dot[10] = t123;
     t124 = t51 * t95;
     t125 = S::mul_add(t63, t19, t124);
     t126 = -t125;
-    *jacobian_tip_dot = [
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t105,
-        t106,
-        t121,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t122,
-        t123,
-        t126,
-    ];
+    jacobian_tip_dot[11] = t126;
+    jacobian_tip_dot[0] = S::from_f64(0.0);
+    jacobian_tip_dot[1] = S::from_f64(0.0);
+    jacobian_tip_dot[2] = S::from_f64(0.0);
+    jacobian_tip_dot[6] = S::from_f64(0.0);
+    jacobian_tip_dot[7] = S::from_f64(0.0);
+    jacobian_tip_dot[8] = S::from_f64(0.0);
 }
 ///`J_dot(q, qd) qd`, the velocity-product term of the tip's spatial acceleration.
 ///
@@ -932,8 +931,10 @@ fn jdot_qd_traced<S: udq_runtime::Scalar>(
     t19 = S::from_f64(1.0) + t18;
     t20 = qd1 * t19;
     t21 = t1 * t20;
+    jdot_qd[3] = t21;
     t22 = qd0 * S::from_f64(0.29552020666133966);
     t23 = t22 * t20;
+    jdot_qd[4] = t23;
     t24 = S::from_f64(0.7071067811865476) * t5;
     t25 = S::mul_add(-S::from_f64(0.7071067811865475), t6, t24);
     t26 = S::from_f64(0.7071067811865476) * t10;
@@ -947,7 +948,10 @@ fn jdot_qd_traced<S: udq_runtime::Scalar>(
     t34 = t22 * t33;
     t35 = S::mul_add(t1, t30, t34);
     t36 = -t35;
-    *jdot_qd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), t21, t23, t36];
+    jdot_qd[5] = t36;
+    jdot_qd[0] = S::from_f64(0.0);
+    jdot_qd[1] = S::from_f64(0.0);
+    jdot_qd[2] = S::from_f64(0.0);
 }
 ///Pose, screw Jacobian and `J_dot qd` in one pass, sharing all common work.
 ///
@@ -994,16 +998,20 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t11 = S::mul_add(S::from_f64(0.7071067811865475), t8, t10);
     t12 = S::from_f64(0.9950041652780259) * t11;
     t13 = S::mul_add(-S::from_f64(0.09983341664682818), t7, t12);
+    pose[0] = t13;
     t14 = S::from_f64(0.7071067811865476) * t4;
     t15 = S::mul_add(-S::from_f64(0.7071067811865475), t5, t14);
     t16 = S::from_f64(0.7071067811865476) * t8;
     t17 = S::mul_add(S::from_f64(0.7071067811865475), t9, -t16);
     t18 = S::from_f64(0.9950041652780259) * t17;
     t19 = S::mul_add(-S::from_f64(0.09983341664682818), t15, t18);
+    pose[1] = t19;
     t20 = S::from_f64(0.09983341664682818) * t11;
     t21 = S::mul_add(S::from_f64(0.9950041652780259), t7, t20);
+    pose[2] = t21;
     t22 = S::from_f64(0.9950041652780259) * t15;
     t23 = S::mul_add(S::from_f64(0.09983341664682818), t17, t22);
+    pose[3] = t23;
     t24 = t7 + t7;
     t25 = S::from_f64(0.7071067811865475) * t9;
     t26 = S::mul_add(S::from_f64(0.7071067811865476), t8, -t25);
@@ -1011,6 +1019,7 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t28 = t17 * t27;
     t29 = S::mul_add(-t7, t24, t28);
     t30 = S::from_f64(1.0) + t29;
+    jacobian[11] = t30;
     t31 = S::from_f64(0.05) * t5;
     t32 = S::mul_add(S::from_f64(0.05), t5, t31);
     t33 = S::mul_add(-t9, t32, S::from_f64(0.4));
@@ -1035,6 +1044,7 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t52 = S::from_f64(0.5) * t51;
     t53 = t11 * t27;
     t54 = S::mul_add(t15, t24, t53);
+    jacobian[10] = t54;
     t55 = t4 * t35;
     t56 = S::mul_add(-t8, t32, t55);
     t57 = S::mul_add(t9, t38, t56);
@@ -1045,6 +1055,7 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t62 = S::from_f64(0.5) * t61;
     t63 = t11 * t24;
     t64 = S::mul_add(-t15, t27, t63);
+    jacobian[9] = t64;
     t65 = S::mul_add(t9, t35, S::from_f64(0.05));
     t66 = t5 * t32;
     t67 = S::mul_add(t4, t38, t66);
@@ -1058,41 +1069,44 @@ fn kinematics_traced<S: udq_runtime::Scalar>(
     t75 = S::mul_add(t21, t62, t74);
     t76 = S::mul_add(t23, t52, t75);
     t77 = -t76;
+    pose[4] = t77;
     t78 = t23 * t62;
     t79 = S::mul_add(-t21, t52, t78);
     t80 = S::mul_add(t13, t73, t79);
+    pose[5] = t80;
     t81 = t19 * t52;
     t82 = S::mul_add(-t23, t73, t81);
     t83 = S::mul_add(t13, t62, t82);
+    pose[6] = t83;
     t84 = t21 * t73;
     t85 = S::mul_add(-t19, t62, t84);
     t86 = S::mul_add(t13, t52, t85);
+    pose[7] = t86;
     t87 = S::from_f64(0.955336489125606) * qd0;
     t88 = qd1 * t30;
     t89 = t87 * t88;
+    jdot_qd[3] = t89;
     t90 = qd0 * S::from_f64(0.29552020666133966);
     t91 = t90 * t88;
+    jdot_qd[4] = t91;
     t92 = qd1 * t64;
     t93 = qd1 * t54;
     t94 = t90 * t93;
     t95 = S::mul_add(t87, t92, t94);
     t96 = -t95;
-    *pose = [t13, t19, t21, t23, t77, t80, t83, t86];
-    *jacobian = [
-        S::from_f64(-0.29552020666133966),
-        S::from_f64(0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(-0.09553364891256061),
-        S::from_f64(-0.029552020666133966),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t64,
-        t54,
-        t30,
-    ];
-    *jdot_qd = [S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.0), t89, t91, t96];
+    jdot_qd[5] = t96;
+    jacobian[0] = S::from_f64(-0.29552020666133966);
+    jacobian[1] = S::from_f64(0.955336489125606);
+    jacobian[2] = S::from_f64(0.0);
+    jacobian[3] = S::from_f64(-0.09553364891256061);
+    jacobian[4] = S::from_f64(-0.029552020666133966);
+    jacobian[5] = S::from_f64(0.0);
+    jacobian[6] = S::from_f64(0.0);
+    jacobian[7] = S::from_f64(0.0);
+    jacobian[8] = S::from_f64(0.0);
+    jdot_qd[0] = S::from_f64(0.0);
+    jdot_qd[1] = S::from_f64(0.0);
+    jdot_qd[2] = S::from_f64(0.0);
 }
 ///Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` (RNEA), under the model's gravity (default (0, 0, -9.81) in the base frame).
 ///
@@ -1151,8 +1165,9 @@ fn rnea_traced<S: udq_runtime::Scalar>(
     t28 = S::mul_add(-S::from_f64(0.05), t23, t27);
     t29 = t20 + t28;
     t30 = t13 + t29;
+    tau[0] = t30;
     t31 = S::from_f64(0.8) * qdd1;
-    *tau = [t30, t31];
+    tau[1] = t31;
 }
 ///The joint-space inertia matrix `M(q)` (CRBA), row-major n x n.
 ///
@@ -1174,7 +1189,10 @@ fn mass_matrix_traced<S: udq_runtime::Scalar>(q: &[S; 2], mass_matrix: &mut [S; 
     t5 = t4 + t4;
     t6 = S::mul_add(S::from_f64(0.5), t5, S::from_f64(0.0008));
     t7 = S::from_f64(0.15823) + t6;
-    *mass_matrix = [t7, S::from_f64(0.0), S::from_f64(0.0), S::from_f64(0.8)];
+    mass_matrix[0] = t7;
+    mass_matrix[1] = S::from_f64(0.0);
+    mass_matrix[2] = S::from_f64(0.0);
+    mass_matrix[3] = S::from_f64(0.8);
 }
 ///`h = C(q, qd) qd + g(q)`.
 ///
@@ -1218,7 +1236,8 @@ fn nonlinear_traced<S: udq_runtime::Scalar>(q: &[S; 2], qd: &[S; 2], h: &mut [S;
     t24 = S::from_f64(0.52) * t18;
     t25 = S::mul_add(S::from_f64(0.003), t13, t24);
     t26 = t23 - t25;
-    *h = [t26, S::from_f64(0.0)];
+    h[0] = t26;
+    h[1] = S::from_f64(0.0);
 }
 ///The gravity torque `g(q)`.
 ///
@@ -1252,7 +1271,8 @@ fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
     t16 = S::mul_add(S::from_f64(0.05), t13, t15);
     t17 = t12 + t16;
     t18 = -t17;
-    *g = [t18, S::from_f64(0.0)];
+    g[0] = t18;
+    g[1] = S::from_f64(0.0);
 }
 ///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
 ///
@@ -1307,8 +1327,9 @@ fn aba_traced<S: udq_runtime::Scalar>(
     t24 = S::mul_add(t19, S::from_f64(0.04300000000000001), t23);
     t25 = t12 + t24;
     t26 = S::from_f64(3.4598484586375116) * t25;
+    qdd[0] = t26;
     t27 = tau1 * S::from_f64(1.25);
-    *qdd = [t26, t27];
+    qdd[1] = t27;
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -1371,18 +1392,22 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t20 = S::mul_add(S::from_f64(0.1), t18, t19);
     t21 = t16 + t20;
     t22 = t21 + S::from_f64(0.023);
+    terms[28] = t22;
     t23 = S::from_f64(0.29552020666133955) * qdd0;
     t24 = S::from_f64(0.29552020666133955) * t5;
     t25 = S::from_f64(0.29552020666133955) * t9;
     t26 = S::mul_add(t25, t14, S::from_f64(-0.04467168928264822));
     t27 = S::mul_add(t24, t12, t26);
+    terms[31] = t27;
     t28 = S::from_f64(0.955336489125606) * qdd0;
     t29 = t27 * t28;
     t30 = S::mul_add(-t22, t23, t29);
     t31 = t18 + S::from_f64(0.22999999999999998);
+    terms[27] = t31;
     t32 = qdd0 * S::from_f64(0.029552020666133955);
     t33 = S::from_f64(0.003) * t25;
     t34 = S::mul_add(S::from_f64(0.52), t24, t33);
+    terms[26] = t34;
     t35 = t34 * S::from_f64(9.81);
     t36 = S::mul_add(t31, t32, t35);
     t37 = t30 + t36;
@@ -1391,6 +1416,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t40 = S::from_f64(0.955336489125606) * qd0;
     t41 = S::from_f64(0.003) * t10;
     t42 = S::mul_add(S::from_f64(0.52), t6, t41);
+    terms[25] = t42;
     t43 = t40 * t42;
     t44 = S::mul_add(t39, t34, t43);
     t45 = S::from_f64(0.1582) * t25;
@@ -1400,22 +1426,27 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t49 = t9 * t48;
     t50 = S::mul_add(-t5, t46, t49);
     t51 = S::mul_add(-S::from_f64(0.1), t34, t50);
+    terms[33] = t51;
     t52 = t9 * t12;
     t53 = S::mul_add(-t5, t14, t52);
     t54 = S::mul_add(-S::from_f64(0.1), t42, t53);
+    terms[32] = t54;
     t55 = t39 * t54;
     t56 = S::mul_add(t40, t51, -t55);
     t57 = qd0 * S::from_f64(0.09553364891256061);
     t58 = t38 * t42;
     t59 = S::mul_add(t57, t34, -t58);
     t60 = t56 + t59;
+    terms[46] = t60;
     t61 = t40 * t60;
     t62 = S::mul_add(t38, t44, t61);
     t63 = t37 + t62;
+    terms[18] = t63;
     t64 = S::mul_add(t25, t46, S::from_f64(0.14441142717357922));
     t65 = S::mul_add(t24, t48, t64);
     t66 = t65 + t20;
     t67 = t66 + S::from_f64(0.023);
+    terms[29] = t67;
     t68 = t67 * t28;
     t69 = S::mul_add(-t27, t23, t68);
     t70 = qdd0 * S::from_f64(0.09553364891256061);
@@ -1425,6 +1456,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t74 = t39 * t60;
     t75 = S::mul_add(-t57, t44, t74);
     t76 = t73 + t75;
+    terms[19] = t76;
     t77 = t51 * t28;
     t78 = S::mul_add(-t54, t23, t77);
     t79 = t34 * t70;
@@ -1432,39 +1464,52 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t81 = t78 + t80;
     t82 = t39 * t31;
     t83 = S::mul_add(-S::from_f64(2.3), t38, t82);
+    terms[36] = t83;
+    terms[48] = t83;
     t84 = t40 * t31;
     t85 = S::mul_add(-S::from_f64(2.3), t57, t84);
+    terms[35] = t85;
+    terms[47] = t85;
     t86 = t38 * t85;
     t87 = S::mul_add(-t57, t83, t86);
     t88 = t40 * t27;
     t89 = S::mul_add(-t39, t22, t88);
     t90 = S::mul_add(t38, t31, t89);
+    terms[44] = t90;
     t91 = t39 * t27;
     t92 = S::mul_add(t40, t67, -t91);
     t93 = S::mul_add(-t57, t31, t92);
+    terms[45] = t93;
     t94 = t39 * t93;
     t95 = S::mul_add(t40, t90, t94);
     t96 = t87 - t95;
     t97 = t81 + t96;
+    terms[20] = t97;
     t98 = t31 * t28;
     t99 = S::mul_add(-S::from_f64(2.3), t70, t98);
     t100 = S::mul_add(-t40, t44, t99);
+    terms[21] = t100;
     t101 = t31 * t23;
     t102 = S::mul_add(-S::from_f64(2.3), t32, t101);
     t103 = S::mul_add(-t39, t44, t102);
+    terms[22] = t103;
     t104 = t42 * t28;
     t105 = S::mul_add(t34, t23, t104);
     t106 = S::from_f64(22.563) - t105;
     t107 = t39 * t83;
     t108 = S::mul_add(t40, t85, t107);
     t109 = t106 - t108;
+    terms[23] = t109;
     t110 = t5 * S::from_f64(0.0012000000000000001);
     t111 = S::mul_add(S::from_f64(0.00423), t9, t110);
     t112 = S::from_f64(0.1582) * t5;
     t113 = S::mul_add(t9, S::from_f64(0.0012000000000000001), t112);
     t114 = t5 * t113;
     t115 = S::mul_add(t9, t111, t114);
+    terms[30] = t115;
     t116 = -t44;
+    terms[37] = t116;
+    terms[49] = t116;
     t117 = t40 * t54;
     t118 = S::mul_add(t40, t54, t117);
     t119 = t38 * t34;
@@ -1472,11 +1517,13 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t121 = S::mul_add(t57, t42, -t120);
     t122 = t121 + t121;
     t123 = t118 + t122;
+    terms[38] = t123;
     t124 = t39 * t51;
     t125 = S::mul_add(t39, t51, t124);
     t126 = S::mul_add(t38, t34, -t120);
     t127 = t126 + t126;
     t128 = t125 + t127;
+    terms[39] = t128;
     let (
         t129, t130, t131, t132, t133, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143,
         t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155, t156, t157, t158,
@@ -1493,23 +1540,31 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t131 = t120 + t120;
     t132 = t130 + t131;
     t133 = -t132;
+    terms[40] = t133;
     t134 = t40 * t51;
     t135 = S::mul_add(t39, t54, t134);
     t136 = t57 * t34;
     t137 = S::mul_add(t38, t42, t136);
     t138 = t135 + t137;
+    terms[41] = t138;
     t139 = S::mul_add(t40, t22, t91);
     t140 = S::mul_add(t40, t115, -t139);
     t141 = S::mul_add(t57, t31, t140);
+    terms[42] = t141;
     t142 = S::mul_add(t39, t67, t88);
     t143 = S::mul_add(t39, t115, -t142);
     t144 = S::mul_add(t38, t31, t143);
+    terms[43] = t144;
     t145 = S::from_f64(0.955336489125606) * t39;
     t146 = S::mul_add(-S::from_f64(0.29552020666133955), t40, t145);
+    terms[61] = t146;
     t147 = t40 * t146;
+    terms[65] = t147;
     t148 = t39 * t146;
+    terms[66] = t148;
     t149 = S::from_f64(0.955336489125606) * t23;
     t150 = S::mul_add(-S::from_f64(0.29552020666133955), t28, t149);
+    terms[67] = t150;
     t151 = S::from_f64(0.05) * t10;
     t152 = S::mul_add(S::from_f64(0.29552020666133955), q1, t151);
     t153 = S::mul_add(S::from_f64(0.4), t6, t152);
@@ -1518,6 +1573,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t156 = S::mul_add(-S::from_f64(0.05), t5, t155);
     t157 = S::from_f64(0.1) + t156;
     t158 = S::from_f64(0.8) * t157;
+    terms[77] = t158;
     t159 = S::from_f64(0.05) * t25;
     t160 = S::mul_add(-S::from_f64(0.955336489125606), q1, t159);
     t161 = S::mul_add(S::from_f64(0.4), t24, t160);
@@ -1540,6 +1596,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t178 = t177 + t177;
     t179 = t174 + t178;
     t180 = S::mul_add(S::from_f64(0.5), t167, t179);
+    terms[78] = t180;
     t181 = t153 * t162;
     t182 = S::mul_add(t161, t154, t181);
     t183 = t25 * t171;
@@ -1549,16 +1606,19 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t187 = S::mul_add(-t161, S::from_f64(0.023641616532907167), t186);
     t188 = t185 + t187;
     t189 = S::mul_add(-S::from_f64(0.5), t182, t188);
+    terms[81] = t189;
     t190 = t189 * t28;
     t191 = S::mul_add(-t180, t23, t190);
     t192 = S::mul_add(S::from_f64(0.955336489125606), qdd1, t32);
     t193 = S::mul_add(S::from_f64(0.8), t161, S::from_f64(-0.0764269191300485));
+    terms[76] = t193;
     t194 = S::mul_add(qd1, t146, S::from_f64(9.81));
     t195 = t193 * t194;
     t196 = S::mul_add(t158, t192, t195);
     t197 = t191 + t196;
     t198 = S::mul_add(S::from_f64(0.955336489125606), qd1, t38);
     t199 = S::mul_add(S::from_f64(0.8), t153, S::from_f64(0.023641616532907167));
+    terms[75] = t199;
     t200 = t40 * t199;
     t201 = S::mul_add(t39, t193, t200);
     t202 = t161 * t158;
@@ -1571,21 +1631,25 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t209 = S::mul_add(-t5, t205, t208);
     t210 = S::mul_add(t157, S::from_f64(0.0764269191300485), t209);
     t211 = S::mul_add(-S::from_f64(0.5), t203, t210);
+    terms[83] = t211;
     t212 = t153 * t158;
     t213 = S::mul_add(t157, t154, t212);
     t214 = t9 * t169;
     t215 = S::mul_add(-t5, t171, t214);
     t216 = S::mul_add(-t157, S::from_f64(0.023641616532907167), t215);
     t217 = S::mul_add(-S::from_f64(0.5), t213, t216);
+    terms[82] = t217;
     t218 = t39 * t217;
     t219 = S::mul_add(t40, t211, -t218);
     t220 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t57);
     t221 = t220 * t193;
     t222 = S::mul_add(t198, t199, t221);
     t223 = t219 - t222;
+    terms[96] = t223;
     t224 = t40 * t223;
     t225 = S::mul_add(t198, t201, t224);
     t226 = t197 + t225;
+    terms[68] = t226;
     t227 = S::mul_add(-t161, t162, t165);
     t228 = t227 + t227;
     t229 = t25 * t205;
@@ -1595,6 +1659,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t233 = t232 + t232;
     t234 = t231 + t233;
     t235 = S::mul_add(S::from_f64(0.5), t228, t234);
+    terms[79] = t235;
     t236 = t235 * t28;
     t237 = S::mul_add(-t189, t23, t236);
     t238 = S::mul_add(S::from_f64(0.29552020666133955), qdd1, -t70);
@@ -1604,6 +1669,7 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t242 = t39 * t223;
     t243 = S::mul_add(t220, t201, t242);
     t244 = t241 + t243;
+    terms[69] = t244;
     t245 = t211 * t28;
     t246 = S::mul_add(-t217, t23, t245);
     t247 = t199 * t192;
@@ -1611,8 +1677,12 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t249 = t246 - t248;
     t250 = S::from_f64(0.8) * t220;
     t251 = S::mul_add(t40, t158, t250);
+    terms[85] = t251;
+    terms[97] = t251;
     t252 = t39 * t158;
     t253 = S::mul_add(-S::from_f64(0.8), t198, t252);
+    terms[86] = t253;
+    terms[98] = t253;
     t254 = t220 * t253;
     t255 = S::mul_add(t198, t251, t254);
     t256 = t40 * t189;
@@ -1624,25 +1694,31 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     );
     t257 = S::mul_add(-t39, t180, t256);
     t258 = S::mul_add(t198, t158, t257);
+    terms[94] = t258;
     t259 = t39 * t189;
     t260 = S::mul_add(t40, t235, -t259);
     t261 = S::mul_add(t220, t158, t260);
+    terms[95] = t261;
     t262 = t39 * t261;
     t263 = S::mul_add(t40, t258, t262);
     t264 = t255 - t263;
     t265 = t249 + t264;
+    terms[70] = t265;
     t266 = S::from_f64(0.8) * t238;
     t267 = S::mul_add(t158, t28, t266);
     t268 = S::mul_add(-t40, t201, t267);
+    terms[71] = t268;
     t269 = t158 * t23;
     t270 = S::mul_add(-S::from_f64(0.8), t192, t269);
     t271 = S::mul_add(-t39, t201, t270);
+    terms[72] = t271;
     t272 = t199 * t28;
     t273 = S::mul_add(t193, t23, t272);
     t274 = S::mul_add(S::from_f64(0.8), t194, -t273);
     t275 = t39 * t253;
     t276 = S::mul_add(t40, t251, t275);
     t277 = t274 - t276;
+    terms[73] = t277;
     t278 = S::mul_add(-t157, t158, t165);
     t279 = t278 + t278;
     t280 = S::from_f64(0.0001) * t9;
@@ -1654,7 +1730,10 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t286 = t176 + t176;
     t287 = t285 + t286;
     t288 = S::mul_add(S::from_f64(0.5), t279, t287);
+    terms[80] = t288;
     t289 = -t201;
+    terms[87] = t289;
+    terms[99] = t289;
     t290 = t40 * t217;
     t291 = S::mul_add(t40, t217, t290);
     t292 = t198 * t193;
@@ -1662,127 +1741,67 @@ fn rnea_derivatives_traced<S: udq_runtime::Scalar>(
     t294 = S::mul_add(-t220, t199, t293);
     t295 = t294 + t294;
     t296 = t291 + t295;
+    terms[88] = t296;
     t297 = t39 * t211;
     t298 = S::mul_add(t39, t211, t297);
     t299 = S::mul_add(t198, t193, t293);
     t300 = t299 + t299;
     t301 = t298 + t300;
+    terms[89] = t301;
     t302 = t293 + t293;
     t303 = S::mul_add(t40, t217, t297);
     t304 = t303 + t303;
     t305 = t302 - t304;
+    terms[90] = t305;
     t306 = t40 * t211;
     t307 = S::mul_add(t39, t217, t306);
     t308 = S::mul_add(t198, t199, -t221);
     t309 = t307 + t308;
+    terms[91] = t309;
     t310 = S::mul_add(t40, t180, t259);
     t311 = S::mul_add(t40, t288, -t310);
     t312 = S::mul_add(-t220, t158, t311);
+    terms[92] = t312;
     t313 = S::mul_add(t39, t235, t256);
     t314 = S::mul_add(t39, t288, -t313);
     t315 = S::mul_add(t198, t158, t314);
-    *terms = [
-        S::from_f64(-0.29552020666133955),
-        S::from_f64(0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(-0.09553364891256061),
-        S::from_f64(-0.029552020666133955),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(-9.371850958322195),
-        S::from_f64(-2.899053227347741),
-        S::from_f64(0.0),
-        t63,
-        t76,
-        t97,
-        t100,
-        t103,
-        t109,
-        S::from_f64(2.3),
-        t42,
-        t34,
-        t31,
-        t22,
-        t67,
-        t115,
-        t27,
-        t54,
-        t51,
-        S::from_f64(0.0),
-        t85,
-        t83,
-        t116,
-        t123,
-        t128,
-        t133,
-        t138,
-        t141,
-        t144,
-        t90,
-        t93,
-        t60,
-        t85,
-        t83,
-        t116,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.29552020666133955),
-        S::from_f64(-0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t146,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t147,
-        t148,
-        t150,
-        t226,
-        t244,
-        t265,
-        t268,
-        t271,
-        t277,
-        S::from_f64(0.8),
-        t199,
-        t193,
-        t158,
-        t180,
-        t235,
-        t288,
-        t189,
-        t217,
-        t211,
-        S::from_f64(0.0),
-        t251,
-        t253,
-        t289,
-        t296,
-        t301,
-        t305,
-        t309,
-        t312,
-        t315,
-        t258,
-        t261,
-        t223,
-        t251,
-        t253,
-        t289,
-    ];
+    terms[93] = t315;
+    terms[0] = S::from_f64(-0.29552020666133955);
+    terms[1] = S::from_f64(0.955336489125606);
+    terms[2] = S::from_f64(0.0);
+    terms[3] = S::from_f64(-0.09553364891256061);
+    terms[4] = S::from_f64(-0.029552020666133955);
+    terms[5] = S::from_f64(0.0);
+    terms[6] = S::from_f64(0.0);
+    terms[7] = S::from_f64(0.0);
+    terms[8] = S::from_f64(0.0);
+    terms[9] = S::from_f64(0.0);
+    terms[10] = S::from_f64(0.0);
+    terms[11] = S::from_f64(0.0);
+    terms[12] = S::from_f64(0.0);
+    terms[13] = S::from_f64(0.0);
+    terms[14] = S::from_f64(0.0);
+    terms[15] = S::from_f64(-9.371850958322195);
+    terms[16] = S::from_f64(-2.899053227347741);
+    terms[17] = S::from_f64(0.0);
+    terms[24] = S::from_f64(2.3);
+    terms[34] = S::from_f64(0.0);
+    terms[50] = S::from_f64(0.0);
+    terms[51] = S::from_f64(0.0);
+    terms[52] = S::from_f64(0.0);
+    terms[53] = S::from_f64(0.29552020666133955);
+    terms[54] = S::from_f64(-0.955336489125606);
+    terms[55] = S::from_f64(0.0);
+    terms[56] = S::from_f64(0.0);
+    terms[57] = S::from_f64(0.0);
+    terms[58] = S::from_f64(0.0);
+    terms[59] = S::from_f64(0.0);
+    terms[60] = S::from_f64(0.0);
+    terms[62] = S::from_f64(0.0);
+    terms[63] = S::from_f64(0.0);
+    terms[64] = S::from_f64(0.0);
+    terms[74] = S::from_f64(0.8);
+    terms[84] = S::from_f64(0.0);
 }
 ///`d qdd / d q`, `d qdd / d qd` of `qdd = ABA(q, qd, tau)` and `M(q)^-1` (`= d qdd / d tau`), row-major n x n.
 ///
@@ -1843,11 +1862,13 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t12 = S::from_f64(0.29552020666133955) * t11;
     t13 = S::from_f64(0.003) * t12;
     t14 = S::mul_add(S::from_f64(0.52), t8, t13);
+    terms[26] = t14;
     t15 = S::from_f64(0.955336489125606) * qd0;
     t16 = S::from_f64(0.955336489125606) * t7;
     t17 = S::from_f64(0.955336489125606) * t11;
     t18 = S::from_f64(0.003) * t17;
     t19 = S::mul_add(S::from_f64(0.52), t16, t18);
+    terms[25] = t19;
     t20 = t15 * t19;
     t21 = S::mul_add(t2, t14, t20);
     t22 = S::from_f64(0.1582) * t12;
@@ -1857,6 +1878,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t26 = t11 * t25;
     t27 = S::mul_add(-t7, t23, t26);
     t28 = S::mul_add(-S::from_f64(0.1), t14, t27);
+    terms[33] = t28;
     t29 = S::from_f64(0.1582) * t17;
     t30 = S::mul_add(-t16, S::from_f64(0.0012000000000000001), t29);
     t31 = S::from_f64(0.00423) * t16;
@@ -1864,12 +1886,14 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t33 = t11 * t32;
     t34 = S::mul_add(-t7, t30, t33);
     t35 = S::mul_add(-S::from_f64(0.1), t19, t34);
+    terms[32] = t35;
     t36 = t2 * t35;
     t37 = S::mul_add(t15, t28, -t36);
     t38 = qd0 * S::from_f64(0.09553364891256061);
     t39 = t1 * t19;
     t40 = S::mul_add(t38, t14, -t39);
     t41 = t37 + t40;
+    terms[46] = t41;
     t42 = t15 * t41;
     t43 = S::mul_add(t1, t21, t42);
     t44 = S::mul_add(t17, t30, S::from_f64(0.0138185728264208));
@@ -1880,15 +1904,18 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t49 = S::mul_add(S::from_f64(0.1), t47, t48);
     t50 = t45 + t49;
     t51 = t50 + S::from_f64(0.023);
+    terms[28] = t51;
     t52 = S::from_f64(0.4) * t11;
     t53 = S::mul_add(-S::from_f64(0.05), t7, t52);
     t54 = S::from_f64(0.1) + t53;
     t55 = S::from_f64(0.8) * t54;
+    terms[77] = t55;
     t56 = S::from_f64(0.955336489125606) * t55;
     t57 = S::from_f64(0.29552020666133955) * t55;
     t58 = S::from_f64(0.955336489125606) * t57;
     t59 = S::mul_add(-S::from_f64(0.29552020666133955), t56, t58);
     t60 = t47 + S::from_f64(0.22999999999999998);
+    terms[27] = t60;
     t61 = S::mul_add(S::from_f64(0.8), t54, t60);
     t62 = S::from_f64(0.05) * t17;
     t63 = S::mul_add(S::from_f64(0.29552020666133955), q1, t62);
@@ -1916,9 +1943,11 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t85 = t84 + t84;
     t86 = t81 + t85;
     t87 = S::mul_add(S::from_f64(0.5), t74, t86);
+    terms[78] = t87;
     t88 = t51 + t87;
     t89 = S::mul_add(t12, t30, S::from_f64(-0.04467168928264822));
     t90 = S::mul_add(t8, t32, t89);
+    terms[31] = t90;
     t91 = t64 * t69;
     t92 = S::mul_add(t68, t65, t91);
     t93 = t12 * t78;
@@ -1928,6 +1957,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t97 = S::mul_add(-t68, S::from_f64(0.023641616532907167), t96);
     t98 = t95 + t97;
     t99 = S::mul_add(-S::from_f64(0.5), t92, t98);
+    terms[81] = t99;
     t100 = t90 + t99;
     t101 = S::from_f64(0.955336489125606) * t100;
     t102 = S::mul_add(-S::from_f64(0.29552020666133955), t88, t101);
@@ -1936,6 +1966,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t105 = S::mul_add(t8, t25, t104);
     t106 = t105 + t49;
     t107 = t106 + S::from_f64(0.023);
+    terms[29] = t107;
     t108 = S::mul_add(-t68, t69, t72);
     t109 = t108 + t108;
     t110 = S::from_f64(0.0001) * t12;
@@ -1949,6 +1980,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t118 = t117 + t117;
     t119 = t116 + t118;
     t120 = S::mul_add(S::from_f64(0.5), t109, t119);
+    terms[79] = t120;
     t121 = t107 + t120;
     t122 = S::from_f64(0.955336489125606) * t121;
     t123 = S::mul_add(-S::from_f64(0.29552020666133955), t100, t122);
@@ -1990,9 +2022,12 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t140 = S::sqrt(t139);
     t141 = S::from_f64(1.0) / t138;
     t142 = S::mul_add(S::from_f64(1e-300), t140, t141);
+    minv[3] = t142;
     t143 = t137 * t142;
     t144 = S::mul_add(S::from_f64(0.8), t68, S::from_f64(-0.0764269191300485));
+    terms[76] = t144;
     t145 = S::mul_add(S::from_f64(0.8), t64, S::from_f64(0.023641616532907167));
+    terms[75] = t145;
     t146 = t15 * t145;
     t147 = S::mul_add(t2, t144, t146);
     t148 = t15 * t147;
@@ -2001,9 +2036,11 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t151 = S::mul_add(-S::from_f64(0.29552020666133955), t148, t150);
     t152 = tau1 - t151;
     t153 = S::mul_add(t137, t143, t136);
+    minv[0] = t153;
     t154 = S::mul_add(t14, S::from_f64(9.81), t43);
     t155 = S::from_f64(0.955336489125606) * t2;
     t156 = S::mul_add(-S::from_f64(0.29552020666133955), t15, t155);
+    terms[61] = t156;
     t157 = S::mul_add(qd1, t156, S::from_f64(9.81));
     t158 = S::mul_add(S::from_f64(0.955336489125606), qd1, t1);
     t159 = t68 * t55;
@@ -2012,18 +2049,21 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t162 = S::mul_add(-t7, t113, t161);
     t163 = S::mul_add(t54, S::from_f64(0.0764269191300485), t162);
     t164 = S::mul_add(-S::from_f64(0.5), t160, t163);
+    terms[83] = t164;
     t165 = t64 * t55;
     t166 = S::mul_add(t54, t65, t165);
     t167 = t11 * t76;
     t168 = S::mul_add(-t7, t78, t167);
     t169 = S::mul_add(-t54, S::from_f64(0.023641616532907167), t168);
     t170 = S::mul_add(-S::from_f64(0.5), t166, t169);
+    terms[82] = t170;
     t171 = t2 * t170;
     t172 = S::mul_add(t15, t164, -t171);
     t173 = S::mul_add(S::from_f64(0.29552020666133955), qd1, -t38);
     t174 = t173 * t144;
     t175 = S::mul_add(t158, t145, t174);
     t176 = t172 - t175;
+    terms[96] = t176;
     t177 = t15 * t176;
     t178 = S::mul_add(t158, t147, t177);
     t179 = S::mul_add(t144, t157, t178);
@@ -2054,6 +2094,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t204 = S::mul_add(t60, t202, t203);
     t205 = t201 + t204;
     t206 = t43 + t205;
+    terms[18] = t206;
     t207 = t107 * t199;
     t208 = S::mul_add(-t90, t198, t207);
     t209 = S::from_f64(0.09553364891256061) * t197;
@@ -2061,18 +2102,25 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t211 = S::mul_add(t60, t209, t210);
     t212 = t208 - t211;
     t213 = t182 + t212;
+    terms[19] = t213;
     t214 = t2 * t60;
     t215 = S::mul_add(-S::from_f64(2.3), t1, t214);
+    terms[36] = t215;
+    terms[48] = t215;
     t216 = t15 * t60;
     t217 = S::mul_add(-S::from_f64(2.3), t38, t216);
+    terms[35] = t217;
+    terms[47] = t217;
     t218 = t1 * t217;
     t219 = S::mul_add(-t38, t215, t218);
     t220 = t15 * t90;
     t221 = S::mul_add(-t2, t51, t220);
     t222 = S::mul_add(t1, t60, t221);
+    terms[44] = t222;
     t223 = t2 * t90;
     t224 = S::mul_add(t15, t107, -t223);
     t225 = S::mul_add(-t38, t60, t224);
+    terms[45] = t225;
     t226 = t2 * t225;
     t227 = S::mul_add(t15, t222, t226);
     t228 = t219 - t227;
@@ -2082,25 +2130,32 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t232 = S::mul_add(-t19, t202, t231);
     t233 = t230 + t232;
     t234 = t228 + t233;
+    terms[20] = t234;
     t235 = t60 * t199;
     t236 = S::mul_add(-S::from_f64(2.3), t209, t235);
     t237 = S::mul_add(-t15, t21, t236);
+    terms[21] = t237;
     t238 = t60 * t198;
     t239 = S::mul_add(-S::from_f64(2.3), t202, t238);
     t240 = S::mul_add(-t2, t21, t239);
+    terms[22] = t240;
     t241 = t19 * t199;
     t242 = S::mul_add(t14, t198, t241);
     t243 = S::from_f64(22.563) - t242;
     t244 = t2 * t215;
     t245 = S::mul_add(t15, t217, t244);
     t246 = t243 - t245;
+    terms[23] = t246;
     t247 = t7 * S::from_f64(0.0012000000000000001);
     t248 = S::mul_add(S::from_f64(0.00423), t11, t247);
     t249 = S::from_f64(0.1582) * t7;
     t250 = S::mul_add(t11, S::from_f64(0.0012000000000000001), t249);
     t251 = t7 * t250;
     t252 = S::mul_add(t11, t248, t251);
+    terms[30] = t252;
     t253 = -t21;
+    terms[37] = t253;
+    terms[49] = t253;
     t254 = t15 * t35;
     t255 = S::mul_add(t15, t35, t254);
     t256 = t1 * t14;
@@ -2118,31 +2173,40 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t258 = S::mul_add(t38, t19, -t257);
     t259 = t258 + t258;
     t260 = t255 + t259;
+    terms[38] = t260;
     t261 = t2 * t28;
     t262 = S::mul_add(t2, t28, t261);
     t263 = S::mul_add(t1, t14, -t257);
     t264 = t263 + t263;
     t265 = t262 + t264;
+    terms[39] = t265;
     t266 = S::mul_add(t15, t35, t261);
     t267 = t266 + t266;
     t268 = t257 + t257;
     t269 = t267 + t268;
     t270 = -t269;
+    terms[40] = t270;
     t271 = t15 * t28;
     t272 = S::mul_add(t2, t35, t271);
     t273 = t38 * t14;
     t274 = S::mul_add(t1, t19, t273);
     t275 = t272 + t274;
+    terms[41] = t275;
     t276 = S::mul_add(t15, t51, t223);
     t277 = S::mul_add(t15, t252, -t276);
     t278 = S::mul_add(t38, t60, t277);
+    terms[42] = t278;
     t279 = S::mul_add(t2, t107, t220);
     t280 = S::mul_add(t2, t252, -t279);
     t281 = S::mul_add(t1, t60, t280);
+    terms[43] = t281;
     t282 = t15 * t156;
+    terms[65] = t282;
     t283 = t2 * t156;
+    terms[66] = t283;
     t284 = S::from_f64(0.955336489125606) * t198;
     t285 = S::mul_add(-S::from_f64(0.29552020666133955), t199, t284);
+    terms[67] = t285;
     t286 = t99 * t199;
     t287 = S::mul_add(-t87, t198, t286);
     t288 = t142 * t152;
@@ -2152,6 +2216,7 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t292 = S::mul_add(t55, t290, t291);
     t293 = t287 + t292;
     t294 = t178 + t293;
+    terms[68] = t294;
     t295 = t120 * t199;
     t296 = S::mul_add(-t99, t198, t295);
     t297 = S::mul_add(S::from_f64(0.29552020666133955), t289, -t209);
@@ -2159,18 +2224,25 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t299 = S::mul_add(t55, t297, -t298);
     t300 = t296 + t299;
     t301 = t185 + t300;
+    terms[69] = t301;
     t302 = S::from_f64(0.8) * t173;
     t303 = S::mul_add(t15, t55, t302);
+    terms[85] = t303;
+    terms[97] = t303;
     t304 = t2 * t55;
     t305 = S::mul_add(-S::from_f64(0.8), t158, t304);
+    terms[86] = t305;
+    terms[98] = t305;
     t306 = t173 * t305;
     t307 = S::mul_add(t158, t303, t306);
     t308 = t15 * t99;
     t309 = S::mul_add(-t2, t87, t308);
     t310 = S::mul_add(t158, t55, t309);
+    terms[94] = t310;
     t311 = t2 * t99;
     t312 = S::mul_add(t15, t120, -t311);
     t313 = S::mul_add(t173, t55, t312);
+    terms[95] = t313;
     t314 = t2 * t313;
     t315 = S::mul_add(t15, t310, t314);
     t316 = t307 - t315;
@@ -2180,18 +2252,22 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t320 = S::mul_add(t144, t297, t319);
     t321 = t318 - t320;
     t322 = t316 + t321;
+    terms[70] = t322;
     t323 = S::from_f64(0.8) * t297;
     t324 = S::mul_add(t55, t199, t323);
     t325 = S::mul_add(-t15, t147, t324);
+    terms[71] = t325;
     t326 = t55 * t198;
     t327 = S::mul_add(-S::from_f64(0.8), t290, t326);
     t328 = S::mul_add(-t2, t147, t327);
+    terms[72] = t328;
     t329 = t145 * t199;
     t330 = S::mul_add(t144, t198, t329);
     t331 = S::mul_add(S::from_f64(0.8), t157, -t330);
     t332 = t2 * t305;
     t333 = S::mul_add(t15, t303, t332);
     t334 = t331 - t333;
+    terms[73] = t334;
     t335 = S::mul_add(-t54, t55, t72);
     t336 = t335 + t335;
     t337 = S::from_f64(0.0001) * t11;
@@ -2203,7 +2279,10 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t343 = t83 + t83;
     t344 = t342 + t343;
     t345 = S::mul_add(S::from_f64(0.5), t336, t344);
+    terms[80] = t345;
     t346 = -t147;
+    terms[87] = t346;
+    terms[99] = t346;
     t347 = t15 * t170;
     t348 = S::mul_add(t15, t170, t347);
     t349 = t158 * t144;
@@ -2211,129 +2290,70 @@ fn aba_derivatives_traced<S: udq_runtime::Scalar>(
     t351 = S::mul_add(-t173, t145, t350);
     t352 = t351 + t351;
     t353 = t348 + t352;
+    terms[88] = t353;
     t354 = t2 * t164;
     t355 = S::mul_add(t2, t164, t354);
     t356 = S::mul_add(t158, t144, t350);
     t357 = t356 + t356;
     t358 = t355 + t357;
+    terms[89] = t358;
     t359 = t350 + t350;
     t360 = S::mul_add(t15, t170, t354);
     t361 = t360 + t360;
     t362 = t359 - t361;
+    terms[90] = t362;
     t363 = t15 * t164;
     t364 = S::mul_add(t2, t170, t363);
     t365 = S::mul_add(t158, t145, -t174);
     t366 = t364 + t365;
+    terms[91] = t366;
     t367 = S::mul_add(t15, t87, t311);
     t368 = S::mul_add(t15, t345, -t367);
     t369 = S::mul_add(-t173, t55, t368);
+    terms[92] = t369;
     t370 = S::mul_add(t2, t120, t308);
     t371 = S::mul_add(t2, t345, -t370);
     t372 = S::mul_add(t158, t55, t371);
+    terms[93] = t372;
     t373 = -t143;
-    *terms = [
-        S::from_f64(-0.29552020666133955),
-        S::from_f64(0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(-0.09553364891256061),
-        S::from_f64(-0.029552020666133955),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(-9.371850958322195),
-        S::from_f64(-2.899053227347741),
-        S::from_f64(0.0),
-        t206,
-        t213,
-        t234,
-        t237,
-        t240,
-        t246,
-        S::from_f64(2.3),
-        t19,
-        t14,
-        t60,
-        t51,
-        t107,
-        t252,
-        t90,
-        t35,
-        t28,
-        S::from_f64(0.0),
-        t217,
-        t215,
-        t253,
-        t260,
-        t265,
-        t270,
-        t275,
-        t278,
-        t281,
-        t222,
-        t225,
-        t41,
-        t217,
-        t215,
-        t253,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.29552020666133955),
-        S::from_f64(-0.955336489125606),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t156,
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        S::from_f64(0.0),
-        t282,
-        t283,
-        t285,
-        t294,
-        t301,
-        t322,
-        t325,
-        t328,
-        t334,
-        S::from_f64(0.8),
-        t145,
-        t144,
-        t55,
-        t87,
-        t120,
-        t345,
-        t99,
-        t170,
-        t164,
-        S::from_f64(0.0),
-        t303,
-        t305,
-        t346,
-        t353,
-        t358,
-        t362,
-        t366,
-        t369,
-        t372,
-        t310,
-        t313,
-        t176,
-        t303,
-        t305,
-        t346,
-    ];
-    *minv = [t153, t373, t373, t142];
+    minv[1] = t373;
+    minv[2] = t373;
+    terms[0] = S::from_f64(-0.29552020666133955);
+    terms[1] = S::from_f64(0.955336489125606);
+    terms[2] = S::from_f64(0.0);
+    terms[3] = S::from_f64(-0.09553364891256061);
+    terms[4] = S::from_f64(-0.029552020666133955);
+    terms[5] = S::from_f64(0.0);
+    terms[6] = S::from_f64(0.0);
+    terms[7] = S::from_f64(0.0);
+    terms[8] = S::from_f64(0.0);
+    terms[9] = S::from_f64(0.0);
+    terms[10] = S::from_f64(0.0);
+    terms[11] = S::from_f64(0.0);
+    terms[12] = S::from_f64(0.0);
+    terms[13] = S::from_f64(0.0);
+    terms[14] = S::from_f64(0.0);
+    terms[15] = S::from_f64(-9.371850958322195);
+    terms[16] = S::from_f64(-2.899053227347741);
+    terms[17] = S::from_f64(0.0);
+    terms[24] = S::from_f64(2.3);
+    terms[34] = S::from_f64(0.0);
+    terms[50] = S::from_f64(0.0);
+    terms[51] = S::from_f64(0.0);
+    terms[52] = S::from_f64(0.0);
+    terms[53] = S::from_f64(0.29552020666133955);
+    terms[54] = S::from_f64(-0.955336489125606);
+    terms[55] = S::from_f64(0.0);
+    terms[56] = S::from_f64(0.0);
+    terms[57] = S::from_f64(0.0);
+    terms[58] = S::from_f64(0.0);
+    terms[59] = S::from_f64(0.0);
+    terms[60] = S::from_f64(0.0);
+    terms[62] = S::from_f64(0.0);
+    terms[63] = S::from_f64(0.0);
+    terms[64] = S::from_f64(0.0);
+    terms[74] = S::from_f64(0.8);
+    terms[84] = S::from_f64(0.0);
 }
 ///The inverse joint-space inertia matrix `M(q)^-1`, row-major n x n: the `L D L^T` inverse of CRBA's `M` up to 16 joints, the articulated-body sweeps above.
 ///
@@ -2360,10 +2380,13 @@ fn mass_matrix_inverse_traced<S: udq_runtime::Scalar>(q: &[S; 2], minv: &mut [S;
     t10 = S::sqrt(t9);
     t11 = S::from_f64(1.0) / t7;
     t12 = S::mul_add(S::from_f64(1e-300), t10, t11);
+    minv[0] = t12;
     t13 = S::mul_add(-t8, S::from_f64(1e-12), S::from_f64(0.8));
     t14 = S::sqrt(t13);
     t15 = S::mul_add(S::from_f64(1e-300), t14, S::from_f64(1.25));
-    *minv = [t12, S::from_f64(0.0), S::from_f64(0.0), t15];
+    minv[3] = t15;
+    minv[1] = S::from_f64(0.0);
+    minv[2] = S::from_f64(0.0);
 }
 /// This chain's generated code behind the common interface.
 #[derive(Clone, Copy, Debug, Default)]
