@@ -144,8 +144,44 @@ fn operands(g: &Graph, fused: &Fused, i: u32) -> ([u32; 3], usize) {
 /// The order the statements are written in: depth first from each output in turn, each
 /// node right after its operands. Compilers keep straight-line code close to source
 /// order, and this order keeps values live for a short time (fewer spills) where the
-/// trace order would compute a whole pass before its results are used.
-fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> Vec<u32> {
+/// trace order would compute a whole pass before its results are used. With `by_need`
+/// the walk visits a node's operands in decreasing order of the registers their subtrees
+/// need (Sethi-Ullman numbers), else in operand order: [`function_tokens`] asks for it
+/// where the outputs are at most one value per joint (`rnea`, `aba`, `nonlinear`,
+/// `gravity`: a few deep trees, where it measured fewer spills and 3-24 % less time),
+/// not where there are many (kinematics, matrices, the derivatives' terms: there it
+/// measured more spills; docs/generator.md).
+fn emission_order(
+    g: &Graph,
+    live: &[bool],
+    fused: &Fused,
+    outputs: &[u32],
+    by_need: bool,
+) -> Vec<u32> {
+    // Sethi-Ullman numbers on the graph (sharing ignored): the registers a node's
+    // subtree needs when its operands are computed most needy first; operands come
+    // before their nodes in the graph, so one pass in index order
+    let mut need = vec![0u32; g.nodes.len()];
+    for i in 0..g.nodes.len() {
+        if !live[i] || !by_need {
+            continue;
+        }
+        need[i] = match g.nodes[i] {
+            Node::Const(_) => 0,
+            Node::Input(..) => 1,
+            _ => {
+                let (ops, n) = operands(g, fused, i as u32);
+                let mut k: Vec<u32> = ops[..n].iter().map(|&o| need[o as usize]).collect();
+                k.sort_unstable_by(|a, b| b.cmp(a));
+                k.iter()
+                    .enumerate()
+                    .map(|(j, &x)| x + j as u32)
+                    .max()
+                    .unwrap_or(1)
+                    .max(1)
+            }
+        };
+    }
     let mut done = vec![false; g.nodes.len()];
     let mut order = Vec::new();
     for &o in outputs {
@@ -159,7 +195,9 @@ fn emission_order(g: &Graph, live: &[bool], fused: &Fused, outputs: &[u32]) -> V
                 order.push(i);
             } else {
                 stack.push((i, true));
-                let (ops, n) = operands(g, fused, i);
+                let (mut ops, n) = operands(g, fused, i);
+                // the neediest operand first (a stable sort: ties keep operand order)
+                ops[..n].sort_by(|a, b| need[*b as usize].cmp(&need[*a as usize]));
                 for &k in ops[..n].iter().rev() {
                     if !done[k as usize] {
                         stack.push((k, false));
@@ -271,7 +309,7 @@ pub fn function_tokens(
         stmts.push(quote!(let ([#(#sp),*], [#(#cp),*]) = S::sin_cos_array([#(#arg_tokens),*]);));
     }
 
-    let order = emission_order(g, &live, &fused, &all);
+    let order = emission_order(g, &live, &fused, &all, all.len() <= n);
     // each output entry by the value it holds: written right after the statement that
     // computes that value (an entry computed early and written at the end would be live,
     // and so spilled, in between)
