@@ -148,9 +148,9 @@ fn operands(g: &Graph, fused: &Fused, i: u32) -> ([u32; 3], usize) {
 /// the walk visits a node's operands in decreasing order of the registers their subtrees
 /// need (Sethi-Ullman numbers), else in operand order: [`function_tokens`] asks for it
 /// where the outputs are at most one value per joint (`rnea`, `aba`, `nonlinear`,
-/// `gravity`: a few deep trees, where it measured fewer spills and 3-24 % less time),
-/// not where there are many (kinematics, matrices, the derivatives' terms: there it
-/// measured more spills; docs/generator.md).
+/// `gravity`: a few deep trees, where it measured fewer spills, and on panda and the
+/// UR5 3-24 % less time), not where there are many (kinematics, matrices, the
+/// derivatives' terms: there it measured more spills; docs/generator.md).
 fn emission_order(
     g: &Graph,
     live: &[bool],
