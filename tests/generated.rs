@@ -373,10 +373,10 @@ fn emitted_source_is_straight_line_and_readable() {
     assert!(g.code.contains("let [q0, q1, q2, q3, q4, q5] = *q;"));
 }
 
-/// `ident[digits]` anywhere (an index expression), ignoring types like `[S; 6]`.
-/// The first indexing expression in `s` other than a statement writing one entry of an
-/// output array at a literal index (`jacobian[11] = t17;`, bounds-checked when compiled:
-/// an index out of a fixed array's range is a compile error).
+/// The first index expression in `s` (`ident[..]` or `)[..]`; types like `[S; 6]` do
+/// not count) other than a statement writing one entry of an output array at a literal
+/// index (`jacobian[11] = t17;`, bounds-checked when compiled: an index out of a fixed
+/// array's range is a compile error).
 fn regex_like_indexing(s: &str) -> Option<String> {
     let b = s.as_bytes();
     for i in 1..b.len() {
