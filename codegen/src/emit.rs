@@ -162,25 +162,19 @@ fn emission_order(
     // subtree needs when its operands are computed most needy first; operands come
     // before their nodes in the graph, so one pass in index order
     let mut need = vec![0u32; g.nodes.len()];
-    for i in 0..g.nodes.len() {
-        if !live[i] || !by_need {
-            continue;
+    if by_need {
+        for i in (0..g.nodes.len()).filter(|&i| live[i]) {
+            need[i] = match g.nodes[i] {
+                Node::Const(_) => 0,
+                Node::Input(..) => 1,
+                _ => {
+                    let (ops, n) = operands(g, fused, i as u32);
+                    let mut k = ops.map(|o| need[o as usize]);
+                    k[..n].sort_unstable_by(|a, b| b.cmp(a));
+                    (0..n).map(|j| k[j] + j as u32).max().unwrap_or(0).max(1)
+                }
+            };
         }
-        need[i] = match g.nodes[i] {
-            Node::Const(_) => 0,
-            Node::Input(..) => 1,
-            _ => {
-                let (ops, n) = operands(g, fused, i as u32);
-                let mut k: Vec<u32> = ops[..n].iter().map(|&o| need[o as usize]).collect();
-                k.sort_unstable_by(|a, b| b.cmp(a));
-                k.iter()
-                    .enumerate()
-                    .map(|(j, &x)| x + j as u32)
-                    .max()
-                    .unwrap_or(1)
-                    .max(1)
-            }
-        };
     }
     let mut done = vec![false; g.nodes.len()];
     let mut order = Vec::new();
@@ -196,8 +190,10 @@ fn emission_order(
             } else {
                 stack.push((i, true));
                 let (mut ops, n) = operands(g, fused, i);
-                // the neediest operand first (a stable sort: ties keep operand order)
-                ops[..n].sort_by(|a, b| need[*b as usize].cmp(&need[*a as usize]));
+                if by_need {
+                    // the neediest operand first (a stable sort: ties keep operand order)
+                    ops[..n].sort_by(|a, b| need[*b as usize].cmp(&need[*a as usize]));
+                }
                 for &k in ops[..n].iter().rev() {
                     if !done[k as usize] {
                         stack.push((k, false));
