@@ -139,7 +139,7 @@ fn eval_arm(f: &Function, n: usize, rt: &TokenStream, fma: bool) -> TokenStream 
     });
     let check = f.singular.map(|what| {
         quote! {
-            if !(#(#outs.iter().all(|v| v.is_finite()))&&*) {
+            if !(#(#rt::all_finite(#outs))&&*) {
                 return Err(#rt::EvalError::Singular { what: #what });
             }
         }

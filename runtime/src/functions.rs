@@ -431,7 +431,7 @@ impl Function {
     #[inline]
     pub fn check_outputs(&self, outputs: &[&mut [f64]]) -> Result<(), crate::EvalError> {
         match self.singular {
-            Some(what) if !outputs.iter().all(|o| o.iter().all(|v| v.is_finite())) => {
+            Some(what) if !outputs.iter().all(|o| crate::all_finite(o)) => {
                 Err(crate::EvalError::Singular { what })
             }
             _ => Ok(()),

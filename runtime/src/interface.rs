@@ -105,6 +105,15 @@ impl core::fmt::Display for EvalError {
 
 impl core::error::Error for EvalError {}
 
+/// Whether every entry is finite, in one pass without an early exit (vectorised:
+/// [`all_abs_below`](crate::scalar::all_abs_below)), which is what a call checks of its
+/// inputs and, where the function can be singular, of its outputs. (The `all` of
+/// `is_finite` branched once per entry: 108 entries of the UR5's `aba_derivatives`.)
+#[inline]
+pub fn all_finite(x: &[f64]) -> bool {
+    crate::scalar::all_abs_below(x, f64::INFINITY)
+}
+
 /// Checks that an input vector has length `n` and finite entries.
 #[inline]
 pub fn check_input(arg: &'static str, v: &[f64], n: usize) -> Result<(), EvalError> {
@@ -114,6 +123,9 @@ pub fn check_input(arg: &'static str, v: &[f64], n: usize) -> Result<(), EvalErr
             expected: n,
             got: v.len(),
         });
+    }
+    if all_finite(v) {
+        return Ok(());
     }
     if let Some(index) = v.iter().position(|x| !x.is_finite()) {
         return Err(EvalError::NonFinite {
@@ -562,5 +574,55 @@ impl<K: Kinodynamics + ?Sized> Kinodynamics for Box<K> {
     }
     fn mass_matrix_inverse(&mut self, q: &[f64], minv: &mut [f64]) -> Result<(), EvalError> {
         (**self).mass_matrix_inverse(q, minv)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn all_finite_is_is_finite_of_every_entry() {
+        let finite = [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+        ];
+        let bad = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN];
+        assert!(super::all_finite(&finite));
+        assert!(super::all_finite(&[]));
+        for b in bad {
+            for at in 0..=finite.len() {
+                let mut x = finite.to_vec();
+                x.insert(at, b);
+                assert!(!super::all_finite(&x), "{b} at {at}");
+            }
+        }
+    }
+
+    #[test]
+    fn check_input_names_the_first_non_finite_entry() {
+        use super::{check_input, EvalError};
+        assert_eq!(check_input("q", &[0.0, 1.0, -2.0], 3), Ok(()));
+        let e = check_input("qd", &[0.0, f64::INFINITY, f64::NAN], 3);
+        assert!(
+            matches!(e, Err(EvalError::NonFinite { arg: "qd", index: 1, value }) if value == f64::INFINITY),
+            "{e:?}"
+        );
+        let e = check_input("q", &[0.0; 2], 3);
+        assert!(
+            matches!(
+                e,
+                Err(EvalError::Dimension {
+                    arg: "q",
+                    expected: 3,
+                    got: 2
+                })
+            ),
+            "{e:?}"
+        );
     }
 }

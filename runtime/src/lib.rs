@@ -56,8 +56,8 @@ pub use functions::{Function, FunctionId, Input, Shape, FUNCTIONS};
 #[cfg(feature = "std")]
 pub use generic::GenericChain;
 pub use interface::{
-    check_input, check_output, input_array, output_array, Backend, EvalError, Kinodynamics,
-    OpCount, UnknownBackend,
+    all_finite, check_input, check_output, input_array, output_array, Backend, EvalError,
+    Kinodynamics, OpCount, UnknownBackend,
 };
 #[cfg(feature = "std")]
 pub use model::{ChainModel, ChainParams, ModelError};

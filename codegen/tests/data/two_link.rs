@@ -2684,7 +2684,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 plain::aba(q, qd, tau, o0);
-                if !(o0.iter().all(|v| v.is_finite())) {
+                if !(udq_runtime::all_finite(o0)) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "forward dynamics (ABA)",
                     });
@@ -2737,8 +2737,8 @@ impl udq_runtime::Kinodynamics for Robot {
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 plain::aba_derivatives(q, qd, tau, o0, o1, o2);
-                if !(o0.iter().all(|v| v.is_finite()) && o1.iter().all(|v| v.is_finite())
-                    && o2.iter().all(|v| v.is_finite()))
+                if !(udq_runtime::all_finite(o0) && udq_runtime::all_finite(o1)
+                    && udq_runtime::all_finite(o2))
                 {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "the forward-dynamics derivatives",
@@ -2768,7 +2768,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 }
                 #[cfg(not(all(target_arch = "x86_64", not(target_feature = "fma"))))]
                 plain::mass_matrix_inverse(q, o0);
-                if !(o0.iter().all(|v| v.is_finite())) {
+                if !(udq_runtime::all_finite(o0)) {
                     return Err(udq_runtime::EvalError::Singular {
                         what: "the inverse mass matrix",
                     });

@@ -9,7 +9,7 @@
 //! and every other state is computed as if it were alone.
 
 use crate::functions::{Function, FunctionId};
-use crate::interface::{check_input, EvalError, Kinodynamics};
+use crate::interface::{all_finite, check_input, EvalError, Kinodynamics};
 
 /// The most input or output arrays of any function of the table.
 pub const MAX_ARGS: usize = 3;
@@ -147,13 +147,6 @@ fn state_error(
     (!finite).then_some(EvalError::Singular { what })
 }
 
-/// Whether every entry is finite: the block and group checks of [`lane_rows`]
-/// (vectorised, no early exit: [`all_abs_below`](crate::scalar::all_abs_below)).
-#[inline]
-fn all_finite(x: &[f64]) -> bool {
-    crate::scalar::all_abs_below(x, f64::INFINITY)
-}
-
 /// A block through a lane kernel: `kernel(inputs, outputs)` computes the states of
 /// blocks of at most `lanes` rows (a shorter tail reads and writes only its own rows:
 /// [`gather`](crate::lanes::gather) repeats its last row in the missing lanes). The
@@ -223,31 +216,4 @@ pub fn scalar_rows<K: Kinodynamics + ?Sized>(
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn all_finite_is_is_finite_of_every_entry() {
-        let finite = [
-            0.0,
-            -0.0,
-            5e-324,
-            -5e-324,
-            f64::MIN_POSITIVE,
-            f64::MAX,
-            f64::MIN,
-            1.0,
-        ];
-        let bad = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN];
-        assert!(super::all_finite(&finite));
-        assert!(super::all_finite(&[]));
-        for b in bad {
-            for at in 0..=finite.len() {
-                let mut x = finite.to_vec();
-                x.insert(at, b);
-                assert!(!super::all_finite(&x), "{b} at {at}");
-            }
-        }
-    }
 }
