@@ -293,16 +293,33 @@ fn emitted_source_is_straight_line_and_readable() {
     assert_eq!(code.matches("derivative_sweep_n::<S,6>").count(), 2);
     assert_eq!(abad.matches("neg_product_n::<S,6>").count(), 2);
     assert_eq!(abad.matches("derivative_sweep_n::<S,6>").count(), 1);
-    let sweep = abad.find("derivative_sweep_n::<S,6>(&mutterms,&mutterm0,&mutterm1);");
+    let sweep = abad.find("derivative_sweep_n::<S,6>(terms,&mutterm0,&mutterm1);");
     assert!(sweep.is_some_and(|k| k < abad.find("neg_product_n").unwrap()));
     assert!(abad.ends_with("neg_product_n::<S,6>(&*minv,&term1,dqdd_dqd);"));
-    assert!(rnead.ends_with("derivative_sweep_n::<S,6>(&mutterms,dtau_dq,dtau_dqd);"));
-    // the traced parts are straight-line code alone; the public functions call them
+    assert!(rnead.ends_with("derivative_sweep_n::<S,6>(terms,dtau_dq,dtau_dqd);"));
+    // the traced parts are straight-line code alone; the public functions call them.
+    // `terms` starts uninitialised and is taken as initialised after the traced part
+    // (unsafe): sound only if that writes each of its 50 n entries, checked here
     for name in ["rnea_derivatives", "aba_derivatives"] {
         let traced = &g.code[g.code.find(&format!("fn {name}_traced<")).unwrap()..];
         let traced = &traced[..traced.find("\n}\n").unwrap()];
         assert!(!traced.contains("neg_product") && !traced.contains("derivative_sweep"));
         assert!(body(name).contains(&format!("{name}_traced::<S>(")));
+        assert!(body(name).contains("letmutterms=[core::mem::MaybeUninit::<S>::uninit();300];"));
+        assert!(traced.contains("terms: &mut [core::mem::MaybeUninit<S>; 300]"));
+        let mut written = vec![0; 300];
+        for line in traced.lines().map(str::trim) {
+            if let Some(rest) = line.strip_prefix("terms[") {
+                let (k, rest) = rest.split_once(']').unwrap();
+                assert!(
+                    rest.starts_with(" = core::mem::MaybeUninit::new("),
+                    "{line}"
+                );
+                written[k.parse::<usize>().unwrap()] += 1;
+            }
+        }
+        assert!(written.iter().all(|&w| w == 1), "{name}: {written:?}");
+        assert_eq!(squash(traced).matches("terms").count(), 301, "{name}");
     }
     // one lane kernel per function and instruction set, each compiled for its features,
     // and `eval` and the sweep's out-of-line copy too

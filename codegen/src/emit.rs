@@ -321,8 +321,7 @@ pub fn function_tokens(
     let mut written = vec![false; g.nodes.len()];
     let mut write_now = |id: u32, name: &Ident, body: &mut Vec<(Vec<Ident>, TokenStream)>| {
         for (out, k) in slots.get(&id).into_iter().flatten() {
-            let k = proc_macro2::Literal::usize_unsuffixed(*k);
-            body.push((Vec::new(), quote!(#out[#k] = #name;)));
+            body.push((Vec::new(), entry_write(out, *k, &quote!(#name))));
         }
         written[id as usize] = true;
     };
@@ -444,21 +443,25 @@ pub fn function_tokens(
     for o in &t.outputs {
         let name = format_ident!("{}", o.name);
         let len = proc_macro2::Literal::usize_unsuffixed(o.values.len());
-        params.push(quote!(#name: &mut [S; #len]));
+        params.push(if o.name == crate::trace::TERMS {
+            quote!(#name: &mut [core::mem::MaybeUninit<S>; #len])
+        } else {
+            quote!(#name: &mut [S; #len])
+        });
         let vals: Vec<TokenStream> = o.values.iter().map(|&v| operand(v, &names)).collect();
         values.push((name, len, vals));
     }
     // the entries not written in the body (constants, inputs, the sines and cosines of
     // `sin_cos_array`): a whole array at once where none was, else entry by entry
+    // (`terms` entry by entry always: every one must be written, see `call_tokens`)
     for ((name, _, vals), o) in values.iter().zip(&t.outputs) {
-        if o.values.iter().all(|&v| !written[v as usize]) {
+        if o.name != crate::trace::TERMS && o.values.iter().all(|&v| !written[v as usize]) {
             writes.push(quote!(*#name = [#(#vals),*];));
             continue;
         }
         for (k, (&v, val)) in o.values.iter().zip(vals).enumerate() {
             if !written[v as usize] {
-                let k = proc_macro2::Literal::usize_unsuffixed(k);
-                writes.push(quote!(#name[#k] = #val;));
+                writes.push(entry_write(name, k, val));
             }
         }
     }
@@ -526,6 +529,18 @@ pub fn function_tokens(
         }
     };
     (tokens, ops)
+}
+
+/// The statement writing `value` into entry `k` of the output `out`: `out[k] = value;`,
+/// or for the epilogue's [`TERMS`](crate::trace::TERMS), which starts uninitialised,
+/// `terms[k] = MaybeUninit::new(value);`.
+fn entry_write(out: &Ident, k: usize, value: &TokenStream) -> TokenStream {
+    let k = proc_macro2::Literal::usize_unsuffixed(k);
+    if out == crate::trace::TERMS {
+        quote!(#out[#k] = core::mem::MaybeUninit::new(#value);)
+    } else {
+        quote!(#out[#k] = #value;)
+    }
 }
 
 /// How many locals one `let` declares (see [`declared_in_groups`]).
@@ -663,14 +678,21 @@ pub fn call_tokens(
     let mut calls = Vec::new();
     let traced_args: Vec<TokenStream> = match e.terms(n) {
         Some(terms_len) => {
+            // uninitialised (zeroed, it was a `memset` of 50 n scalars per call), and
+            // taken as initialised once the traced part has written it: its `terms`
+            // writes are every entry (`function_tokens` writes each output entry,
+            // tests/generated.rs checks the indices)
             let terms_len = proc_macro2::Literal::usize_unsuffixed(terms_len);
-            locals.push(quote!(let mut terms = [#zero; #terms_len];));
-            let (t0, t1) = (target(0), target(1));
-            calls.push(kernel(
-                Kernel::DerivativeSweep,
-                &n_lit,
-                quote!(&mut terms, #t0, #t1),
+            locals.push(quote!(
+                let mut terms = [core::mem::MaybeUninit::<#scalar>::uninit(); #terms_len];
             ));
+            let (t0, t1) = (target(0), target(1));
+            let sweep = kernel(Kernel::DerivativeSweep, &n_lit, quote!(terms, #t0, #t1));
+            calls.push(quote! {
+                // SAFETY: the traced part above writes every entry of `terms`
+                let terms = unsafe { #rt::interface::assume_written(&mut terms) };
+                #sweep
+            });
             std::iter::once(quote!(&mut terms))
                 .chain((2..outs.len()).map(target))
                 .collect()

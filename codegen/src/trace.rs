@@ -14,6 +14,11 @@ pub struct Output {
     pub values: Vec<u32>,
 }
 
+/// The name of the array an [`Epilogue`] with terms takes from the traced part (in place
+/// of the function's outputs 0 and 1): a local of the generated function, uninitialised
+/// until the traced part has written every entry (`core::mem::MaybeUninit`).
+pub const TERMS: &str = "terms";
+
 /// A traced function: its graph, the input arrays it takes (in order) and its outputs.
 pub struct Traced {
     pub name: &'static str,
@@ -86,7 +91,7 @@ pub fn trace(f: &'static Function, p: &ChainParams<f64>) -> Traced {
     // the arrays the traced part writes: the outputs, or `terms` in place of outputs 0
     // and 1 (Epilogue::terms)
     let shapes: Vec<(&'static str, usize)> = match f.epilogue.and_then(|e| e.terms(n)) {
-        Some(len) => std::iter::once(("terms", len))
+        Some(len) => std::iter::once((TERMS, len))
             .chain(f.outputs[2..].iter().map(|o| (o.name, o.shape.len(n))))
             .collect(),
         None => f.outputs.iter().map(|o| (o.name, o.shape.len(n))).collect(),

@@ -114,6 +114,22 @@ pub fn all_finite(x: &[f64]) -> bool {
     crate::scalar::all_abs_below(x, f64::INFINITY)
 }
 
+/// `x` as the initialised array it has become: what generated code does with the
+/// derivatives' `terms` once their traced part has written every entry (left
+/// uninitialised before, where zeroing it was a `memset` of 50 n scalars per call).
+///
+/// # Safety
+/// Every entry of `x` must have been written.
+#[doc(hidden)]
+#[inline(always)]
+pub unsafe fn assume_written<S, const N: usize>(
+    x: &mut [core::mem::MaybeUninit<S>; N],
+) -> &mut [S; N] {
+    // SAFETY: `MaybeUninit<S>` has the layout of `S`, and the caller guarantees that
+    // every entry is initialised
+    unsafe { &mut *(x as *mut [core::mem::MaybeUninit<S>; N]).cast::<[S; N]>() }
+}
+
 /// Checks that an input vector has length `n` and finite entries.
 #[inline]
 pub fn check_input(arg: &'static str, v: &[f64], n: usize) -> Result<(), EvalError> {
