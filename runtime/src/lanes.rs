@@ -25,10 +25,12 @@
 //! Accuracy: addition, multiplication, division and `sqrt` are IEEE-754 in every lane, as
 //! for `f64`. `mul_add` is one fused multiply-add per lane, so lane results equal those
 //! of `f64` code that fuses the same products (generated code compiled with FMA, e.g.
-//! `target-cpu=native` here) and differ from unfused code by roundings. `sin_cos` is
-//! [`sin_cos_f64_array`](crate::scalar::sin_cos_f64_array) on the lanes, the scalar path's
-//! own kernel, so it gives its values bit for bit: within 2 ulps of `f64::sin_cos` over
-//! +-20 rad and within 3e-16 absolute (`tests::lane_sin_cos_within_ulps_of_libm`). A lane
+//! `target-cpu=native` here) and differ from unfused code by roundings. `sin_cos` is the
+//! scalar path's kernel ([`sin_cos_reduced`](crate::scalar::sin_cos_reduced)) on the
+//! lanes, its polynomials fused, as they are for `f64` in a build with FMA and in the
+//! FMA kernels' one-lane scalar, so it gives those values bit for bit: within 2 ulps of
+//! `f64::sin_cos` over +-20 rad and within 3e-16 absolute of it and of the unfused kernel
+//! (`tests::lane_sin_cos_within_ulps_of_libm`). A lane
 //! whose argument is outside the kernel's range (|x| >= 8e5, or not finite) takes libm's
 //! value, and its neighbours keep the kernel's.
 
@@ -80,6 +82,13 @@ macro_rules! __lane_type {
                 // SAFETY: as in `cast`
                 unsafe { &mut *(x as *mut [f64; N] as *mut [V; N]) }
             }
+            /// The fast `sin_cos` kernel on `V` (its polynomials fused), for |x| within
+            /// its range.
+            #[inline(always)]
+            pub fn sin_cos_fused(x: f64) -> (f64, f64) {
+                let (shifted, s, c) = $crate::scalar::sin_cos_reduced(V(x));
+                $crate::scalar::apply_quadrant(shifted.0, s.0, c.0)
+            }
         }
         impl core::ops::Add for V {
             type Output = V;
@@ -128,9 +137,11 @@ macro_rules! __lane_type {
             fn cos(self) -> V { V(<f64 as $crate::Scalar>::cos(self.0)) }
             #[inline(always)]
             fn sqrt(self) -> V { V(<f64 as $crate::Scalar>::sqrt(self.0)) }
+            /// The fast kernel's, with its polynomials fused as the lane types' are
+            /// (`V::sin_cos_fused`), so that a single call and a batch agree bit for bit.
             #[inline(always)]
             fn sin_cos(self) -> (V, V) {
-                let (s, c) = <f64 as $crate::Scalar>::sin_cos(self.0);
+                let (s, c) = $crate::scalar::sin_cos_one_by(self.0, V::sin_cos_fused);
                 (V(s), V(c))
             }
             #[inline(always)]
@@ -139,7 +150,7 @@ macro_rules! __lane_type {
                 for (a, v) in a.iter_mut().zip(&x) {
                     *a = v.0;
                 }
-                let (s, c) = <f64 as $crate::Scalar>::sin_cos_array(a);
+                let (s, c) = $crate::scalar::sin_cos_array_by(a, V::sin_cos_fused);
                 let (mut vs, mut vc) = (x, x);
                 for ((vs, vc), (s, c)) in vs.iter_mut().zip(&mut vc).zip(s.iter().zip(&c)) {
                     *vs = V(*s);
@@ -292,7 +303,7 @@ macro_rules! __lane_type {
                 if !in_range {
                     // lane by lane: libm for the lanes out of range, the kernel for the rest
                     for i in 0..N {
-                        let (si, ci) = $crate::scalar::sin_cos_f64_array(x[i].to_array());
+                        let (si, ci) = $crate::lanes::sin_cos_fused_array(x[i].to_array());
                         (s[i], c[i]) = (V::from_array(si), V::from_array(ci));
                     }
                     return (s, c);
@@ -424,6 +435,21 @@ impl Isa {
             _ => None,
         }
     }
+}
+
+/// The fast `sin_cos` of every entry with its polynomials fused, as the lane types and
+/// the FMA kernels compute it (libm for entries out of its range): what a lane type's
+/// entries out of range fall back to, lane by lane.
+#[doc(hidden)]
+#[inline(always)]
+pub fn sin_cos_fused_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    crate::scalar::sin_cos_array_by(x, fused::V::sin_cos_fused)
+}
+
+/// The FMA kernels' one-lane scalar, for [`sin_cos_fused_array`].
+#[allow(dead_code)]
+mod fused {
+    crate::__lane_type!(fma1, pub(super));
 }
 
 /// `a b + c` with one rounding where the caller is compiled with FMA (the scalar of the
@@ -831,6 +857,7 @@ mod tests {
         // the joint ranges of the manifest arms are within +-2 pi (their half angles,
         // which the algorithms take, within +-pi); +-20 covers continuous joints
         let (mut worst_s, mut worst_c, mut worst_abs) = (0u64, 0u64, 0.0f64);
+        let mut worst_unfused = 0.0f64;
         let mut x = -20.0;
         while x < 20.0 {
             let v = [x, x + 1e-3, -x * 0.5, x * 0.01];
@@ -838,8 +865,12 @@ mod tests {
             let (s, c) = (lanes(s), lanes(c));
             for l in 0..4 {
                 let (ls, lc) = v[l].sin_cos();
-                // the lane kernel is the scalar path's, bit for bit
-                assert_eq!((s[l], c[l]), crate::scalar::sin_cos_f64(v[l]));
+                // the lane kernel is the FMA kernels' scalar one, bit for bit, and
+                // within rounding of the unfused f64 one of a build without FMA
+                let fused = super::sin_cos_fused_array([v[l]]);
+                assert_eq!((s[l], c[l]), (fused.0[0], fused.1[0]));
+                let (us, uc) = crate::scalar::sin_cos_f64(v[l]);
+                worst_unfused = worst_unfused.max((s[l] - us).abs()).max((c[l] - uc).abs());
                 worst_abs = worst_abs.max((s[l] - ls).abs()).max((c[l] - lc).abs());
                 // ulps where the value is not tiny (near a zero they measure the
                 // argument's rounding, not the kernel's)
@@ -857,14 +888,16 @@ mod tests {
             "ulps sin {worst_s} cos {worst_c}"
         );
         assert!(worst_abs < 3e-16, "{worst_abs:e}");
+        assert!(worst_unfused < 3e-16, "{worst_unfused:e}");
         // a lane out of the kernel's range, or not finite, takes libm's value; the
         // others keep the kernel's
         let (s, c) = make([0.5, 1e7, f64::NAN, -3.0]).sin_cos();
         let (s, c) = (lanes(s), lanes(c));
         assert_eq!(s[1], 1e7f64.sin());
         assert!(s[2].is_nan() && c[2].is_nan());
-        assert_eq!((s[0], c[0]), crate::scalar::sin_cos_f64(0.5));
-        assert_eq!((s[3], c[3]), crate::scalar::sin_cos_f64(-3.0));
+        let fused = super::sin_cos_fused_array([0.5, -3.0]);
+        assert_eq!((s[0], c[0]), (fused.0[0], fused.1[0]));
+        assert_eq!((s[3], c[3]), (fused.0[1], fused.1[1]));
     }
 
     #[test]

@@ -175,10 +175,19 @@ fn abs32(x: f32) -> f32 {
 /// or non-finite arguments go to libm.
 #[inline]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
+    sin_cos_one_by(x, sin_cos_kernel)
+}
+
+/// `(sin x, cos x)` by `kernel` (the fast kernel on some scalar: [`sin_cos_f64`]'s, or
+/// the fused one of the lane and FMA kernels) where |x| is below the kernel's range, by
+/// libm elsewhere (large or not finite).
+#[doc(hidden)]
+#[inline(always)]
+pub fn sin_cos_one_by(x: f64, kernel: impl Fn(f64) -> (f64, f64)) -> (f64, f64) {
     if abs64(x).partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
         return (math::sin64(x), math::cos64(x));
     }
-    sin_cos_kernel(x)
+    kernel(x)
 }
 
 /// Arguments below this magnitude take the fast kernel.
@@ -190,9 +199,25 @@ const SIN_COS_RANGE: f64 = 8.0e5;
 /// so that a lane kernel compiles it with its own vector instructions.
 #[inline(always)]
 pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    sin_cos_array_by(x, sin_cos_kernel)
+}
+
+/// [`sin_cos_one_by`] of every entry, in blocks that the compiler vectorises when every
+/// entry is in the kernel's range (`kernel` an `#[inline(always)]` function, so that it
+/// is compiled with its caller's instructions).
+#[doc(hidden)]
+#[inline(always)]
+pub fn sin_cos_array_by<const N: usize>(
+    x: [f64; N],
+    kernel: impl Fn(f64) -> (f64, f64) + Copy,
+) -> ([f64; N], [f64; N]) {
     if !sin_cos_in_range(&x) {
-        let sc = x.map(sin_cos_f64);
-        return (sc.map(|p| p.0), sc.map(|p| p.1));
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for i in 0..N {
+            (s[i], c[i]) = sin_cos_one_by(x[i], kernel);
+        }
+        return (s, c);
     }
     let mut s = [0.0; N];
     let mut c = [0.0; N];
@@ -205,7 +230,7 @@ pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         // Baxter's seven angles)
         let mut block = [0.0; SIN_COS_BLOCK];
         block[..len].copy_from_slice(&x[start..start + len]);
-        let (sb, cb) = sin_cos_block(block);
+        let (sb, cb) = sin_cos_block(block, kernel);
         s[start..start + len].copy_from_slice(&sb[..len]);
         c[start..start + len].copy_from_slice(&cb[..len]);
         start += len;
@@ -218,11 +243,14 @@ pub fn sin_cos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
 const SIN_COS_BLOCK: usize = 8;
 
 #[inline(always)]
-fn sin_cos_block(x: [f64; SIN_COS_BLOCK]) -> ([f64; SIN_COS_BLOCK], [f64; SIN_COS_BLOCK]) {
+fn sin_cos_block(
+    x: [f64; SIN_COS_BLOCK],
+    kernel: impl Fn(f64) -> (f64, f64),
+) -> ([f64; SIN_COS_BLOCK], [f64; SIN_COS_BLOCK]) {
     let mut s = [0.0; SIN_COS_BLOCK];
     let mut c = [0.0; SIN_COS_BLOCK];
     for i in 0..SIN_COS_BLOCK {
-        let (si, ci) = sin_cos_kernel(x[i]);
+        let (si, ci) = kernel(x[i]);
         s[i] = si;
         c[i] = ci;
     }
@@ -230,14 +258,18 @@ fn sin_cos_block(x: [f64; SIN_COS_BLOCK]) -> ([f64; SIN_COS_BLOCK], [f64; SIN_CO
 }
 
 /// The argument reduction and the two polynomials of the fast `sin_cos`, written once for
-/// `f64` and for the lane types (which must give the same values bit for bit, so both
-/// use exactly these operations, unfused): returns `(shifted, s, c)`, where the low two
+/// `f64` and for the lane types: returns `(shifted, s, c)`, where the low two
 /// bits of `shifted` are the quadrant `n mod 4` and `(s, c)` are the sine and cosine of
 /// the reduced argument `r = x - n pi/2`, |r| <= pi/4. Cody-Waite reduction by pi/2
 /// (three-part constant, exact for |x| < 2^19 pi/2); the minimax kernels of fdlibm's
 /// `__kernel_sin` and `__kernel_cos` (sine to r^13, cosine to r^14, polynomial error below
-/// 2^-58 on |r| <= pi/4). The quadrant is applied by [`sin_cos_kernel`] (bits of `f64`)
+/// 2^-58 on |r| <= pi/4). The quadrant is applied by [`apply_quadrant`] (bits of `f64`)
 /// or by the lane type (vector integer masks).
+///
+/// The polynomials are multiply-adds of `S` ([`Scalar::mul_add`]): fused for the lane
+/// types and the FMA kernels' one-lane scalar (so that a batch and a single call give the
+/// same bits), and for `f64` where the build has FMA; `a * b + c` for `f64` elsewhere. The
+/// reduction is unfused everywhere.
 #[doc(hidden)]
 #[inline(always)]
 #[allow(clippy::excessive_precision)]
@@ -294,8 +326,8 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
             -1.135_964_755_778_819_5e-11,
         ],
     );
-    let s = r + r * z * p;
-    let c = (k(1.0) - k(0.5) * z) + z2 * q;
+    let s = (r * z).mul_add(p, r);
+    let c = z2.mul_add(q, k(1.0) - k(0.5) * z);
     (shifted, s, c)
 }
 
@@ -305,15 +337,23 @@ pub fn sin_cos_reduced<S: Scalar>(x: S) -> (S, S, S) {
 #[inline(always)]
 fn estrin<S: Scalar>(z: S, z2: S, z4: S, a: [f64; 6]) -> S {
     let k = S::from_f64;
-    let b0 = k(a[0]) + z * k(a[1]);
-    let b1 = k(a[2]) + z * k(a[3]);
-    let b2 = k(a[4]) + z * k(a[5]);
-    (b0 + z2 * b1) + z4 * b2
+    let b0 = z.mul_add(k(a[1]), k(a[0]));
+    let b1 = z.mul_add(k(a[3]), k(a[2]));
+    let b2 = z.mul_add(k(a[5]), k(a[4]));
+    z4.mul_add(b2, z2.mul_add(b1, b0))
 }
 
 #[inline(always)]
 fn sin_cos_kernel(x: f64) -> (f64, f64) {
     let (shifted, s, c) = sin_cos_reduced(x);
+    apply_quadrant(shifted, s, c)
+}
+
+/// The sine and cosine of `x` from [`sin_cos_reduced`]'s `(shifted, s, c)`, by the
+/// quadrant in the low bits of `shifted`, branch-free.
+#[doc(hidden)]
+#[inline(always)]
+pub fn apply_quadrant(shifted: f64, s: f64, c: f64) -> (f64, f64) {
     let quadrant = shifted.to_bits() & 3;
     // quadrant 0: (s, c); 1: (c, -s); 2: (-s, -c); 3: (-c, s)
     let swap = 0u64.wrapping_sub(quadrant & 1); // all ones when odd
