@@ -142,7 +142,7 @@ fn state_error(
     let what = spec.singular?;
     let finite = outputs.iter().zip(spec.outputs).all(|(y, o)| {
         let len = o.shape.len(n);
-        y[s * len..(s + 1) * len].iter().all(|v| v.is_finite())
+        all_finite(&y[s * len..(s + 1) * len])
     });
     (!finite).then_some(EvalError::Singular { what })
 }
