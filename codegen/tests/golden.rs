@@ -66,9 +66,33 @@ fn compare_with_golden(name: &str) {
 }
 
 fn check_golden(name: &str, code: &str) {
+    every_unsafe_block_says_why(name, code);
     // relative to this file; UPDATE_EXPECT=1 writes it (expect-test), with a diff
     // printed when they differ
     expect_test::expect_file![format!("data/{name}.rs")].assert_eq(code);
+}
+
+/// Every `unsafe` block of a generated module has its `// SAFETY:` comment on the line
+/// above, and there is at least one (the module has lane kernels and derivatives).
+fn every_unsafe_block_says_why(name: &str, code: &str) {
+    let lines: Vec<&str> = code.lines().collect();
+    let mut blocks = 0;
+    for (i, line) in lines.iter().enumerate() {
+        if line.contains("unsafe {") && !line.trim_start().starts_with("//") {
+            blocks += 1;
+            let above = if i > 0 { lines[i - 1].trim_start() } else { "" };
+            assert!(
+                above.starts_with("// SAFETY: "),
+                "{name}, line {}: `{}` without a SAFETY comment above it",
+                i + 1,
+                line.trim()
+            );
+        }
+    }
+    assert!(
+        blocks > 0,
+        "{name}: no unsafe block found (the check would be vacuous)"
+    );
 }
 
 #[test]

@@ -1020,6 +1020,7 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     rnea_derivatives_traced::<S>(q, qd, qdd, &mut terms);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<S, 2>(terms, dtau_dq, dtau_dqd);
 }
@@ -1190,6 +1191,7 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<
         S,
@@ -1424,6 +1426,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx2::eval(f, i, o) },
                 )
             }
@@ -1436,6 +1439,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx512::eval(f, i, o) },
                 )
             }
@@ -1460,6 +1464,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::fk(q, o0) }
                     } else {
                         plain::fk(q, o0)
@@ -1477,6 +1482,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian(q, o0) }
                     } else {
                         plain::jacobian(q, o0)
@@ -1495,6 +1501,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_dot(q, qd, o0)
@@ -1512,6 +1519,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip(q, o0) }
                     } else {
                         plain::jacobian_tip(q, o0)
@@ -1530,6 +1538,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_tip_dot(q, qd, o0)
@@ -1548,6 +1557,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jdot_qd(q, qd, o0) }
                     } else {
                         plain::jdot_qd(q, qd, o0)
@@ -1568,6 +1578,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::kinematics(q, qd, o0, o1, o2) }
                     } else {
                         plain::kinematics(q, qd, o0, o1, o2)
@@ -1587,6 +1598,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea(q, qd, qdd, o0) }
                     } else {
                         plain::rnea(q, qd, qdd, o0)
@@ -1604,6 +1616,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix(q, o0) }
                     } else {
                         plain::mass_matrix(q, o0)
@@ -1622,6 +1635,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::nonlinear(q, qd, o0) }
                     } else {
                         plain::nonlinear(q, qd, o0)
@@ -1639,6 +1653,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::gravity(q, o0) }
                     } else {
                         plain::gravity(q, o0)
@@ -1665,6 +1680,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba(q, qd, tau, o0) }
                     } else {
                         plain::aba(q, qd, tau, o0)
@@ -1690,6 +1706,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea_derivatives(q, qd, qdd, o0, o1) }
                     } else {
                         plain::rnea_derivatives(q, qd, qdd, o0, o1)
@@ -1718,6 +1735,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba_derivatives(q, qd, tau, o0, o1, o2) }
                     } else {
                         plain::aba_derivatives(q, qd, tau, o0, o1, o2)
@@ -1749,6 +1767,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix_inverse(q, o0) }
                     } else {
                         plain::mass_matrix_inverse(q, o0)
@@ -2032,6 +2051,7 @@ mod scalar_fma {
         let dtau_dqd = V::cast_mut(dtau_dqd);
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq, dtau_dqd);
     }
@@ -2056,6 +2076,7 @@ mod scalar_fma {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
@@ -2229,6 +2250,7 @@ mod lanes_avx2 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -2251,6 +2273,7 @@ mod lanes_avx2 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
@@ -2461,6 +2484,7 @@ mod lanes_avx512 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -2483,6 +2507,7 @@ mod lanes_avx512 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<

@@ -1344,6 +1344,7 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     rnea_derivatives_traced::<S>(q, qd, qdd, &mut terms);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<S, 2>(terms, dtau_dq, dtau_dqd);
 }
@@ -1817,6 +1818,7 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<
         S,
@@ -2435,6 +2437,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx2::eval(f, i, o) },
                 )
             }
@@ -2447,6 +2450,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx512::eval(f, i, o) },
                 )
             }
@@ -2471,6 +2475,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::fk(q, o0) }
                     } else {
                         plain::fk(q, o0)
@@ -2488,6 +2493,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian(q, o0) }
                     } else {
                         plain::jacobian(q, o0)
@@ -2506,6 +2512,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_dot(q, qd, o0)
@@ -2523,6 +2530,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip(q, o0) }
                     } else {
                         plain::jacobian_tip(q, o0)
@@ -2541,6 +2549,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_tip_dot(q, qd, o0)
@@ -2559,6 +2568,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jdot_qd(q, qd, o0) }
                     } else {
                         plain::jdot_qd(q, qd, o0)
@@ -2579,6 +2589,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::kinematics(q, qd, o0, o1, o2) }
                     } else {
                         plain::kinematics(q, qd, o0, o1, o2)
@@ -2598,6 +2609,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea(q, qd, qdd, o0) }
                     } else {
                         plain::rnea(q, qd, qdd, o0)
@@ -2615,6 +2627,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix(q, o0) }
                     } else {
                         plain::mass_matrix(q, o0)
@@ -2633,6 +2646,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::nonlinear(q, qd, o0) }
                     } else {
                         plain::nonlinear(q, qd, o0)
@@ -2650,6 +2664,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::gravity(q, o0) }
                     } else {
                         plain::gravity(q, o0)
@@ -2676,6 +2691,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba(q, qd, tau, o0) }
                     } else {
                         plain::aba(q, qd, tau, o0)
@@ -2701,6 +2717,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea_derivatives(q, qd, qdd, o0, o1) }
                     } else {
                         plain::rnea_derivatives(q, qd, qdd, o0, o1)
@@ -2729,6 +2746,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba_derivatives(q, qd, tau, o0, o1, o2) }
                     } else {
                         plain::aba_derivatives(q, qd, tau, o0, o1, o2)
@@ -2760,6 +2778,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix_inverse(q, o0) }
                     } else {
                         plain::mass_matrix_inverse(q, o0)
@@ -3043,6 +3062,7 @@ mod scalar_fma {
         let dtau_dqd = V::cast_mut(dtau_dqd);
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq, dtau_dqd);
     }
@@ -3067,6 +3087,7 @@ mod scalar_fma {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
@@ -3240,6 +3261,7 @@ mod lanes_avx2 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -3262,6 +3284,7 @@ mod lanes_avx2 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
@@ -3472,6 +3495,7 @@ mod lanes_avx512 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -3494,6 +3518,7 @@ mod lanes_avx512 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<

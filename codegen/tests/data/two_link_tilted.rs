@@ -1380,6 +1380,7 @@ pub fn rnea_derivatives<S: udq_runtime::Scalar>(
 ) {
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     rnea_derivatives_traced::<S>(q, qd, qdd, &mut terms);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<S, 2>(terms, dtau_dq, dtau_dqd);
 }
@@ -1853,6 +1854,7 @@ pub fn aba_derivatives<S: udq_runtime::Scalar>(
     let mut term1 = [<S as udq_runtime::Scalar>::zero(); 4];
     let mut terms = [core::mem::MaybeUninit::<S>::uninit(); 100];
     aba_derivatives_traced::<S>(q, qd, tau, &mut terms, minv);
+    // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
     let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
     udq_runtime::dynamics::sweep::derivative_sweep_n::<
         S,
@@ -2478,6 +2480,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx2::eval(f, i, o) },
                 )
             }
@@ -2490,6 +2493,7 @@ impl udq_runtime::Kinodynamics for Robot {
                     inputs,
                     outputs,
                     failed,
+                    // SAFETY: `Isa::current()` found the kernels' features on this CPU
                     |i, o| unsafe { lanes_avx512::eval(f, i, o) },
                 )
             }
@@ -2514,6 +2518,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::fk(q, o0) }
                     } else {
                         plain::fk(q, o0)
@@ -2531,6 +2536,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian(q, o0) }
                     } else {
                         plain::jacobian(q, o0)
@@ -2549,6 +2555,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_dot(q, qd, o0)
@@ -2566,6 +2573,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip(q, o0) }
                     } else {
                         plain::jacobian_tip(q, o0)
@@ -2584,6 +2592,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jacobian_tip_dot(q, qd, o0) }
                     } else {
                         plain::jacobian_tip_dot(q, qd, o0)
@@ -2602,6 +2611,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::jdot_qd(q, qd, o0) }
                     } else {
                         plain::jdot_qd(q, qd, o0)
@@ -2622,6 +2632,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::kinematics(q, qd, o0, o1, o2) }
                     } else {
                         plain::kinematics(q, qd, o0, o1, o2)
@@ -2641,6 +2652,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea(q, qd, qdd, o0) }
                     } else {
                         plain::rnea(q, qd, qdd, o0)
@@ -2658,6 +2670,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix(q, o0) }
                     } else {
                         plain::mass_matrix(q, o0)
@@ -2676,6 +2689,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::nonlinear(q, qd, o0) }
                     } else {
                         plain::nonlinear(q, qd, o0)
@@ -2693,6 +2707,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::gravity(q, o0) }
                     } else {
                         plain::gravity(q, o0)
@@ -2719,6 +2734,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba(q, qd, tau, o0) }
                     } else {
                         plain::aba(q, qd, tau, o0)
@@ -2744,6 +2760,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::rnea_derivatives(q, qd, qdd, o0, o1) }
                     } else {
                         plain::rnea_derivatives(q, qd, qdd, o0, o1)
@@ -2772,6 +2789,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::aba_derivatives(q, qd, tau, o0, o1, o2) }
                     } else {
                         plain::aba_derivatives(q, qd, tau, o0, o1, o2)
@@ -2803,6 +2821,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 #[cfg(all(target_arch = "x86_64", not(target_feature = "fma")))]
                 {
                     if udq_runtime::lanes::fma_kernels() {
+                        // SAFETY: `lanes::fma_kernels()` found AVX2 and FMA on this CPU
                         unsafe { scalar_fma::mass_matrix_inverse(q, o0) }
                     } else {
                         plain::mass_matrix_inverse(q, o0)
@@ -3086,6 +3105,7 @@ mod scalar_fma {
         let dtau_dqd = V::cast_mut(dtau_dqd);
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq, dtau_dqd);
     }
@@ -3110,6 +3130,7 @@ mod scalar_fma {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         neg_product_n::<2>(&*minv, &term0, dqdd_dq);
@@ -3283,6 +3304,7 @@ mod lanes_avx2 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -3305,6 +3327,7 @@ mod lanes_avx2 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
@@ -3515,6 +3538,7 @@ mod lanes_avx512 {
         let dtau_dqd_lanes = &mut [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         rnea_derivatives_traced::<V>(q, qd, qdd, &mut terms);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, dtau_dq_lanes, dtau_dqd_lanes);
         V::scatter(dtau_dq_lanes, dtau_dq);
@@ -3537,6 +3561,7 @@ mod lanes_avx512 {
         let mut term1 = [<V as udq_runtime::Scalar>::zero(); 4];
         let mut terms = [core::mem::MaybeUninit::<V>::uninit(); 100];
         aba_derivatives_traced::<V>(q, qd, tau, &mut terms, minv_lanes);
+        // SAFETY: every entry of `terms` was written above, once each (tests/generated.rs)
         let terms = unsafe { udq_runtime::interface::assume_written(&mut terms) };
         derivative_sweep_n::<2>(terms, &mut term0, &mut term1);
         udq_runtime::algebra::dense::neg_product::<
