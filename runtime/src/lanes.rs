@@ -296,18 +296,6 @@ macro_rules! __lane_type {
             #[inline(always)]
             fn sin_cos_array<const N: usize>(x: [V; N]) -> ([V; N], [V; N]) {
                 let (mut s, mut c) = (x, x);
-                // every lane of every entry compared, without a branch per lane
-                let in_range = x
-                    .iter()
-                    .fold(true, |ok, v| ok & $crate::scalar::sin_cos_in_range(&v.to_array()));
-                if !in_range {
-                    // lane by lane: libm for the lanes out of range, the kernel for the rest
-                    for i in 0..N {
-                        let (si, ci) = $crate::lanes::sin_cos_fused_array(x[i].to_array());
-                        (s[i], c[i]) = (V::from_array(si), V::from_array(ci));
-                    }
-                    return (s, c);
-                }
                 // one branch-free block for every entry, so that their polynomial chains
                 // interleave: the scalar kernel's reduction and polynomials, then its
                 // quadrant masks on vector integers (quadrant 0: (s, c); 1: (c, -s);
@@ -326,6 +314,26 @@ macro_rules! __lane_type {
                         let cos_sign = $shl::<62>($and($addi(quadrant, one), two));
                         s[i] = V($to_f64($xor(first, sin_sign)));
                         c[i] = V($to_f64($xor(second, cos_sign)));
+                    }
+                }
+                // every lane of every entry compared, without a branch per lane; a lane
+                // out of the kernel's range (rare) then takes libm's value, out of line
+                let in_range = x
+                    .iter()
+                    .fold(true, |ok, v| ok & $crate::scalar::sin_cos_in_range(&v.to_array()));
+                if !in_range {
+                    let mut xa = [[0.0; $lanes]; N];
+                    let (mut sa, mut ca) = (xa, xa);
+                    for i in 0..N {
+                        (xa[i], sa[i], ca[i]) = (x[i].to_array(), s[i].to_array(), c[i].to_array());
+                    }
+                    $crate::scalar::patch_out_of_range(
+                        xa.as_flattened(),
+                        sa.as_flattened_mut(),
+                        ca.as_flattened_mut(),
+                    );
+                    for i in 0..N {
+                        (s[i], c[i]) = (V::from_array(sa[i]), V::from_array(ca[i]));
                     }
                 }
                 (s, c)
@@ -435,21 +443,6 @@ impl Isa {
             _ => None,
         }
     }
-}
-
-/// The fast `sin_cos` of every entry with its polynomials fused, as the lane types and
-/// the FMA kernels compute it (libm for entries out of its range): what a lane type's
-/// entries out of range fall back to, lane by lane.
-#[doc(hidden)]
-#[inline(always)]
-pub fn sin_cos_fused_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    crate::scalar::sin_cos_array_by(x, fused::V::sin_cos_fused)
-}
-
-/// The FMA kernels' one-lane scalar, for [`sin_cos_fused_array`].
-#[allow(dead_code)]
-mod fused {
-    crate::__lane_type!(fma1, pub(super));
 }
 
 /// `a b + c` with one rounding where the caller is compiled with FMA (the scalar of the
@@ -783,6 +776,16 @@ mod tests {
     }
     use avx2::{lanes, make};
 
+    #[allow(dead_code)] // (the type's array casts, which generated code uses)
+    mod fma1 {
+        // the FMA kernels' one-lane scalar: the reference the lanes equal bit for bit
+        crate::__lane_type!(fma1, pub(super));
+        pub fn sin_cos(x: f64) -> (f64, f64) {
+            let (s, c) = <V as crate::Scalar>::sin_cos(V(x));
+            (s.0, c.0)
+        }
+    }
+
     mod avx512 {
         crate::__lane_type!(avx512, pub(super));
         pub fn gather<const N: usize>(rows: &[f64]) -> [[f64; 8]; N] {
@@ -867,8 +870,7 @@ mod tests {
                 let (ls, lc) = v[l].sin_cos();
                 // the lane kernel is the FMA kernels' scalar one, bit for bit, and
                 // within rounding of the unfused f64 one of a build without FMA
-                let fused = super::sin_cos_fused_array([v[l]]);
-                assert_eq!((s[l], c[l]), (fused.0[0], fused.1[0]));
+                assert_eq!((s[l], c[l]), fma1::sin_cos(v[l]));
                 let (us, uc) = crate::scalar::sin_cos_f64(v[l]);
                 worst_unfused = worst_unfused.max((s[l] - us).abs()).max((c[l] - uc).abs());
                 worst_abs = worst_abs.max((s[l] - ls).abs()).max((c[l] - lc).abs());
@@ -895,9 +897,28 @@ mod tests {
         let (s, c) = (lanes(s), lanes(c));
         assert_eq!(s[1], 1e7f64.sin());
         assert!(s[2].is_nan() && c[2].is_nan());
-        let fused = super::sin_cos_fused_array([0.5, -3.0]);
-        assert_eq!((s[0], c[0]), (fused.0[0], fused.1[0]));
-        assert_eq!((s[3], c[3]), (fused.0[1], fused.1[1]));
+        assert_eq!((s[0], c[0]), fma1::sin_cos(0.5));
+        assert_eq!((s[3], c[3]), fma1::sin_cos(-3.0));
+        assert_eq!(c[1], 1e7f64.cos());
+        // every entry of an array call, out-of-range lanes in two of its entries
+        let x = [
+            make([0.5, 1e7, f64::INFINITY, -3.0]),
+            make([1.0, 2.0, 3.0, 4.0]),
+            make([-8e5, 0.25, f64::NAN, 7.5]),
+        ];
+        let (s, c) = avx2::Lanes::sin_cos_array(x);
+        for (i, v) in x.iter().enumerate() {
+            let (v, s, c) = (lanes(*v), lanes(s[i]), lanes(c[i]));
+            for l in 0..4 {
+                let want = if v[l].abs() < 8e5 {
+                    fma1::sin_cos(v[l])
+                } else {
+                    v[l].sin_cos()
+                };
+                assert_eq!(s[l].to_bits(), want.0.to_bits(), "sin, entry {i}, lane {l}");
+                assert_eq!(c[l].to_bits(), want.1.to_bits(), "cos, entry {i}, lane {l}");
+            }
+        }
     }
 
     #[test]

@@ -190,6 +190,22 @@ pub fn sin_cos_one_by(x: f64, kernel: impl Fn(f64) -> (f64, f64)) -> (f64, f64) 
     kernel(x)
 }
 
+/// The entries of `x` outside the fast kernel's range (|x| >= 8e5, or not finite) get
+/// libm's sine and cosine in `s` and `c`; the others are left as they are. What a lane
+/// type's `sin_cos_array` calls after running its vector kernel on every lane, where some
+/// lane is out of range: out of line and cold, so that the lane kernels carry one call
+/// and not a second kernel for that case.
+#[doc(hidden)]
+#[cold]
+#[inline(never)]
+pub fn patch_out_of_range(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    for ((&x, s), c) in x.iter().zip(s).zip(c) {
+        if abs64(x).partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
+            (*s, *c) = (math::sin64(x), math::cos64(x));
+        }
+    }
+}
+
 /// Arguments below this magnitude take the fast kernel.
 const SIN_COS_RANGE: f64 = 8.0e5;
 
