@@ -689,8 +689,8 @@ pub fn call_tokens(
             let (t0, t1) = (target(0), target(1));
             let sweep = kernel(Kernel::DerivativeSweep, &n_lit, quote!(terms, #t0, #t1));
             calls.push(quote! {
-                // (its `// SAFETY:` comment goes in after pretty-printing: module.rs,
-                // `safety_comments`) the traced part above writes every entry of `terms`
+                // the traced part above writes every entry of `terms` (the generated
+                // code's `// SAFETY:` line goes in after pretty-printing, module.rs)
                 let terms = unsafe { #rt::interface::assume_written(&mut terms) };
                 #sweep
             });
