@@ -200,9 +200,9 @@ pub fn sin_cos_one_by(x: f64, kernel: impl Fn(f64) -> (f64, f64)) -> (f64, f64) 
 #[inline(never)]
 pub fn patch_out_of_range(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     for ((&x, s), c) in x.iter().zip(s).zip(c) {
-        if abs64(x).partial_cmp(&SIN_COS_RANGE) != Some(core::cmp::Ordering::Less) {
-            (*s, *c) = (math::sin64(x), math::cos64(x));
-        }
+        // [`sin_cos_one_by`]'s choice, with the kernel's value already at hand
+        let kernel = (*s, *c);
+        (*s, *c) = sin_cos_one_by(x, |_| kernel);
     }
 }
 
