@@ -326,38 +326,35 @@ pub fn mass_matrix_inverse_articulated<S: Scalar>(
     }
 }
 
-/// The inverse of a symmetric positive definite `m` (row-major n x n) through
-/// `m = L D L^T` (L unit lower triangular): `d_j = m_jj - sum_{k<j} L_jk (L_jk d_k)`,
-/// `L_ij d_j = m_ij - sum_{k<j} L_ik (L_jk d_k)`; then `X = L^-1` (`X_ij = -sum_{j<=k<i}
-/// L_ik X_kj`) and `(m^-1)_ij = sum_{k >= max(i, j)} X_ki X_kj / d_k`, about `n^3 / 2`
-/// multiply-adds and n divisions.
+/// `m = L D L^T` (L unit lower triangular) of a symmetric positive definite `m`
+/// (row-major n x n), into the workspace: `d_j = m_jj - sum_{k<j} L_jk (L_jk d_k)` and
+/// `L_ij d_j = m_ij - sum_{k<j} L_ik (L_jk d_k)` (`L` in `mat_l`, `L D` in `mat_ld`,
+/// `D^-1` in `ldl_d_inv`), about `n^3 / 6` multiply-adds and n divisions.
 ///
-/// A singular (or indefinite) `m` gives NaN entries, not large finite ones: a pivot
-/// `d_j` below `1e-12 tr(m)` is taken as zero. Without branching on values (the function
-/// is traced), `1e-300 sqrt(d_j - 1e-12 tr(m))` is added to `1 / d_j`: nothing for a
-/// regular matrix, NaN for such a pivot. (A body with no inertia about its joint axis
-/// leaves a pivot of rounding size, 1e-17 and not 0, once the inertias are in base
-/// coordinates.)
+/// A singular (or indefinite) `m` gives NaN in every `1 / d_j`, not large finite values:
+/// a pivot `d_j` below `1e-12 tr(m)` is taken as zero. Without branching on values (the
+/// function is traced), `1e-300 sum_j sqrt(d_j - 1e-12 tr(m))` is added to each `1 /
+/// d_j` once the factorisation is done: nothing for a regular matrix, NaN for such a
+/// pivot, and no square root on the chain from one pivot to the next. (A body with no
+/// inertia about its joint axis leaves a pivot of rounding size, 1e-17 and not 0, once
+/// the inertias are in base coordinates.)
 #[inline]
-pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [S]) {
+pub fn ldl_factor<S: Scalar>(ws: &mut Workspace<S>, m: &[S]) {
     let n = ws.ldl_d_inv.len();
-    let (l, ld, x, d_inv) = (
-        &mut ws.mat_l,
-        &mut ws.mat_ld,
-        &mut ws.mat_x,
-        &mut ws.ldl_d_inv,
-    );
+    let (l, ld, d_inv) = (&mut ws.mat_l, &mut ws.mat_ld, &mut ws.ldl_d_inv);
     let mut trace = S::zero();
     for j in 0..n {
         trace += m[j * n + j];
     }
     let tiny = trace * S::from_f64(1e-12);
+    let mut guard = S::zero();
     for j in 0..n {
         let mut dj = m[j * n + j];
         for k in 0..j {
             dj -= l[j * n + k] * ld[j * n + k];
         }
-        let dj_inv = S::one() / dj + S::from_f64(1e-300) * (dj - tiny).sqrt();
+        guard += (dj - tiny).sqrt();
+        let dj_inv = S::one() / dj;
         d_inv[j] = dj_inv;
         for i in j + 1..n {
             let mut v = m[i * n + j];
@@ -368,6 +365,43 @@ pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [
             l[i * n + j] = v * dj_inv;
         }
     }
+    let guard = S::from_f64(1e-300) * guard;
+    for d in d_inv.iter_mut() {
+        *d += guard;
+    }
+}
+
+/// `x = m^-1 b` in place (`b` of n entries) from the factors of [`ldl_factor`]: `L y =
+/// b`, `z = D^-1 y`, `L^T x = z`, about `n^2` multiply-adds.
+#[inline]
+pub fn ldl_solve<S: Scalar>(ws: &Workspace<S>, b: &mut [S]) {
+    let n = ws.ldl_d_inv.len();
+    let (l, d_inv) = (&ws.mat_l, &ws.ldl_d_inv);
+    for i in 1..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i * n + k] * b[k];
+        }
+        b[i] = v;
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i] * d_inv[i];
+        for k in i + 1..n {
+            v -= l[k * n + i] * b[k];
+        }
+        b[i] = v;
+    }
+}
+
+/// The inverse of a symmetric positive definite `m` (row-major n x n) from its `L D L^T`
+/// factors ([`ldl_factor`]): `X = L^-1` (`X_ij = -sum_{j<=k<i} L_ik X_kj`) and `(m^-1)_ij
+/// = sum_{k >= max(i, j)} X_ki X_kj / d_k`, about `n^3 / 2` multiply-adds and n
+/// divisions. A singular (or indefinite) `m` gives NaN entries ([`ldl_factor`]).
+#[inline]
+pub fn symmetric_inverse<S: Scalar>(ws: &mut Workspace<S>, m: &[S], minv: &mut [S]) {
+    ldl_factor(ws, m);
+    let n = ws.ldl_d_inv.len();
+    let (l, x, d_inv) = (&ws.mat_l, &mut ws.mat_x, &ws.ldl_d_inv);
     for j in 0..n {
         x[j * n + j] = S::one();
         for i in j + 1..n {
