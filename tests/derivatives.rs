@@ -495,6 +495,80 @@ fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
     assert!(art.iter().any(|x| !x.is_finite()), "{art:?}");
 }
 
+/// Forward dynamics (the table's `aba`) runs one of two algorithms by the joint count
+/// alone, as `mass_matrix_inverse` does: CRBA's `M`, RNEA's `h` and the `L D L^T` solve
+/// up to `DENSE_INVERSE_MAX_DOF` joints, ABA above. Both invert RNEA (`RNEA(q, qd, qdd)
+/// = tau`) and agree on the manifest robots and on chains just below and above the
+/// switch; the dispatch picks by `n` (bit for bit, also through the generic path's
+/// `eval`); both turn a singular mass matrix into non-finite numbers, which `eval`
+/// reports as singular.
+#[test]
+fn both_forward_dynamics_algorithms_invert_rnea() {
+    use udq::runtime::dynamics::derivatives::DENSE_INVERSE_MAX_DOF;
+    use udq::runtime::dynamics::{aba, aba::forward_dynamics_dense, forward_dynamics, rnea};
+    use udq::runtime::workspace::Workspace;
+    let long = |n: usize| {
+        udq::runtime::model::chain_from_urdf_str(&common::long_chain(n), "l0", &format!("l{n}"))
+            .unwrap()
+    };
+    let mut models = common::manifest_models();
+    for n in [DENSE_INVERSE_MAX_DOF, DENSE_INVERSE_MAX_DOF + 1] {
+        models.push((format!("long_chain({n})"), long(n)));
+    }
+    let mut rng = common::Rng::new(43);
+    for (name, model) in models {
+        let n = model.dof();
+        let p = &model.params;
+        let mut ws = Workspace::new(p);
+        let mut kd = GenericChain::new(model.clone());
+        for _ in 0..10 {
+            let (q, qd, qdd) = rng.state(&model);
+            let mut tau = vec![0.0; n];
+            rnea(p, &mut ws, &q, &qd, &qdd, &mut tau);
+            let (mut dense, mut art, mut picked, mut via_eval) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            forward_dynamics_dense(p, &mut ws, &q, &qd, &tau, &mut dense);
+            aba(p, &mut ws, &q, &qd, &tau, &mut art);
+            forward_dynamics(p, &mut ws, &q, &qd, &tau, &mut picked);
+            kd.aba(&q, &qd, &tau, &mut via_eval).unwrap();
+            let expected = if n <= DENSE_INVERSE_MAX_DOF {
+                &dense
+            } else {
+                &art
+            };
+            assert_eq!(&picked, expected, "{name}");
+            assert_eq!(&via_eval, expected, "{name}");
+            let scale = norm(&qdd).max(1.0);
+            for (which, x) in [("dense", &dense), ("articulated", &art)] {
+                let e = common::max_abs_diff(x, &qdd);
+                assert!(e <= 1e-9 * scale, "{name} {which}: {e:e} from RNEA's qdd");
+            }
+            let e = common::max_abs_diff(&dense, &art);
+            assert!(e <= 1e-10 * scale, "{name}: the two differ by {e:e}");
+        }
+    }
+    let model = ur5_with_singular_mass_matrix();
+    let n = model.dof();
+    let mut ws = Workspace::new(&model.params);
+    let (q, qd, tau) = (vec![0.3; n], vec![0.1; n], vec![1.0; n]);
+    let (mut dense, mut art) = (vec![0.0; n], vec![0.0; n]);
+    forward_dynamics_dense(&model.params, &mut ws, &q, &qd, &tau, &mut dense);
+    aba(&model.params, &mut ws, &q, &qd, &tau, &mut art);
+    assert!(dense.iter().all(|x| !x.is_finite()), "{dense:?}");
+    assert!(art.iter().any(|x| !x.is_finite()), "{art:?}");
+    let mut out = vec![0.0; n];
+    let err = GenericChain::new(model).aba(&q, &qd, &tau, &mut out);
+    assert!(
+        matches!(
+            err,
+            Err(EvalError::Singular {
+                what: "forward dynamics"
+            })
+        ),
+        "{err:?}"
+    );
+}
+
 /// ABA sets row and column `k` of `I^a` to zero where the subspace is `+-e_k` (on
 /// `common::MY_ARM`, k = 2 for the turntable about z, also turned to -z, 3 for the slide
 /// along x, none for the tilted elbow). With or without those zeros it inverts RNEA and

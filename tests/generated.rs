@@ -234,9 +234,9 @@ fn op_counts_are_published_and_fusion_shares_work() {
             get("jdot_qd"),
             get("fk"),
         );
-        // one division per joint, except the last, whose D = S^T I S is a constant
+        // one division per joint: the pivots of M's L D L^T factors
         assert!(
-            kin.total() > 0 && get("aba").divs == info.dof - 1,
+            kin.total() > 0 && get("aba").divs == info.dof,
             "{}",
             info.name
         );

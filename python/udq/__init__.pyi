@@ -314,7 +314,7 @@ class Arm:
             In a batch, some states failed: ``failed`` lists them, ``result`` has the rest.
         """
     def aba(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, threads: int = 1) -> NDArray[np.float64]:
-        """Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
+        """Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`: up to 16 joints CRBA's `M`, RNEA's `h` and an `L D L^T` solve, above that ABA.
 
         Parameters
         ----------

@@ -333,10 +333,10 @@ pub const FUNCTIONS: [Function; 15] = [
     Function {
         id: FunctionId::Aba,
         name: "aba",
-        doc: "Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).",
+        doc: "Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`: up to 16 joints CRBA's `M`, RNEA's `h` and an `L D L^T` solve, above that ABA.",
         inputs: &[Q, Qd, Tau],
         outputs: &[out("qdd", Shape::Joints, Some("qdd_aba"))],
-        singular: Some("forward dynamics (ABA)"),
+        singular: Some("forward dynamics"),
         epilogue: None,
     },
     Function {
@@ -546,7 +546,7 @@ mod evaluate {
             FunctionId::MassMatrix => dynamics::mass_matrix(p, ws, i[0], o[0]),
             FunctionId::Nonlinear => dynamics::nonlinear_effects(p, ws, i[0], i[1], o[0]),
             FunctionId::Gravity => dynamics::gravity_torque(p, ws, i[0], o[0]),
-            FunctionId::Aba => dynamics::aba(p, ws, i[0], i[1], i[2], o[0]),
+            FunctionId::Aba => dynamics::forward_dynamics(p, ws, i[0], i[1], i[2], o[0]),
             // the traced part: what Epilogue::DerivativeSweep takes
             FunctionId::RneaDerivatives => {
                 dynamics::derivatives::rnea_derivative_terms(p, ws, i[0], i[1], i[2], o[0])

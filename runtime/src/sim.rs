@@ -1,4 +1,4 @@
-//! The simulated plant: forward dynamics (ABA) of a chain integrated with RK4, with
+//! The simulated plant: forward dynamics of a chain integrated with RK4, with
 //! optional model error, joint friction, encoder noise and actuation delay, so that a
 //! controller built on the nominal model meets a robot that is not quite that model.
 

@@ -20,7 +20,7 @@
 //   mass_matrix                 0       0     0     0       0     0
 //   nonlinear                   0       0     0     0       0     0
 //   gravity                     0       0     0     0       0     0
-//   aba                        17      21     1     0       1     0
+//   aba                         2       3     0     0       0     0
 //   rnea_derivatives          337     347     0     7       1     0
 //   aba_derivatives           354     365     0    15       1     0
 //   mass_matrix_inverse          0       0     0     0       0     0
@@ -279,11 +279,11 @@ pub const GRAVITY_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba`].
 pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 17usize,
-    muls: 21usize,
-    divs: 1usize,
+    adds: 2usize,
+    muls: 3usize,
+    divs: 0usize,
     negs: 0usize,
-    sincos: 1usize,
+    sincos: 0usize,
     sqrts: 0usize,
 };
 ///Operation count of [`rnea_derivatives`].
@@ -944,9 +944,9 @@ pub fn gravity<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
 fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
     *g = [S::from_f64(0.0), S::from_f64(0.0)];
 }
-///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
+///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`: up to 16 joints CRBA's `M`, RNEA's `h` and an `L D L^T` solve, above that ABA.
 ///
-///Operations: 17 adds, 21 muls, 1 divs, 0 negs, 1 sin_cos, 0 sqrt.
+///Operations: 2 adds, 3 muls, 0 divs, 0 negs, 0 sin_cos, 0 sqrt.
 #[inline]
 pub fn aba<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -965,47 +965,14 @@ fn aba_traced<S: udq_runtime::Scalar>(
     tau: &[S; 2],
     qdd: &mut [S; 2],
 ) {
-    let [_, q1] = *q;
-    let [qd0, qd1] = *qd;
     let [tau0, tau1] = *tau;
-    let (
-        t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
-        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33,
-    );
-    t1 = q1 * S::from_f64(0.5);
-    (t2, t3) = S::sin_cos(t1);
-    t4 = t2 * t2;
-    t5 = S::mul_add(t2, t2, t4);
-    t6 = S::from_f64(1.0) - t5;
-    t7 = t2 * t3;
-    t8 = S::mul_add(t2, t3, t7);
-    t9 = t8 * S::from_f64(f64::NAN);
-    t10 = S::mul_add(t6, S::from_f64(f64::NAN), -t9);
-    t11 = t6 * t10;
-    t12 = S::mul_add(-t8, t10, t11);
-    t13 = S::mul_add(-t8, S::from_f64(f64::NAN), S::from_f64(f64::NAN));
-    t14 = S::mul_add(t6, S::from_f64(f64::NAN), t13);
-    t15 = S::mul_add(S::from_f64(0.4), t14, t12);
-    t16 = qd0 * t8;
-    t17 = qd1 * t16;
-    t18 = qd0 * t6;
-    t19 = qd1 * t18;
-    t20 = t19 * S::from_f64(f64::NAN);
-    t21 = S::mul_add(t17, S::from_f64(f64::NAN), t20);
-    t22 = S::from_f64(f64::NAN) - t21;
-    t23 = t6 * t22;
-    t24 = S::mul_add(-t8, t22, t23);
-    t25 = S::mul_add(S::from_f64(0.4), t22, t24);
-    t26 = tau0 - t25;
-    t27 = S::mul_add(-t15, S::from_f64(9.81), t26);
-    t28 = S::mul_add(S::from_f64(0.4), t10, t12);
-    t29 = S::mul_add(S::from_f64(0.4), t10, t28);
-    t30 = t29 - S::from_f64(f64::NAN);
-    t31 = S::from_f64(1.0) / t30;
-    t32 = t31 * t27;
-    qdd[0] = t32;
-    t33 = tau1 * S::from_f64(f64::INFINITY);
-    qdd[1] = t33;
+    let (t1, t2, t3, t4);
+    t1 = S::mul_add(-tau0, S::from_f64(f64::NAN), tau1);
+    t2 = S::from_f64(f64::NAN) * t1;
+    qdd[1] = t2;
+    t3 = tau0 * S::from_f64(f64::NAN);
+    t4 = S::mul_add(-S::from_f64(f64::NAN), t2, t3);
+    qdd[0] = t4;
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -1690,7 +1657,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 plain::aba(q, qd, tau, o0);
                 if !(udq_runtime::all_finite(o0)) {
                     return Err(udq_runtime::EvalError::Singular {
-                        what: "forward dynamics (ABA)",
+                        what: "forward dynamics",
                     });
                 }
             }

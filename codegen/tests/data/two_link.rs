@@ -20,7 +20,7 @@
 //   mass_matrix                 6       3     0     0       0     0
 //   nonlinear                  10      19     0     0       1     0
 //   gravity                     6      11     0     1       1     0
-//   aba                         9      19     0     0       1     0
+//   aba                        23      26     1     0       1     2
 //   rnea_derivatives          530     548     0     3       1     0
 //   aba_derivatives           584     596     2    12       1     2
 //   mass_matrix_inverse         12       5     1     0       0     2
@@ -300,12 +300,12 @@ pub const GRAVITY_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba`].
 pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 9usize,
-    muls: 19usize,
-    divs: 0usize,
+    adds: 23usize,
+    muls: 26usize,
+    divs: 1usize,
     negs: 0usize,
     sincos: 1usize,
-    sqrts: 0usize,
+    sqrts: 2usize,
 };
 ///Operation count of [`rnea_derivatives`].
 pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
@@ -1274,9 +1274,9 @@ fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
     g[0] = t18;
     g[1] = S::from_f64(0.0);
 }
-///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
+///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`: up to 16 joints CRBA's `M`, RNEA's `h` and an `L D L^T` solve, above that ABA.
 ///
-///Operations: 9 adds, 19 muls, 0 divs, 0 negs, 1 sin_cos, 0 sqrt.
+///Operations: 23 adds, 26 muls, 1 divs, 0 negs, 1 sin_cos, 2 sqrt.
 #[inline]
 pub fn aba<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1295,41 +1295,60 @@ fn aba_traced<S: udq_runtime::Scalar>(
     tau: &[S; 2],
     qdd: &mut [S; 2],
 ) {
-    let [q0, _] = *q;
+    let [q0, q1] = *q;
     let [qd0, _] = *qd;
     let [tau0, tau1] = *tau;
     let (
         t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
-        t21, t22, t23, t24, t25, t26, t27,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38,
+        t39, t40, t41, t42, t43, t44, t45,
     );
-    t1 = S::from_f64(0.4) * qd0;
-    t2 = S::from_f64(0.05) * qd0;
-    t3 = S::from_f64(0.8) * t2;
-    t4 = t1 * t3;
-    t5 = S::from_f64(0.8) * t1;
-    t6 = S::mul_add(-t2, t5, t4);
-    t7 = qd0 * t3;
-    t8 = qd0 * t5;
-    t9 = S::from_f64(0.05) * t8;
-    t10 = S::mul_add(-S::from_f64(0.4), t7, t9);
-    t11 = t6 + t10;
-    t12 = tau0 - t11;
-    t13 = q0 * S::from_f64(0.5);
-    (t14, t15) = S::sin_cos(t13);
-    t16 = t14 * t14;
-    t17 = S::mul_add(t14, t14, t16);
-    t18 = S::from_f64(1.0) - t17;
-    t19 = t18 * S::from_f64(9.81);
-    t20 = t14 * t15;
-    t21 = S::mul_add(t14, t15, t20);
-    t22 = t21 * S::from_f64(9.81);
-    t23 = S::from_f64(0.8400000000000001) * t22;
-    t24 = S::mul_add(t19, S::from_f64(0.04300000000000001), t23);
-    t25 = t12 + t24;
-    t26 = S::from_f64(3.4598484586375116) * t25;
-    qdd[0] = t26;
-    t27 = tau1 * S::from_f64(1.25);
-    qdd[1] = t27;
+    t1 = q0 * S::from_f64(0.5);
+    (t2, t3) = S::sin_cos(t1);
+    t4 = t2 * t2;
+    t5 = S::mul_add(t2, t2, t4);
+    t6 = S::from_f64(1.0) - t5;
+    t7 = t6 * S::from_f64(9.81);
+    t8 = S::from_f64(0.8) * t7;
+    t9 = S::from_f64(0.4) * qd0;
+    t10 = S::from_f64(0.8) * t9;
+    t11 = S::mul_add(-qd0, t10, t8);
+    t12 = t2 * t3;
+    t13 = S::mul_add(t2, t3, t12);
+    t14 = t13 * S::from_f64(9.81);
+    t15 = S::from_f64(0.8) * t14;
+    t16 = S::from_f64(0.05) * qd0;
+    t17 = S::from_f64(0.8) * t16;
+    t18 = S::mul_add(qd0, t17, t15);
+    t19 = S::from_f64(0.4) * t18;
+    t20 = S::mul_add(S::from_f64(0.05), t11, t19);
+    t21 = t9 * t17;
+    t22 = S::mul_add(-t16, t10, t21);
+    t23 = t22 - t20;
+    t24 = S::from_f64(0.52) * t14;
+    t25 = S::mul_add(S::from_f64(0.003), t7, t24);
+    t26 = t23 - t25;
+    t27 = tau0 - t26;
+    t28 = S::from_f64(0.8) * q1;
+    t29 = S::mul_add(q1, t28, S::from_f64(0.0020000000000000005));
+    t30 = t29 + S::from_f64(0.12800000000000003);
+    t31 = S::mul_add(-q1, t28, t30);
+    t32 = t31 + t31;
+    t33 = S::mul_add(S::from_f64(0.5), t32, S::from_f64(0.0008));
+    t34 = S::from_f64(0.15823) + t33;
+    t35 = S::from_f64(0.8) + t34;
+    t36 = S::mul_add(-t35, S::from_f64(1e-12), t34);
+    t37 = S::sqrt(t36);
+    t38 = S::mul_add(-t35, S::from_f64(1e-12), S::from_f64(0.8));
+    t39 = S::sqrt(t38);
+    t40 = t37 + t39;
+    t41 = S::from_f64(1.0) / t34;
+    t42 = S::mul_add(t40, S::from_f64(1e-300), t41);
+    t43 = t27 * t42;
+    qdd[0] = t43;
+    t44 = S::mul_add(t40, S::from_f64(1e-300), S::from_f64(1.25));
+    t45 = tau1 * t44;
+    qdd[1] = t45;
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -2703,7 +2722,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 plain::aba(q, qd, tau, o0);
                 if !(udq_runtime::all_finite(o0)) {
                     return Err(udq_runtime::EvalError::Singular {
-                        what: "forward dynamics (ABA)",
+                        what: "forward dynamics",
                     });
                 }
             }

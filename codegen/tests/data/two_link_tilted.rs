@@ -21,7 +21,7 @@
 //   mass_matrix                 6       3     0     0       0     0
 //   nonlinear                  14      27     0     0       1     0
 //   gravity                    10      19     0     0       1     0
-//   aba                        14      27     0     0       1     0
+//   aba                        28      34     1     0       1     2
 //   rnea_derivatives          532     548     0     3       1     0
 //   aba_derivatives           594     600     2    12       1     2
 //   mass_matrix_inverse         12       5     1     0       0     2
@@ -301,12 +301,12 @@ pub const GRAVITY_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
 };
 ///Operation count of [`aba`].
 pub const ABA_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
-    adds: 14usize,
-    muls: 27usize,
-    divs: 0usize,
+    adds: 28usize,
+    muls: 34usize,
+    divs: 1usize,
     negs: 0usize,
     sincos: 1usize,
-    sqrts: 0usize,
+    sqrts: 2usize,
 };
 ///Operation count of [`rnea_derivatives`].
 pub const RNEA_DERIVATIVES_OPS: udq_runtime::OpCount = udq_runtime::OpCount {
@@ -1301,9 +1301,9 @@ fn gravity_traced<S: udq_runtime::Scalar>(q: &[S; 2], g: &mut [S; 2]) {
     g[0] = t25;
     g[1] = S::from_f64(-3.6481171785246183);
 }
-///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))` (ABA).
+///Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`: up to 16 joints CRBA's `M`, RNEA's `h` and an `L D L^T` solve, above that ABA.
 ///
-///Operations: 14 adds, 27 muls, 0 divs, 0 negs, 1 sin_cos, 0 sqrt.
+///Operations: 28 adds, 34 muls, 1 divs, 0 negs, 1 sin_cos, 2 sqrt.
 #[inline]
 pub fn aba<S: udq_runtime::Scalar>(
     q: &[S; 2],
@@ -1322,12 +1322,13 @@ fn aba_traced<S: udq_runtime::Scalar>(
     tau: &[S; 2],
     qdd: &mut [S; 2],
 ) {
-    let [q0, _] = *q;
+    let [q0, q1] = *q;
     let [qd0, _] = *qd;
     let [tau0, tau1] = *tau;
     let (
         t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t12, t13, t14, t15, t16, t17, t18, t19, t20,
-        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36,
+        t21, t22, t23, t24, t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38,
+        t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54,
     );
     t1 = q0 * S::from_f64(0.5);
     (t2, t3) = S::sin_cos(t1);
@@ -1346,26 +1347,44 @@ fn aba_traced<S: udq_runtime::Scalar>(
     t16 = t15 * S::from_f64(4.0);
     t17 = S::mul_add(-S::from_f64(2.5), t14, t16);
     t18 = S::mul_add(-t5, S::from_f64(8.5), t17);
-    t19 = S::from_f64(0.8400000000000001) * t18;
-    t20 = S::mul_add(-t13, S::from_f64(0.04300000000000001), t19);
-    t21 = S::from_f64(0.4) * qd0;
-    t22 = S::from_f64(0.05) * qd0;
+    t19 = S::from_f64(0.52) * t18;
+    t20 = S::mul_add(-S::from_f64(0.003), t13, t19);
+    t21 = S::from_f64(0.8) * t13;
+    t22 = S::from_f64(0.4) * qd0;
     t23 = S::from_f64(0.8) * t22;
-    t24 = t21 * t23;
-    t25 = S::from_f64(0.8) * t21;
-    t26 = S::mul_add(-t22, t25, t24);
-    t27 = qd0 * t23;
-    t28 = qd0 * t25;
-    t29 = S::from_f64(0.05) * t28;
-    t30 = S::mul_add(-S::from_f64(0.4), t27, t29);
-    t31 = t26 + t30;
-    t32 = tau0 - t31;
-    t33 = t32 - t20;
-    t34 = S::from_f64(3.4598484586375116) * t33;
-    qdd[0] = t34;
-    t35 = tau1 - S::from_f64(-3.6481171785246183);
-    t36 = S::from_f64(1.25) * t35;
-    qdd[1] = t36;
+    t24 = S::mul_add(-qd0, t23, t21);
+    t25 = S::from_f64(0.8) * t18;
+    t26 = S::from_f64(0.05) * qd0;
+    t27 = S::from_f64(0.8) * t26;
+    t28 = S::mul_add(-qd0, t27, t25);
+    t29 = S::from_f64(0.4) * t28;
+    t30 = S::mul_add(-S::from_f64(0.05), t24, t29);
+    t31 = t22 * t27;
+    t32 = S::mul_add(-t26, t23, t31);
+    t33 = t32 + t30;
+    t34 = t20 + t33;
+    t35 = tau0 - t34;
+    t36 = S::from_f64(0.8) * q1;
+    t37 = S::mul_add(q1, t36, S::from_f64(0.0020000000000000005));
+    t38 = t37 + S::from_f64(0.12800000000000003);
+    t39 = S::mul_add(-q1, t36, t38);
+    t40 = t39 + t39;
+    t41 = S::mul_add(S::from_f64(0.5), t40, S::from_f64(0.0008));
+    t42 = S::from_f64(0.15823) + t41;
+    t43 = S::from_f64(0.8) + t42;
+    t44 = S::mul_add(-t43, S::from_f64(1e-12), t42);
+    t45 = S::sqrt(t44);
+    t46 = S::mul_add(-t43, S::from_f64(1e-12), S::from_f64(0.8));
+    t47 = S::sqrt(t46);
+    t48 = t45 + t47;
+    t49 = S::from_f64(1.0) / t42;
+    t50 = S::mul_add(t48, S::from_f64(1e-300), t49);
+    t51 = t35 * t50;
+    qdd[0] = t51;
+    t52 = S::mul_add(t48, S::from_f64(1e-300), S::from_f64(1.25));
+    t53 = tau1 - S::from_f64(-3.6481171785246183);
+    t54 = t53 * t52;
+    qdd[1] = t54;
 }
 ///`d tau / d q` and `d tau / d qd` of `tau = RNEA(q, qd, qdd)`, row-major n x n (`dtau_dq[i n + j] = d tau_i / d q_j`); `d tau / d qdd` is `mass_matrix`.
 ///
@@ -2746,7 +2765,7 @@ impl udq_runtime::Kinodynamics for Robot {
                 plain::aba(q, qd, tau, o0);
                 if !(udq_runtime::all_finite(o0)) {
                     return Err(udq_runtime::EvalError::Singular {
-                        what: "forward dynamics (ABA)",
+                        what: "forward dynamics",
                     });
                 }
             }

@@ -1,11 +1,61 @@
-//! Forward dynamics by the articulated-body algorithm (Featherstone 2008, table 7.1).
+//! Forward dynamics: the articulated-body algorithm (Featherstone 2008, table 7.1) and,
+//! for short chains, the mass matrix and its `L D L^T` factors.
 
 use crate::algebra::{cross_force, ArticulatedInertia, Motion, Vec3};
-use crate::dynamics::derivatives::articulated_step;
+use crate::dynamics::derivatives::{
+    articulated_step, ldl_factor, ldl_solve, DENSE_INVERSE_MAX_DOF,
+};
 use crate::kinematics::joint_transform;
 use crate::model::ChainParams;
 use crate::scalar::Scalar;
 use crate::workspace::Workspace;
+
+/// Forward dynamics `qdd = M(q)^-1 (tau - h(q, qd))`, written into `qdd`: for `n <=`
+/// [`DENSE_INVERSE_MAX_DOF`] [`forward_dynamics_dense`], else [`aba`], whose cost grows
+/// as `n` and not `n^3`. The choice depends on `n` only, so both paths (and the traced
+/// code) run the same operations. A singular mass matrix (a body with no inertia about
+/// its joint axis) makes the result non-finite.
+#[inline]
+pub fn forward_dynamics<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    qd: &[S],
+    tau: &[S],
+    qdd: &mut [S],
+) {
+    if p.dof() <= DENSE_INVERSE_MAX_DOF {
+        forward_dynamics_dense(p, ws, q, qd, tau, qdd)
+    } else {
+        aba(p, ws, q, qd, tau, qdd)
+    }
+}
+
+/// `qdd = M^-1 (tau - h)` as [`mass_matrix`](crate::dynamics::mass_matrix) (CRBA),
+/// [`nonlinear_effects`](crate::dynamics::nonlinear_effects) (RNEA at `qdd = 0`) and
+/// the `L D L^T` solve ([`ldl_factor`], [`ldl_solve`]). The two share their joint
+/// transforms in traced code. On a 7-joint arm this is fewer operations than [`aba`],
+/// with a shorter chain of dependent ones (docs/generator.md); a pivot below `1e-12
+/// tr(M)` makes every entry NaN.
+#[inline]
+pub fn forward_dynamics_dense<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    q: &[S],
+    qd: &[S],
+    tau: &[S],
+    qdd: &mut [S],
+) {
+    let mut m = core::mem::take(&mut ws.mat_m);
+    super::crba::mass_matrix(p, ws, q, &mut m);
+    super::rnea::nonlinear_effects(p, ws, q, qd, qdd);
+    for (x, &t) in qdd.iter_mut().zip(tau) {
+        *x = t - *x;
+    }
+    ldl_factor(ws, &m);
+    ldl_solve(ws, qdd);
+    ws.mat_m = m;
+}
 
 /// `qdd = M(q)^-1 (tau - h(q, qd))`, written into `qdd`, in O(n).
 ///

@@ -17,7 +17,7 @@ pub mod rnea;
 pub mod sweep;
 
 #[cfg(feature = "std")]
-pub use aba::aba;
+pub use aba::{aba, forward_dynamics};
 #[cfg(feature = "std")]
 pub use crba::mass_matrix;
 #[cfg(feature = "std")]
