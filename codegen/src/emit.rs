@@ -150,7 +150,10 @@ fn operands(g: &Graph, fused: &Fused, i: u32) -> ([u32; 3], usize) {
 /// where the outputs are at most one value per joint (`rnea`, `aba`, `nonlinear`,
 /// `gravity`: a few deep trees, where it measured fewer spills, and on panda and the
 /// UR5 3-24 % less time), not where there are many (kinematics, matrices, the
-/// derivatives' terms: there it measured more spills; docs/generator.md).
+/// derivatives' terms: there it measured more spills; docs/generator.md). With
+/// `by_need` the walk also starts from the divisions, before the outputs: `aba`'s
+/// `L D L^T` pivots, which a walk from the outputs left in the last tenth of the
+/// function, with a fifth of its time (docs/generator.md).
 fn emission_order(
     g: &Graph,
     live: &[bool],
@@ -178,7 +181,12 @@ fn emission_order(
     }
     let mut done = vec![false; g.nodes.len()];
     let mut order = Vec::new();
-    for &o in outputs {
+    // with `by_need`, the divisions (and what they need) first, in trace order: the
+    // chain of a factorisation's pivots then starts early and the rest of the function
+    // runs beside it, where a walk from the outputs leaves it at the end
+    let divisions = (0..g.nodes.len() as u32)
+        .filter(|&i| by_need && live[i as usize] && matches!(g.nodes[i as usize], Node::Div(..)));
+    for o in divisions.chain(outputs.iter().copied()) {
         let mut stack = vec![(o, false)];
         while let Some((i, expanded)) = stack.pop() {
             if done[i as usize] || !live[i as usize] {
