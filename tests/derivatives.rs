@@ -427,6 +427,23 @@ fn the_traced_parts_of_the_derivatives_end_where_their_epilogues_start() {
     }
 }
 
+/// The manifest robots and `common::long_chain`s of `DENSE_INVERSE_MAX_DOF` and one more
+/// joints: both sides of the switch between the dense and the articulated-body algorithms.
+fn models_around_the_dense_switch() -> Vec<(String, udq::runtime::ChainModel)> {
+    use udq::runtime::dynamics::derivatives::DENSE_INVERSE_MAX_DOF;
+    let mut models = common::manifest_models();
+    for n in [DENSE_INVERSE_MAX_DOF, DENSE_INVERSE_MAX_DOF + 1] {
+        let long = udq::runtime::model::chain_from_urdf_str(
+            &common::long_chain(n),
+            "l0",
+            &format!("l{n}"),
+        )
+        .unwrap();
+        models.push((format!("long_chain({n})"), long));
+    }
+    models
+}
+
 /// `mass_matrix_inverse` runs one of two algorithms by the joint count alone: the
 /// `L D L^T` inverse of CRBA's `M` up to `DENSE_INVERSE_MAX_DOF` joints, the
 /// articulated-body sweeps above. Both give `M^-1` (they agree, and `M^-1 M = I`) on the
@@ -440,14 +457,7 @@ fn both_inverse_mass_matrix_algorithms_give_the_inverse() {
         DENSE_INVERSE_MAX_DOF,
     };
     use udq::runtime::workspace::Workspace;
-    let long = |n: usize| {
-        udq::runtime::model::chain_from_urdf_str(&common::long_chain(n), "l0", &format!("l{n}"))
-            .unwrap()
-    };
-    let mut models = common::manifest_models();
-    for n in [DENSE_INVERSE_MAX_DOF, DENSE_INVERSE_MAX_DOF + 1] {
-        models.push((format!("long_chain({n})"), long(n)));
-    }
+    let models = models_around_the_dense_switch();
     let mut rng = common::Rng::new(41);
     for (name, model) in models {
         let n = model.dof();
@@ -507,14 +517,7 @@ fn both_forward_dynamics_algorithms_invert_rnea() {
     use udq::runtime::dynamics::derivatives::DENSE_INVERSE_MAX_DOF;
     use udq::runtime::dynamics::{aba, aba::forward_dynamics_dense, forward_dynamics, rnea};
     use udq::runtime::workspace::Workspace;
-    let long = |n: usize| {
-        udq::runtime::model::chain_from_urdf_str(&common::long_chain(n), "l0", &format!("l{n}"))
-            .unwrap()
-    };
-    let mut models = common::manifest_models();
-    for n in [DENSE_INVERSE_MAX_DOF, DENSE_INVERSE_MAX_DOF + 1] {
-        models.push((format!("long_chain({n})"), long(n)));
-    }
+    let models = models_around_the_dense_switch();
     let mut rng = common::Rng::new(43);
     for (name, model) in models {
         let n = model.dof();
