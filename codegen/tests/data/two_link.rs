@@ -1316,14 +1316,14 @@ fn aba_traced<S: udq_runtime::Scalar>(
     t12 = t10 * t10;
     t13 = S::mul_add(t10, t10, t12);
     t14 = S::from_f64(1.0) - t13;
-    t15 = t14 * S::from_f64(9.81);
+    t15 = S::from_f64(9.81) * t14;
     t16 = S::from_f64(0.8) * t15;
     t17 = S::from_f64(0.4) * qd0;
     t18 = S::from_f64(0.8) * t17;
     t19 = S::mul_add(-qd0, t18, t16);
     t20 = t10 * t11;
     t21 = S::mul_add(t10, t11, t20);
-    t22 = t21 * S::from_f64(9.81);
+    t22 = S::from_f64(9.81) * t21;
     t23 = S::from_f64(0.8) * t22;
     t24 = S::from_f64(0.05) * qd0;
     t25 = S::from_f64(0.8) * t24;

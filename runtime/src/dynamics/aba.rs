@@ -33,8 +33,8 @@ pub fn forward_dynamics<S: Scalar>(
 
 /// `qdd = M^-1 (tau - h)` as [`mass_matrix`](crate::dynamics::mass_matrix) (CRBA),
 /// [`nonlinear_effects`](crate::dynamics::nonlinear_effects) (RNEA at `qdd = 0`) and
-/// the `L D L^T` solve ([`ldl_factor`], [`ldl_solve`]). The two share their joint
-/// transforms in traced code. On a 7-joint arm this is fewer operations than [`aba`],
+/// the `L D L^T` solve ([`ldl_factor`], [`ldl_solve`]), CRBA reusing RNEA's joint
+/// transforms. On a 7-joint arm this is fewer operations than [`aba`],
 /// with a shorter chain of dependent ones (docs/generator.md); a pivot below `1e-12
 /// tr(M)` makes every entry NaN.
 #[inline]
@@ -47,8 +47,9 @@ pub fn forward_dynamics_dense<S: Scalar>(
     qdd: &mut [S],
 ) {
     let mut m = core::mem::take(&mut ws.mat_m);
-    super::crba::mass_matrix(p, ws, q, &mut m);
     super::rnea::nonlinear_effects(p, ws, q, qd, qdd);
+    // RNEA has left the joint transforms at `q` in `ws.x`
+    super::crba::mass_matrix_of_transforms(p, ws, &mut m);
     for (x, &t) in qdd.iter_mut().zip(tau) {
         *x = t - *x;
     }

@@ -12,9 +12,23 @@ use crate::workspace::Workspace;
 /// `F = X_j^T F` down the chain and `M_ij = M_ji = S_j^T F`.
 #[inline]
 pub fn mass_matrix<S: Scalar>(p: &ChainParams<S>, ws: &mut Workspace<S>, q: &[S], m: &mut [S]) {
+    for i in 0..p.dof() {
+        ws.x[i] = joint_transform(&p.joints[i], q[i]);
+    }
+    mass_matrix_of_transforms(p, ws, m);
+}
+
+/// [`mass_matrix`] from the joint transforms already in `ws.x` (as [`mass_matrix`]'s
+/// first loop or [`rnea`](super::rnea::rnea) leaves them, at the same `q`): forward
+/// dynamics runs RNEA first and so computes each transform once on the generic path.
+#[inline]
+pub(crate) fn mass_matrix_of_transforms<S: Scalar>(
+    p: &ChainParams<S>,
+    ws: &mut Workspace<S>,
+    m: &mut [S],
+) {
     let n = p.dof();
     for i in 0..n {
-        ws.x[i] = joint_transform(&p.joints[i], q[i]);
         ws.ic[i] = p.joints[i].inertia;
     }
     for i in (1..n).rev() {
