@@ -224,6 +224,10 @@ pub(crate) fn articulated_step<S: Scalar>(
 /// Up to this many joints [`mass_matrix_inverse`] factors the mass matrix
 /// ([`mass_matrix_inverse_dense`]); above, it runs the articulated-body sweeps
 /// ([`mass_matrix_inverse_articulated`]), whose cost grows as `n^2` and not `n^3`.
+/// Forward dynamics ([`forward_dynamics`](crate::dynamics::forward_dynamics)) switches
+/// from the factored mass matrix to ABA at the same count. The crossover was measured
+/// for the inverse (docs/generator.md); for forward dynamics it is taken over, not
+/// measured.
 pub const DENSE_INVERSE_MAX_DOF: usize = 16;
 
 /// The inverse mass matrix `M(q)^-1`, row-major n x n, both triangles: for
