@@ -167,7 +167,7 @@ pub fn lane_rows(
     // the usual case, every input of the block finite, checked in one pass over each
     // array (a check per group of rows cost 7-8 % of a batched `rnea`); the groups are
     // then checked one by one only if some input is not
-    let inputs_finite = inputs.iter().all(|x| all_finite(x));
+    let inputs_finite = inputs.iter().all(|x| all_finite_wide(x));
     let mut start = 0;
     while start < count {
         let m = lanes.min(count - start);
@@ -175,8 +175,8 @@ pub fn lane_rows(
             let (gi, mut go) = group(spec, n, inputs, outputs, start, m);
             kernel(&gi[..ni], &mut go[..no]);
             // and every output finite too where that is what a single call checks
-            (inputs_finite || gi[..ni].iter().all(|x| all_finite(x)))
-                && (spec.singular.is_none() || go[..no].iter().all(|y| all_finite(y)))
+            (inputs_finite || gi[..ni].iter().all(|x| all_finite_wide(x)))
+                && (spec.singular.is_none() || go[..no].iter().all(|y| all_finite_wide(y)))
         };
         if clean {
             start += m;
@@ -190,6 +190,36 @@ pub fn lane_rows(
         start += m;
     }
     Ok(())
+}
+
+/// [`all_finite`] compiled for the instruction set the lane kernels run on. The rest of
+/// the batch path is compiled for the build's baseline: in a default build (no
+/// `target-cpu`), SSE2, two entries per instruction where AVX-512 takes eight, so these
+/// checks of every input (and of the outputs of the functions that can be singular)
+/// held the default build's batches 4-11 % behind a native one (baxter_right `rnea`,
+/// `kinematics`, `aba`, `mass_matrix` on one thread, Zen 5).
+#[inline]
+fn all_finite_wide(x: &[f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    match crate::lanes::Isa::current() {
+        // SAFETY: Isa::current() names only an instruction set the CPU has
+        crate::lanes::Isa::Avx512 => return unsafe { all_finite_avx512(x) },
+        crate::lanes::Isa::Avx2 => return unsafe { all_finite_avx2(x) },
+        crate::lanes::Isa::Scalar => {}
+    }
+    all_finite(x)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn all_finite_avx512(x: &[f64]) -> bool {
+    all_finite(x)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn all_finite_avx2(x: &[f64]) -> bool {
+    all_finite(x)
 }
 
 /// A block state by state through [`Kinodynamics::eval`] (the default
