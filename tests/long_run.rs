@@ -85,9 +85,12 @@ fn ten_minutes_of_both_controllers_stay_unit_bounded_and_flat_in_memory() {
     // = 72 MB for the extra 500 s (before the bound, 300 s peaked at 116 MB). What is left
     // levels off: with one malloc arena (set in `track`, as the peak otherwise moves by
     // 15 MB between identical runs with the timing of the two column threads) it was 30,
-    // 43, 49, 52 and 54 MB for 100, 300, 600, 1200 and 2400 s.
+    // 43, 49, 52 and 54 MB for 100, 300, 600, 1200 and 2400 s. The short run's peak
+    // moves too: 19 MB beside the rest of the test suite on a Zen 5 VM (the long run 51),
+    // so the bound sits midway between that growth (20-32 MB) and the 72 MB of keeping
+    // the rows.
     assert!(
-        long.peak_mb < short.peak_mb + 30.0,
+        long.peak_mb < short.peak_mb + 45.0,
         "peak memory {} MB for 600 s vs {} MB for 100 s",
         long.peak_mb,
         short.peak_mb
