@@ -194,10 +194,9 @@ pub fn lane_rows(
 
 /// [`all_finite`] compiled for the instruction set the lane kernels run on. The rest of
 /// the batch path is compiled for the build's baseline: in a default build (no
-/// `target-cpu`), SSE2, two entries per instruction where AVX-512 takes eight, so these
-/// checks of every input (and of the outputs of the functions that can be singular)
-/// held the default build's batches 4-11 % behind a native one (baxter_right `rnea`,
-/// `kinematics`, `aba`, `mass_matrix` on one thread, Zen 5).
+/// `target-cpu`), SSE2: two entries per instruction where AVX-512 takes eight, for
+/// checks that read every input (and the outputs of the functions that can be
+/// singular). Measured in docs/speed.md (the Zen 5 sitting).
 #[inline]
 fn all_finite_wide(x: &[f64]) -> bool {
     #[cfg(target_arch = "x86_64")]
